@@ -1,0 +1,170 @@
+"""Homogeneous reference states of a dilute binary granular mixture (review Sec. 3).
+
+The temperature ratio gamma = T_1/T_2 is fixed by
+  * free cooling (HCS) and the Gaussian thermostat (3.5): zeta_1 = zeta_2, Eq. (3.3.1);
+  * the stochastic thermostat (3.6): T_1 zeta_1/m_1 = T_2 zeta_2/m_2, Eq. (3.7).
+gamma_i = T_i/T follow from Eq. (3.3.2); the reduced cooling rate is
+zeta* = zeta/nu0 = sum_i x_i gamma_i zeta_i* (Eq. 2.7.2), with nu0 = n sigma_12^(d-1) v0 and
+v0 = [2T(m_1+m_2)/(m_1 m_2)]^(1/2).  For the stochastic thermostat zeta* equals the heating
+rate xi* that keeps the state steady.
+
+Two readings of the distribution Phi_i (Eq. 3.4, with the erratum theta_i^2 v*^4):
+  * ``"maxwellian"`` (the default everywhere downstream): c_i = 0 and the Maxwellian cooling
+    rates of Eq. (3.7.1).  This is what the review's Fig. 1 uses.
+  * ``"sonine"``: the cumulants c_1, c_2 are fixed by the fourth moment of the homogeneous
+    Boltzmann equation, linearised in c (products c_i c_k dropped; Garzo & Dufty, PRE 60,
+    5706 (1999)):  -2 zeta_i M_i (1 + c_i/2) = Q_i (free cooling, Gaussian thermostat) and
+    -2 zeta_i M_i = Q_i (stochastic), with M_i = n_i d(d+2)(T_i/m_i)^2, Q_i = sum_j int V^4
+    J_ij, zeta_i = zeta_i^0 + sum_k Z_ik c_k.  The species' own zeta_i (not the mixture's zeta)
+    is used in species i's equation: an equally valid O(c) choice, fixed here.  The corrected
+    zeta_i enter the gamma condition, zeta*, and (d zeta*/d x_1)_{p,T}.
+
+(d zeta*/d x_1)_{p,T} (needed by Eq. 8.23 and the free-cooling transport equations) is the
+total derivative along the branch F(gamma, x_1) = 0, evaluated by complex-step
+differentiation of the explicit functions (never by differencing the root finder).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import collision
+from ._roots import RootError, bracketed_root
+from .mixture import APPROXIMATIONS, DRIVINGS, Mixture, ParameterError
+
+__all__ = ["HomogeneousState", "homogeneous_state", "RootError"]
+
+_H = 1e-30  # complex-step size
+
+
+def _check_options(driving: str, approximation: str) -> None:
+    if driving not in DRIVINGS:
+        raise ParameterError(f"driving must be one of {', '.join(DRIVINGS)}, got {driving!r}")
+    if approximation not in APPROXIMATIONS:
+        raise ParameterError(f"approximation must be one of {', '.join(APPROXIMATIONS)}, got {approximation!r}")
+
+
+def _local(mix: Mixture, x_1, t, driving: str, approximation: str) -> dict:
+    """Explicit state functions at composition x_1 and ln(gamma) = t (complex-safe)."""
+    gamma = np.exp(t)
+    x_2 = 1.0 - x_1
+    gamma_2 = 1.0 / (x_1 * gamma + x_2)  # Eq. (3.3.2)
+    gamma_1 = gamma * gamma_2
+    P = collision.pairs(
+        mix.dim, x_1, mix.mu_12, mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22, mix.alpha_12, gamma_1, gamma_2
+    )
+    z1, z2, Z = collision.cooling_rates(P)
+    c1 = c2 = 0.0 * z1
+    if approximation == "sonine":
+        d = mix.dim
+        q1, q2, Y = collision.fourth_moments(P)
+        kappa = 0.0 if driving == "stochastic" else 1.0
+        M = [d * (d + 2) / (4.0 * th**2) for th in P.theta]  # M_i/n_i, v0 = 1
+        zeta0 = (z1, z2)
+        A = [[-2.0 * M[i] * Z[i][k] - Y[i][k] - (kappa * M[i] * zeta0[i] if i == k else 0.0) for k in (0, 1)]
+             for i in (0, 1)]
+        b = [q1 + 2.0 * M[0] * z1, q2 + 2.0 * M[1] * z2]
+        det = A[0][0] * A[1][1] - A[0][1] * A[1][0]
+        c1 = (b[0] * A[1][1] - A[0][1] * b[1]) / det
+        c2 = (A[0][0] * b[1] - A[1][0] * b[0]) / det
+        z1 = z1 + Z[0][0] * c1 + Z[0][1] * c2
+        z2 = z2 + Z[1][0] * c1 + Z[1][1] * c2
+    if driving == "stochastic":
+        F = z1 / P.theta[0] - z2 / P.theta[1]  # Eq. (3.7): T_i zeta_i/m_i = zeta_i/(2 theta_i)
+    else:
+        F = z1 - z2  # Eq. (3.3.1)
+    zeta = x_1 * gamma_1 * z1 + x_2 * gamma_2 * z2  # Eq. (2.7.2)
+    return dict(gamma=gamma, gamma_1=gamma_1, gamma_2=gamma_2, zeta_1=z1, zeta_2=z2, zeta=zeta,
+                c_1=c1, c_2=c2, F=F, pairs=P)
+
+
+@dataclass(frozen=True)
+class HomogeneousState:
+    """A homogeneous reference state; all rates reduced by nu0, all fields arrays.
+
+    Fields: temperature_ratio gamma = T_1/T_2; gamma_1, gamma_2 = T_i/T (Eq. 3.3.2);
+    zeta_star (Eq. 2.7.2), zeta_1_star, zeta_2_star (Eq. 2.7.1); c_1, c_2 (Eq. 3.4; zero
+    in the Maxwellian reading); dgamma_dx1, dzeta_star_dx1 and dc_i_dx1: derivatives with
+    respect to x_1 at constant p, T along the branch; theta_bne = m_2 T_1/(m_1 T_2) (Eq. 9.10).
+    """
+
+    mixture: Mixture
+    driving: str
+    approximation: str
+    temperature_ratio: np.ndarray
+    gamma_1: np.ndarray
+    gamma_2: np.ndarray
+    zeta_star: np.ndarray
+    zeta_1_star: np.ndarray
+    zeta_2_star: np.ndarray
+    c_1: np.ndarray
+    c_2: np.ndarray
+    dgamma_dx1: np.ndarray
+    dzeta_star_dx1: np.ndarray
+    dc_1_dx1: np.ndarray
+    dc_2_dx1: np.ndarray
+    pairs: collision.Pairs = field(repr=False)
+
+    @property
+    def theta_bne(self) -> np.ndarray:
+        """theta = m_2 T_1/(m_1 T_2) = gamma/mu, the BNE/RBNE control parameter (Eq. 9.10)."""
+        return self.temperature_ratio / self.mixture.mass_ratio
+
+    @property
+    def cumulants(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.c_1, self.c_2
+
+
+def homogeneous_state(mixture: Mixture, driving: str = "free", approximation: str = "maxwellian") -> HomogeneousState:
+    """Solve for the homogeneous state of ``mixture`` (vectorised over its arrays).
+
+    driving: ``"free"`` (HCS, Eq. 3.3.1), ``"gaussian"`` (Eq. 3.5; same gamma and c_i as the
+    HCS) or ``"stochastic"`` (Eq. 3.7).  approximation: ``"maxwellian"`` or ``"sonine"``.
+    Raises RootError (naming the parameters) where no temperature ratio exists.
+    """
+    _check_options(driving, approximation)
+    mix = mixture
+    x = mix.x_1
+
+    def cond(t):
+        return _local(mix, x, t, driving, approximation)["F"]
+
+    t, ok = bracketed_root(cond, mix.shape)
+    if not np.all(ok):
+        bad = np.argwhere(~ok)[0] if np.ndim(ok) else ()
+        pick = {k: float(np.asarray(v)[tuple(bad)]) for k, v in mix.as_dict().items() if k != "dim"}
+        raise RootError(f"no temperature ratio found (|ln T1/T2| < 60) for dim={mix.dim}, {pick}")
+    s = _local(mix, x, t, driving, approximation)
+    # complex-step partial derivatives of the explicit functions, then chain along F = 0
+    sx = _local(mix, x + 1j * _H, t + 0j, driving, approximation)
+    st = _local(mix, x + 0j, t + 1j * _H, driving, approximation)
+
+    def dx(key):
+        return np.imag(sx[key]) / _H
+
+    def dt(key):
+        return np.imag(st[key]) / _H
+
+    dt_dx = -dx("F") / dt("F")
+    total = {k: dx(k) + dt_dx * dt(k) for k in ("zeta", "c_1", "c_2")}
+    with np.errstate(all="ignore"):
+        return HomogeneousState(
+            mixture=mix,
+            driving=driving,
+            approximation=approximation,
+            temperature_ratio=s["gamma"],
+            gamma_1=s["gamma_1"],
+            gamma_2=s["gamma_2"],
+            zeta_star=s["zeta"],
+            zeta_1_star=s["zeta_1"],
+            zeta_2_star=s["zeta_2"],
+            c_1=np.broadcast_to(s["c_1"], mix.shape).copy(),
+            c_2=np.broadcast_to(s["c_2"], mix.shape).copy(),
+            dgamma_dx1=s["gamma"] * dt_dx,
+            dzeta_star_dx1=total["zeta"],
+            dc_1_dx1=np.broadcast_to(total["c_1"], mix.shape).copy(),
+            dc_2_dx1=np.broadcast_to(total["c_2"], mix.shape).copy(),
+            pairs=s["pairs"],
+        )
