@@ -21,7 +21,13 @@ sigma is an isotropic unit vector orthogonal to g_hat (a random sign in 2D).  Th
 
     K = B_d * E[ |g| * sum_k (psi_k(v1'') - psi_k(v1)) W_k ].
 
-Errors are batch-mean standard errors (std of the batch means / sqrt(n_batches)).
+A second sampler, ``method="rqmc"``, draws the same distributions from scrambled Sobol points
+(inverse-CDF Gaussians; sigma through its polar angle about g_hat), one independent scramble
+per batch.  It is unbiased like plain MC and typically 3-10x more accurate for the smooth
+integrands; it also checks the iid sigma sampler against a differently built one.
+
+Errors are batch-mean standard errors (std of the batch means / sqrt(n_batches)); batches are
+independent, so these are honest for both methods.
 """
 
 from __future__ import annotations
@@ -79,12 +85,74 @@ class Collisions:
 
 
 def sample_collisions(rng: np.random.Generator, d: int, ta: float, tb: float, n: int) -> Collisions:
+    """n iid collisions: v1 ~ phi_a, v2 ~ phi_b, sigma ~ (sigma.g_hat)/B_d on the hemisphere."""
     v1 = rng.standard_normal((n, d)) / math.sqrt(2.0 * ta)
     v2 = rng.standard_normal((n, d)) / math.sqrt(2.0 * tb)
     g = v1 - v2
     gnorm = np.linalg.norm(g, axis=1)
     sigma, t = sample_sigma(rng, g / gnorm[:, None])
     return Collisions(d, ta, tb, v1, v2, sigma, t * gnorm, gnorm)
+
+
+def _perp_frame(ghat: np.ndarray) -> list[np.ndarray]:
+    """d-1 orthonormal vectors orthogonal to each row of ghat.
+
+    2D: the rotated vector; 3D: columns of the Householder reflection taking e_3 to g_hat
+    (smooth except at g_hat = e_3, a null set).
+    """
+    n, d = ghat.shape
+    if d == 2:
+        return [np.stack([-ghat[:, 1], ghat[:, 0]], axis=1)]
+    w = -ghat.copy()
+    w[:, -1] += 1.0  # w = e_d - g_hat
+    ww = np.einsum("ni,ni->n", w, w)
+    ww = np.where(ww > 0, ww, 1.0)
+    perps = []
+    for k in range(d - 1):
+        p = -2.0 * (w[:, k] / ww)[:, None] * w
+        p[:, k] += 1.0
+        perps.append(p)
+    return perps
+
+
+def collisions_from_uniforms(u: np.ndarray, d: int, ta: float, tb: float) -> Collisions:
+    """Map points of [0,1)^(2d+2) (2D: 2d+1 used) to collisions with the same law as above."""
+    from scipy.special import ndtri
+
+    if d not in (2, 3):
+        raise ValueError("the uniform-point sampler supports d = 2, 3")
+    u = np.clip(u, 1e-16, 1.0 - 1e-16)
+    v1 = ndtri(u[:, :d]) / math.sqrt(2.0 * ta)
+    v2 = ndtri(u[:, d : 2 * d]) / math.sqrt(2.0 * tb)
+    g = v1 - v2
+    gnorm = np.linalg.norm(g, axis=1)
+    ghat = g / gnorm[:, None]
+    perps = _perp_frame(ghat)
+    if d == 2:
+        # polar angle theta in (-pi/2, pi/2) with density cos(theta)/2: sin(theta) = 2u - 1
+        st = 2.0 * u[:, 2 * d] - 1.0
+        t = np.sqrt(1.0 - st * st)
+        sigma = t[:, None] * ghat + st[:, None] * perps[0]
+    else:
+        # t^2 ~ Beta(1, 1) = U(0, 1); azimuth uniform
+        t = np.sqrt(u[:, 2 * d])
+        r = np.sqrt(1.0 - t * t)
+        ph = 2.0 * math.pi * u[:, 2 * d + 1]
+        sigma = (
+            t[:, None] * ghat
+            + (r * np.cos(ph))[:, None] * perps[0]
+            + (r * np.sin(ph))[:, None] * perps[1]
+        )
+    return Collisions(d, ta, tb, v1, v2, sigma, t * gnorm, gnorm)
+
+
+def _sobol(dim: int, rng: np.random.Generator):
+    from scipy.stats import qmc
+
+    try:
+        return qmc.Sobol(dim, scramble=True, rng=rng)
+    except TypeError:  # scipy < 1.15
+        return qmc.Sobol(dim, scramble=True, seed=rng)
 
 
 # ---------------------------------------------------------------- test functions psi / W
@@ -157,34 +225,50 @@ class Estimate:
     batch_means: np.ndarray
 
 
+Integrand = Callable[[Collisions, float], np.ndarray]
+
+
 def estimate(
     d: int,
     ta: float,
     tb: float,
     c: float,
-    integrands: dict[str, Callable[[Collisions, float], np.ndarray]] | Iterable[str] = NAMES,
+    integrands: dict[str, Integrand] | Iterable[str] = NAMES,
     *,
-    n_samples: int = 400_000,
-    n_batches: int = 20,
+    n_samples: int = 2**20,
+    n_batches: int = 32,
     seed: int = 12345,
+    method: str = "mc",
 ) -> dict[str, Estimate]:
-    """MC estimates of K for several integrands sharing the same sampled collisions.
+    """Estimates of K for several integrands sharing the same sampled collisions.
 
-    ``integrands`` is either an iterable of names from NAMES or a dict mapping a label to a
-    callable ``f(col, c)`` returning sum_k [psi_k(v1'') - psi_k(v1)] W_k per sample.
+    ``integrands``: names from NAMES, or a dict label -> ``f(col, c)`` returning
+    sum_k [psi_k(v1'') - psi_k(v1)] W_k per sample (the (sigma.g) factor is added here).
+    ``method``: "mc" (iid draws from ``numpy.random.default_rng(seed)``) or "rqmc" (one
+    independent Sobol scramble per batch, seeded from the same generator; the batch size is
+    rounded down to a power of two).
     """
     if not isinstance(integrands, dict):
         integrands = {nm: (lambda col, cc, nm=nm: named_integrand(nm, col, cc)) for nm in integrands}
+    if n_batches < 2:
+        raise ValueError("need at least two batches for a standard error")
     rng = np.random.default_rng(seed)
     per_batch = max(1, n_samples // n_batches)
+    if method == "rqmc":
+        m = max(1, int(math.log2(per_batch)))
+    elif method != "mc":
+        raise ValueError(method)
     Bd = hemisphere_weight(d)
     means = {k: np.empty(n_batches) for k in integrands}
     for b in range(n_batches):
-        col = sample_collisions(rng, d, ta, tb, per_batch)
+        if method == "mc":
+            col = sample_collisions(rng, d, ta, tb, per_batch)
+        else:
+            col = collisions_from_uniforms(_sobol(2 * d + 2, rng).random_base2(m), d, ta, tb)
         for k, f in integrands.items():
-            # (sigma.g) = |g| t and the t is absorbed by the sampling density
+            # (sigma.g) = |g| t; the factor t is carried by the sampling density of sigma
             means[k][b] = Bd * np.mean(col.gnorm * f(col, c))
     return {
-        k: Estimate(float(m.mean()), float(m.std(ddof=1) / math.sqrt(n_batches)), m)
-        for k, m in means.items()
+        k: Estimate(float(v.mean()), float(v.std(ddof=1) / math.sqrt(n_batches)), v)
+        for k, v in means.items()
     }

@@ -1,0 +1,196 @@
+"""Command line: ``granhydro transport`` and ``granhydro run CASE``.
+
+Bad input gives a one-line ``granhydro: error: ...`` on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+import warnings
+
+import numpy as np
+
+from .cases import CaseError, load_case
+from .kinetic import (APPROXIMATIONS, DRIVINGS, Mixture, ParameterError, RootError, TransportWarning,
+                      transport_coefficients)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse prints usage too by default)
+        sys.stderr.write(f"granhydro: error: {message}\n")
+        raise SystemExit(2)
+
+
+def _fail(message: str) -> None:
+    sys.stderr.write(f"granhydro: error: {message}\n")
+    raise SystemExit(2)
+
+
+def _f(x):
+    return float(np.asarray(x))
+
+
+def transport_record(mix: Mixture, driving: str, approximation: str) -> dict:
+    """The JSON object of ``granhydro transport --json`` (keys are a stable interface)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TransportWarning)
+        tc = transport_coefficients(mix, driving, approximation)
+    st = tc.state
+    inputs = {**mix.as_dict(), "driving": driving, "approximation": approximation}
+    rec = {
+        "inputs": inputs,
+        **inputs,
+        "temperature_ratio": _f(st.temperature_ratio),
+        "gamma_i": [_f(st.gamma_1), _f(st.gamma_2)],
+        "cooling_rate": _f(st.zeta_star),
+        "partial_cooling_rates": [_f(st.zeta_1_star), _f(st.zeta_2_star)],
+        "dzeta_dx1": _f(st.dzeta_star_dx1),
+        "cumulants": [_f(st.c_1), _f(st.c_2)],
+        "reduced": {k: _f(v) for k, v in tc.as_dict().items()},
+        "nu_D": _f(tc.nu_D_star),
+        "theta": _f(st.theta_bne),
+        "heat_flux_margin": _f(tc.heat_flux_margin),
+        "valid": bool(np.all(tc.valid)),
+        "warnings": [str(w.message) for w in caught],
+        "units": "reduced: Eqs. (8.18), (8.26), (8.27); rates in units of nu0 = n sigma_12^(d-1) v0",
+    }
+    return rec
+
+
+def _table(rec: dict) -> str:
+    inp = rec["inputs"]
+    lines = [
+        f"granhydro transport  d={inp['dim']}  m1/m2={inp['mass_ratio']:g}  sigma1/sigma2={inp['size_ratio']:g}  "
+        f"alpha=({inp['alpha_11']:g}, {inp['alpha_22']:g}, {inp['alpha_12']:g})  x1={inp['x_1']:g}",
+        f"driving={inp['driving']}  approximation={inp['approximation']}",
+        "",
+        f"  {'T1/T2':<22}{rec['temperature_ratio']:>16.10g}   Eq. (3.3.1)/(3.7)",
+        f"  {'zeta*':<22}{rec['cooling_rate']:>16.10g}   Eq. (2.7.2)",
+        f"  {'(dzeta*/dx1)_pT':<22}{rec['dzeta_dx1']:>16.10g}   Eq. (8.23)",
+        f"  {'c1, c2':<22}{rec['cumulants'][0]:>16.6g}{rec['cumulants'][1]:>14.6g}   Eq. (3.4)",
+        f"  {'theta = m2T1/(m1T2)':<22}{rec['theta']:>16.10g}   Eq. (9.10)",
+    ]
+    names = {"D": "D*", "D_p": "D_p*", "D_prime": "D'*", "eta": "eta*", "D_dprime": "D''*", "L": "L*",
+             "lambda": "lambda*"}
+    eqs = {"D": "(8.26)", "D_p": "(8.26)", "D_prime": "(8.26)", "eta": "(8.18)", "D_dprime": "(8.27)",
+           "L": "(8.27)", "lambda": "(8.27)"}
+    for k, v in rec["reduced"].items():
+        lines.append(f"  {names[k]:<22}{v:>16.10g}   Eq. {eqs[k]}")
+    for w in rec["warnings"]:
+        lines.append(f"WARNING: {w}")
+    return "\n".join(lines)
+
+
+def _add_mixture_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--dim", type=int, default=3, help="spatial dimension d (2 or 3)")
+    p.add_argument("--mass-ratio", type=float, default=1.0, help="m1/m2")
+    p.add_argument("--size-ratio", type=float, default=1.0, help="sigma1/sigma2")
+    p.add_argument("--alpha", type=float, default=None, help="common restitution coefficient")
+    p.add_argument("--alpha11", type=float, default=None)
+    p.add_argument("--alpha22", type=float, default=None)
+    p.add_argument("--alpha12", type=float, default=None)
+    p.add_argument("--x1", type=float, default=0.5, help="mole fraction of species 1")
+    p.add_argument("--driving", choices=DRIVINGS, default="free")
+    p.add_argument("--approximation", choices=APPROXIMATIONS, default="maxwellian")
+
+
+def _mixture_from_args(a) -> Mixture:
+    parts = (a.alpha11, a.alpha22, a.alpha12)
+    if a.alpha is not None and any(v is not None for v in parts):
+        _fail("give --alpha or --alpha11/--alpha22/--alpha12, not both")
+    if a.alpha is None and any(v is not None for v in parts):
+        if any(v is None for v in parts):
+            _fail("--alpha11, --alpha22 and --alpha12 must be given together")
+        kw = dict(alpha_11=a.alpha11, alpha_22=a.alpha22, alpha_12=a.alpha12)
+    else:
+        kw = dict(alpha=1.0 if a.alpha is None else a.alpha)
+    try:
+        return Mixture.create(dim=a.dim, mass_ratio=a.mass_ratio, size_ratio=a.size_ratio, x_1=a.x1, **kw)
+    except ParameterError as exc:
+        flag = {"x_1": "--x1", "mass_ratio": "--mass-ratio", "size_ratio": "--size-ratio", "dim": "--dim",
+                "alpha_11": "--alpha11", "alpha_22": "--alpha22", "alpha_12": "--alpha12"}
+        msg = str(exc)
+        for k, v in flag.items():
+            if msg.startswith(k):
+                msg = v + msg[len(k):]
+                break
+        if kw.get("alpha") is not None and msg.startswith("--alpha11"):
+            msg = "--alpha" + msg[len("--alpha11"):]
+        _fail(msg)
+
+
+def cmd_transport(a) -> int:
+    mix = _mixture_from_args(a)
+    try:
+        rec = transport_record(mix, a.driving, a.approximation)
+    except RootError as exc:
+        _fail(str(exc))
+    print(json.dumps(rec, indent=None if a.compact else 2) if a.json else _table(rec))
+    return 0
+
+
+def _prepare_out(out: str, overwrite: bool) -> pathlib.Path:
+    d = pathlib.Path(out)
+    if d.exists() and any(d.iterdir()) and not overwrite:
+        _fail(f"output directory {out} exists and is not empty (use --overwrite)")
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+def cmd_run(a) -> int:
+    try:
+        case = load_case(a.case, a.set)
+    except CaseError as exc:
+        _fail(str(exc))
+    out = _prepare_out(a.out, a.overwrite)
+    scene = case.scene
+    if scene["kind"] == "transport":
+        try:
+            rec = transport_record(case.mixture, scene["driving"], scene["approximation"])
+        except RootError as exc:
+            _fail(str(exc))
+        summary = {"case": case.path, "case_data": case.data, "transport": rec}
+        (out / "summary.json").write_text(json.dumps(summary, indent=2))
+        table = _table(rec)
+        (out / "transport.txt").write_text(table + "\n")
+        print(table)
+        print(f"\nwrote {out / 'summary.json'} and {out / 'transport.txt'}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="granhydro", description="Navier-Stokes hydrodynamics of dilute binary granular mixtures")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    t = sub.add_parser("transport", help="homogeneous state and reduced Navier-Stokes transport coefficients")
+    _add_mixture_flags(t)
+    t.add_argument("--json", action="store_true", help="print one JSON object")
+    t.add_argument("--compact", action="store_true", help="with --json: one line")
+    t.set_defaults(func=cmd_transport)
+    r = sub.add_parser("run", help="run a case file")
+    r.add_argument("case", help="path to a TOML case file")
+    r.add_argument("--out", default="out", help="output directory")
+    r.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override a case key (value parsed as TOML)")
+    r.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+    r.set_defaults(func=cmd_run)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help()
+        return 2
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        sys.stderr.write("granhydro: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
