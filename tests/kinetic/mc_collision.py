@@ -116,7 +116,7 @@ def _perp_frame(ghat: np.ndarray) -> list[np.ndarray]:
 
 
 def collisions_from_uniforms(u: np.ndarray, d: int, ta: float, tb: float) -> Collisions:
-    """Map points of [0,1)^(2d+2) (2D: 2d+1 used) to collisions with the same law as above."""
+    """Map points of [0,1)^n_uniforms(d) to collisions with the same law as sample_collisions."""
     from scipy.special import ndtri
 
     if d not in (2, 3):
@@ -144,6 +144,11 @@ def collisions_from_uniforms(u: np.ndarray, d: int, ta: float, tb: float) -> Col
             + (r * np.sin(ph))[:, None] * perps[1]
         )
     return Collisions(d, ta, tb, v1, v2, sigma, t * gnorm, gnorm)
+
+
+def n_uniforms(d: int) -> int:
+    """Uniforms per collision for collisions_from_uniforms: v1, v2, then sigma's angles."""
+    return 2 * d + (d - 1)
 
 
 def _sobol(dim: int, rng: np.random.Generator):
@@ -264,7 +269,7 @@ def estimate(
         if method == "mc":
             col = sample_collisions(rng, d, ta, tb, per_batch)
         else:
-            col = collisions_from_uniforms(_sobol(2 * d + 2, rng).random_base2(m), d, ta, tb)
+            col = collisions_from_uniforms(_sobol(n_uniforms(d), rng).random_base2(m), d, ta, tb)
         for k, f in integrands.items():
             # (sigma.g) = |g| t; the factor t is carried by the sampling density of sigma
             means[k][b] = Bd * np.mean(col.gnorm * f(col, c))
