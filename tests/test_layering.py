@@ -1,0 +1,11 @@
+"""The kinetic core must not import py-pde, numba, h5py or matplotlib (STYLE: layering)."""
+
+import subprocess
+import sys
+
+
+def test_kinetic_imports_no_heavy_packages():
+    code = ("import sys, granhydro.kinetic, granhydro.cli; "
+            "bad = [m for m in ('pde', 'numba', 'h5py', 'matplotlib') if m in sys.modules]; print(bad)")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert res.stdout.strip() == "[]"
