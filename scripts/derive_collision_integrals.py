@@ -32,6 +32,7 @@ import pathlib
 import time
 
 import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
 
 ta, tb, c, s = sp.symbols("ta tb c s", positive=True)
 a_sym = sp.Symbol("a", positive=True)  # a = tb/s, b = 1 - a = ta/s
@@ -139,25 +140,81 @@ phi(v) = (t/pi)^(d/2) exp(-t v^2) on both particles, c = mu_ji (1 + alpha_ij).  
 first letter = psi (E: v^2, F: v^4, V: v, R: traceless vv, S: (ta v^2 - (d+2)/2) v); after
 the underscore, the weight on particle 1 then particle 2 (0: 1, s: Sonine polynomial
 t^2 v^4 - (d+2) t v^2 + d(d+2)/4, V: v, R: traceless vv, S: the S vector at its own t).
+
+GROUPS[(d, group)] evaluates the integrals of one group at once (common subexpressions
+shared; integer powers written as products; works for real and complex arrays).
+TABLE[(d, name)] evaluates one integral.
 """
 
-from numpy import pi, sqrt
+from numpy import sqrt
 
+pi = 3.141592653589793
 '''
+
+GROUPS = {
+    "cooling": ["E_00"],
+    "cooling_sonine": ["E_s0", "E_0s"],
+    "fourth": ["F_00", "F_s0", "F_0s"],
+    "momentum": ["V_V0", "V_0V"],
+    "viscosity": ["R_R0", "R_0R"],
+    "heat": ["S_S0", "S_0S", "S_V0", "S_0V"],
+}
+
+
+class _Printer(PythonCodePrinter):
+    """Integer powers as products / reciprocals (numpy pow is slow); sqrt as sqrt."""
+
+    def _print_Pow(self, expr, rational=False):
+        base, exp = expr.as_base_exp()
+        if exp.is_Integer:
+            n = int(exp)
+            b = self.parenthesize(base, 100)
+            prod = "*".join([b] * abs(n))
+            return f"({prod})" if n > 0 else f"(1/({prod}))"
+        if exp == sp.Rational(1, 2):
+            return f"sqrt({self._print(base)})"
+        if exp == -sp.Rational(1, 2):
+            return f"(1/sqrt({self._print(base)}))"
+        return super()._print_Pow(expr, rational)
+
+
+def _group_code(d: int, group: str, names, exprs) -> str:
+    sa, sb, r = sp.symbols("sa sb r", positive=True)
+    sub = []
+    for e in exprs:
+        e = e.subs({ta: sa**2, tb: sb**2})
+        e = e.subs(sp.sqrt(sa**2 + sb**2), r)
+        e = sp.expand(e)
+        sub.append(e)
+    repl, reduced = sp.cse(sub, symbols=sp.numbered_symbols("w"))
+    pr = _Printer()
+    lines = [f"def {group}_d{d}(ta, tb, c):", f'    """{", ".join(names)} (d = {d})."""',
+             "    sa = sqrt(ta)", "    sb = sqrt(tb)", "    r = sqrt(ta + tb)"]
+    for sym, val in repl:
+        lines.append(f"    {sym} = {pr.doprint(val)}")
+    lines.append("    return (" + ", ".join(pr.doprint(e) for e in reduced) + ",)")
+    return "\n".join(lines).replace("math.sqrt", "sqrt").replace("math.pi", "pi") + "\n\n\n"
 
 
 def main() -> None:
     target = pathlib.Path(__file__).resolve().parents[1] / "src/granhydro/kinetic/_collision_integrals.py"
-    lines = [HEADER]
+    lines = [HEADER, "\n"]
     for d in (2, 3):
         res = derive(d)
-        for name, expr in res.items():
-            code = sp.pycode(expr).replace("math.", "")
-            lines.append(f"def {name}_d{d}(ta, tb, c):\n    return {code}\n\n")
+        for group, names in GROUPS.items():
+            lines.append(_group_code(d, group, names, [res[n] for n in names]))
+    lines.append(f"GROUP_NAMES = {dict((g, tuple(n)) for g, n in GROUPS.items())!r}\n\n")
+    lines.append("GROUPS = {\n")
+    for d in (2, 3):
+        for group in GROUPS:
+            lines.append(f"    ({d}, {group!r}): {group}_d{d},\n")
+    lines.append("}\n\n\n")
+    lines.append("def _single(group, k):\n    return lambda ta, tb, c: group(ta, tb, c)[k]\n\n\n")
     lines.append("TABLE = {\n")
     for d in (2, 3):
-        for name in res:
-            lines.append(f"    ({d}, {name!r}): {name}_d{d},\n")
+        for group, names in GROUPS.items():
+            for k, n in enumerate(names):
+                lines.append(f"    ({d}, {n!r}): _single({group}_d{d}, {k}),\n")
     lines.append("}\n")
     target.write_text("".join(lines).rstrip() + "\n")
     print("wrote", target)

@@ -32,6 +32,7 @@ independent, so these are honest for both methods.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable, Iterable
@@ -188,38 +189,77 @@ def _Rdot(a, b):
     return np.einsum("nij,nij->n", a, b)
 
 
-def named_integrand(name: str, col: Collisions, c: float) -> np.ndarray:
+class _Pieces:
+    """Per-batch intermediates shared by the named integrands (computed on first use)."""
+
+    def __init__(self, col: Collisions, c: float):
+        self.col, self.c = col, c
+
+    @functools.cached_property
+    def vp(self):
+        return self.col.post(self.c)
+
+    @functools.cached_property
+    def v1sq(self):
+        return _sq(self.col.v1)
+
+    @functools.cached_property
+    def vpsq(self):
+        return _sq(self.vp)
+
+    @functools.cached_property
+    def son1(self):
+        return _sonine(self.col.ta, self.col.v1, self.col.d)
+
+    @functools.cached_property
+    def son2(self):
+        return _sonine(self.col.tb, self.col.v2, self.col.d)
+
+    @functools.cached_property
+    def R1(self):
+        return _R(self.col.v1, self.col.d)
+
+    @functools.cached_property
+    def dR(self):
+        return _R(self.vp, self.col.d) - self.R1
+
+    @functools.cached_property
+    def S1(self):
+        return _S(self.col.ta, self.col.v1, self.col.d)
+
+    @functools.cached_property
+    def dS(self):  # psi = S at ta (particle 1's own temperature parameter)
+        return _S(self.col.ta, self.vp, self.col.d) - self.S1
+
+
+def named_integrand(name: str, col: Collisions, c: float, pieces: _Pieces | None = None) -> np.ndarray:
     """sum_k [psi_k(v1'') - psi_k(v1)] W_k for one of NAMES (without the (sigma.g) factor)."""
+    P = pieces if pieces is not None else _Pieces(col, c)
     d, ta, tb, v1, v2 = col.d, col.ta, col.tb, col.v1, col.v2
-    vp = col.post(c)
-    psi, weight = name.split("_")
-    w1, w2 = weight[0], weight[1]
+    psi, (w1, w2) = name.split("_")
     if psi == "E":
-        dpsi = _sq(vp) - _sq(v1)
+        dpsi = P.vpsq - P.v1sq
     elif psi == "F":
-        dpsi = _sq(vp) ** 2 - _sq(v1) ** 2
+        dpsi = P.vpsq**2 - P.v1sq**2
     elif psi == "V":
-        dv = vp - v1
-        return _dot(dv, v1 if w1 == "V" else v2)
+        return _dot(P.vp - v1, v1 if w1 == "V" else v2)
     elif psi == "R":
-        dR = _R(vp, d) - _R(v1, d)
-        return _Rdot(dR, _R(v1 if w1 == "R" else v2, d))
+        return _Rdot(P.dR, P.R1 if w1 == "R" else _R(v2, d))
     elif psi == "S":
-        dS = _S(ta, vp, d) - _S(ta, v1, d)
         if w1 == "S":
-            return _dot(dS, _S(ta, v1, d))
+            return _dot(P.dS, P.S1)
         if w2 == "S":
-            return _dot(dS, _S(tb, v2, d))
-        if w1 == "V":
-            return _dot(dS, v1)
-        return _dot(dS, v2)
+            return _dot(P.dS, _S(tb, v2, d))
+        return _dot(P.dS, v1 if w1 == "V" else v2)
     else:
         raise KeyError(name)
-    # scalar psi: weight is 1 or a Sonine polynomial on one particle
+    # scalar psi: weight 1 or the Sonine polynomial of one particle at its own t
     if w1 == "s":
-        return dpsi * _sonine(ta, v1, d)
+        return dpsi * P.son1
     if w2 == "s":
-        return dpsi * _sonine(tb, v2, d)
+        return dpsi * P.son2
+    if (w1, w2) != ("0", "0"):
+        raise KeyError(name)
     return dpsi
 
 
@@ -253,8 +293,10 @@ def estimate(
     independent Sobol scramble per batch, seeded from the same generator; the batch size is
     rounded down to a power of two).
     """
+    names = None
     if not isinstance(integrands, dict):
-        integrands = {nm: (lambda col, cc, nm=nm: named_integrand(nm, col, cc)) for nm in integrands}
+        names = list(integrands)
+        integrands = dict.fromkeys(names)
     if n_batches < 2:
         raise ValueError("need at least two batches for a standard error")
     rng = np.random.default_rng(seed)
@@ -270,10 +312,74 @@ def estimate(
             col = sample_collisions(rng, d, ta, tb, per_batch)
         else:
             col = collisions_from_uniforms(_sobol(n_uniforms(d), rng).random_base2(m), d, ta, tb)
+        pieces = _Pieces(col, c)
         for k, f in integrands.items():
+            y = named_integrand(k, col, c, pieces) if names is not None else f(col, c)
             # (sigma.g) = |g| t; the factor t is carried by the sampling density of sigma
-            means[k][b] = Bd * np.mean(col.gnorm * f(col, c))
+            means[k][b] = Bd * np.mean(col.gnorm * y)
     return {
         k: Estimate(float(v.mean()), float(v.std(ddof=1) / math.sqrt(n_batches)), v)
         for k, v in means.items()
     }
+
+
+# ------------------------------------------------------ deterministic cubature (sharp check)
+def cubature(
+    d: int,
+    ta: float,
+    tb: float,
+    c: float,
+    names: Iterable[str] = NAMES,
+    *,
+    n_r: int = 32,
+    n_t: int | None = None,
+    n_phi: int = 12,
+    n_gh: int = 4,
+) -> dict[str, float]:
+    """The same K by tensor-product quadrature instead of sampling (d = 2, 3).
+
+    Centre-of-mass variables v1 = G + (tb/s) g, v2 = G - (ta/s) g (s = ta + tb, unit
+    Jacobian) make G ~ N(0, 1/(2s)) and g ~ N(0, s/(2 ta tb)) independent; the integrand is
+    rotation invariant, so g_hat = e_d.  G: Gauss-Hermite (n_gh per axis; 4 is exact, the
+    integrands have degree <= 7 in G); |g|: Gauss-Legendre on [0, R] with the chi density
+    (R cuts the Gaussian at exp(-60)); sigma: Gauss-Legendre in the polar angle (2D, n_t = 24)
+    or in t = cos(theta) (3D, n_t = 10; polynomial there) times an n_phi-point trapezoid in
+    azimuth.  Converged to ~1e-14 at the defaults (checked against 2x finer grids).  Uses
+    ``named_integrand`` like the MC, so it checks the integration, not the integrands.
+    """
+    import itertools
+
+    if d not in (2, 3):
+        raise ValueError("cubature supports d = 2, 3")
+    s = ta + tb
+    a, b, B = tb / s, ta / s, ta * tb / s
+    xh, wh = np.polynomial.hermite.hermgauss(n_gh)
+    Gn = np.array(list(itertools.product(xh, repeat=d))) / math.sqrt(s)
+    Gw = np.prod(np.array(list(itertools.product(wh, repeat=d))), axis=1) / math.pi ** (d / 2)
+    rmax = math.sqrt(60.0 / B)
+    xr, wr = np.polynomial.legendre.leggauss(n_r)
+    r = (xr + 1.0) * rmax / 2.0
+    omega = 2.0 * math.pi ** (d / 2) / math.gamma(d / 2)
+    pr = omega * r ** (d - 1) * (B / math.pi) ** (d / 2) * np.exp(-B * r * r) * wr * rmax / 2.0
+    if n_t is None:
+        n_t = 24 if d == 2 else 10
+    xt, wt = np.polynomial.legendre.leggauss(n_t)
+    if d == 2:
+        th = xt * math.pi / 2.0
+        sig = np.stack([np.sin(th), np.cos(th)], axis=1)
+        ws = wt * math.pi / 2.0 * np.cos(th)  # dsigma * (sigma.g_hat)
+    else:
+        t = (xt + 1.0) / 2.0
+        ph = 2.0 * math.pi * np.arange(n_phi) / n_phi
+        T, P = np.meshgrid(t, ph, indexing="ij")
+        rho = np.sqrt(1.0 - T * T)
+        sig = np.stack([rho * np.cos(P), rho * np.sin(P), T], axis=-1).reshape(-1, 3)
+        ws = (np.outer(wt / 2.0, np.full(n_phi, 2.0 * math.pi / n_phi)) * T).reshape(-1)
+    ir, isg, ig = (x.ravel() for x in np.meshgrid(
+        np.arange(n_r), np.arange(len(sig)), np.arange(len(Gn)), indexing="ij"))
+    g = np.zeros((ir.size, d))
+    g[:, -1] = r[ir]
+    col = Collisions(d, ta, tb, Gn[ig] + a * g, Gn[ig] - b * g, sig[isg], sig[isg, -1] * r[ir], r[ir])
+    weight = pr[ir] * ws[isg] * Gw[ig] * r[ir]  # (sigma.g) = |g| (sigma.g_hat)
+    pieces = _Pieces(col, c)
+    return {k: float(np.sum(weight * named_integrand(k, col, c, pieces))) for k in names}

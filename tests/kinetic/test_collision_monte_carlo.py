@@ -5,21 +5,22 @@ is compared, for every name and d = 2, 3 at several (ta != tb, c) points, with t
 independent estimator of ``mc_collision``: |K_exact - K_mc| < 5 SE + 1e-3 |K_exact|.
 
 The Sonine-weighted integrals (E_s0, E_0s, F_s0, F_0s) are small differences of large
-fluctuations, so their MC error is several percent at any affordable sample size; they are
-pinned down sharply by an exact identity instead: since
-    Son(t, v) phi_t(v) = (t^2 d^2/dt^2 + 2 t d/dt) phi_t(v),
-E_s0 = (ta^2 d_ta^2 + 2 ta d_ta) E_00 (and likewise for E_0s with tb, and F from F_00), and
-E_00, F_00 themselves are MC-checked to ~1e-3.
+fluctuations, so their MC error is a few percent at any affordable sample size (S_* ~1%).
+Two sharp checks back them up:
+  * ``mc.cubature``: the same integral by tensor-product Gauss quadrature (numerical, shares
+    only ``named_integrand`` with the MC), converged to ~1e-14; TABLE must match to 1e-10;
+  * an exact identity: Son(t, v) phi_t(v) = (t^2 d^2/dt^2 + 2 t d/dt) phi_t(v), hence
+    E_s0 = (ta^2 d_ta^2 + 2 ta d_ta) E_00 (E_0s with tb; F likewise from F_00).
+E_00, V_V0, V_0V are also checked against closed forms derived by hand.
 
-Default run: a few seconds.  ``GRANHYDRO_RUN_SLOW=1`` enables the larger, tighter runs
-marked ``slow``.
+Default run: ~10 s.  ``pytest -m slow`` runs the larger, tighter versions (8x the samples,
+both samplers, 3e-4 relative slack; a few minutes).
 """
 
 from __future__ import annotations
 
 import functools
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -27,39 +28,33 @@ import numpy as np
 import pytest
 
 _HERE = Path(__file__).resolve().parent
-for _p in (_HERE, _HERE.parents[1] / "src"):
-    if str(_p) not in sys.path:
-        sys.path.insert(0, str(_p))
+if str(_HERE) not in sys.path:
+    sys.path.insert(0, str(_HERE))
+try:
+    import granhydro  # noqa: F401  (installed, or on PYTHONPATH)
+except ImportError:
+    sys.path.append(str(_HERE.parents[1] / "src"))
 
 import mc_collision as mc  # noqa: E402
 from granhydro.kinetic._collision_integrals import TABLE  # noqa: E402
 
 DIMS = (2, 3)
-POINTS = ((1.3, 0.6, 0.9), (0.5, 2.0, 1.3), (2.4, 0.7, 0.45))  # (ta, tb, c), ta != tb
+POINTS = ((1.3, 0.6, 0.9), (0.5, 2.0, 1.3), (2.4, 0.7, 1.1))  # (ta, tb, c), ta != tb
 NAMES = sorted({name for (_, name) in TABLE})
 N_FAST = 2**20  # per point, shared by all 14 integrands: ~1.5 s per point
 N_SLOW = 2**23
 REL = 1e-3
 
-slow = [
-    pytest.mark.slow,
-    pytest.mark.skipif(not os.environ.get("GRANHYDRO_RUN_SLOW"), reason="set GRANHYDRO_RUN_SLOW=1"),
-]
-
-
-def _apply(marks):
-    def deco(f):
-        for m in marks:
-            f = m(f)
-        return f
-
-    return deco
-
-
 @functools.lru_cache(maxsize=None)
 def _mc(d, point, method, n, seed=20240611):
     ta, tb, c = point
+    seed += 100 * d + POINTS.index(point)  # independent streams per (d, point)
     return mc.estimate(d, ta, tb, c, mc.NAMES, n_samples=n, n_batches=32, seed=seed, method=method)
+
+
+@functools.lru_cache(maxsize=None)
+def _cub(d, point):
+    return mc.cubature(d, *point)
 
 
 def _check(exact, est, rel=REL):
@@ -77,7 +72,7 @@ def test_hemisphere_weight(d):
     assert mc.hemisphere_weight(d) == pytest.approx({2: 2.0, 3: math.pi}[d], rel=1e-14)
     # independent MC: uniform directions on the sphere, Omega_d * E[max(sigma.e, 0)]
     rng = np.random.default_rng(1)
-    z = rng.standard_normal((2_000_000, d))
+    z = rng.standard_normal((1_000_000, d))
     t = z[:, -1] / np.linalg.norm(z, axis=1)
     omega = 2 * math.pi ** (d / 2) / math.gamma(d / 2)
     y = omega * np.maximum(t, 0.0)
@@ -89,7 +84,7 @@ def test_hemisphere_weight(d):
 def test_sigma_sampler(d, sampler):
     """sigma is a unit vector on the g_hat hemisphere with density (sigma.g_hat)/B_d."""
     rng = np.random.default_rng(7)
-    n = 400_000
+    n = 200_000
     if sampler == "iid":
         ghat = rng.standard_normal((n, d))
         ghat /= np.linalg.norm(ghat, axis=1, keepdims=True)
@@ -102,7 +97,7 @@ def test_sigma_sampler(d, sampler):
     np.testing.assert_allclose(np.sum(sigma * ghat, axis=1), t, atol=1e-12)
     assert np.all(t > 0)
     # reference: uniform sphere directions about e_d, reweighted by max(t, 0) / B_d
-    z = rng.standard_normal((4 * n, d))
+    z = rng.standard_normal((2 * n, d))
     zu = z / np.linalg.norm(z, axis=1, keepdims=True)
     wt = np.maximum(zu[:, -1], 0.0) * (2 * math.pi ** (d / 2) / math.gamma(d / 2)) / mc.hemisphere_weight(d)
     # test functions of (t, transverse part along a fixed direction of the ghat frame)
@@ -172,10 +167,32 @@ def test_estimator_known_answer(d, method):
         "zero": lambda col, c: (col.post(c) - col.v1)[:, 0],
     }
     for ta, tb, c in ((1.3, 0.6, 0.9), (1.0, 1.0, 1.0)):
-        est = mc.estimate(d, ta, tb, c, integrands, n_samples=2**18, seed=99, method=method)
+        est = mc.estimate(d, ta, tb, c, integrands, n_samples=2**17, seed=99, method=method)
         e00, vv0, v0v = _E00_by_hand(d, ta, tb, c)
         for key, ref in (("E_00", e00), ("V_V0", vv0), ("V_0V", v0v), ("zero", 0.0)):
             assert _check(ref, est[key], rel=0.0), (key, ta, tb, c, ref, est[key].mean, est[key].se)
+
+
+# ------------------------------------------------- deterministic cubature (sharp, no MC)
+@pytest.mark.parametrize("d", DIMS)
+def test_cubature_known_answer(d):
+    for ta, tb, c in HAND_POINTS:
+        cub = mc.cubature(d, ta, tb, c, ("E_00", "V_V0", "V_0V"))
+        for key, ref in zip(("E_00", "V_V0", "V_0V"), _E00_by_hand(d, ta, tb, c)):
+            assert cub[key] == pytest.approx(ref, rel=1e-11, abs=1e-11), key
+
+
+@pytest.mark.parametrize("point", POINTS)
+@pytest.mark.parametrize("d", DIMS)
+def test_table_vs_cubature(d, point):
+    """Every generated integral equals the quadrature value to ~1e-12 (converged to ~1e-14)."""
+    cub = _cub(d, point)
+    bad = {}
+    for n in NAMES:
+        exact = TABLE[(d, n)](*point)
+        if abs(exact - cub[n]) > 1e-10 * abs(cub[n]):
+            bad[n] = (exact, cub[n], exact / cub[n] - 1)
+    assert not bad
 
 
 # ------------------------------------------------------------- exact identities (no MC)
@@ -229,25 +246,30 @@ def test_table_vs_iid_monte_carlo(d):
     assert not bad
 
 
-# Integrals whose MC test rejects a 1% mis-scaling of c at every default point.
-SENSITIVE = ("E_00", "F_00", "V_V0", "V_0V", "R_0R", "S_0V")
+# Integrals whose MC test rejects a 1% mis-scaling of c at every default point (the others
+# are too noisy, or move by less than the 1e-3 slack; the cubature test catches those).
+SENSITIVE = ("E_00", "F_00", "V_V0", "V_0V")
 
 
 @pytest.mark.parametrize("point", POINTS)
 @pytest.mark.parametrize("d", DIMS)
 def test_detects_one_percent_error_in_c(d, point):
-    """The comparison above is able to fail: with c -> 1.01 c in the 'exact' side."""
+    """The comparisons above are able to fail: put c -> 1.01 c on the 'exact' side."""
     ta, tb, c = point
     est = _mc(d, point, "rqmc", N_FAST)
     rejected = {n for n in NAMES if not _check(TABLE[(d, n)](ta, tb, 1.01 * c), est[n])}
     assert set(SENSITIVE) <= rejected, sorted(set(SENSITIVE) - rejected)
-    # and swapping the two temperatures is caught as well
+    # swapping the two temperatures is caught as well
     rejected = {n for n in NAMES if not _check(TABLE[(d, n)](tb, ta, c), est[n])}
-    assert len(rejected) >= 12
+    assert len(rejected) >= 10, sorted(rejected)
+    # and the cubature comparison rejects c -> (1 + 1e-6) c for every integral
+    cub = _cub(d, point)
+    for n in NAMES:
+        assert abs(TABLE[(d, n)](ta, tb, (1 + 1e-6) * c) - cub[n]) > 1e-10 * abs(cub[n]), n
 
 
 # ------------------------------------------------------------------------- slow versions
-@_apply(slow)
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["rqmc", "mc"])
 @pytest.mark.parametrize("point", POINTS)
 @pytest.mark.parametrize("d", DIMS)

@@ -253,3 +253,17 @@ def test_kinetic_module_imports_no_plotting_or_pde():
             "bad = [m for m in ('pde', 'numba', 'matplotlib', 'h5py') if m in sys.modules]; "
             "sys.exit(1 if bad else 0)")
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_figure_script_quick(tmp_path):
+    """scripts/fig_usf.py --quick writes the three PNGs (smoke test)."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "scripts" / "fig_usf.py"
+    spec = importlib.util.spec_from_file_location("fig_usf", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.main(["--quick", "--out", str(tmp_path)]) == 0
+    names = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert names == ["fig11_usf_temperature_ratio.png", "fig12_usf_pressure.png", "fig13_usf_viscosity.png"]

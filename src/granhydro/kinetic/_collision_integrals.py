@@ -6,121 +6,299 @@ phi(v) = (t/pi)^(d/2) exp(-t v^2) on both particles, c = mu_ji (1 + alpha_ij).  
 first letter = psi (E: v^2, F: v^4, V: v, R: traceless vv, S: (ta v^2 - (d+2)/2) v); after
 the underscore, the weight on particle 1 then particle 2 (0: 1, s: Sonine polynomial
 t^2 v^4 - (d+2) t v^2 + d(d+2)/4, V: v, R: traceless vv, S: the S vector at its own t).
+
+GROUPS[(d, group)] evaluates the integrals of one group at once (common subexpressions
+shared; integer powers written as products; works for real and complex arrays).
+TABLE[(d, name)] evaluates one integral.
 """
 
-from numpy import pi, sqrt
+from numpy import sqrt
 
-def E_00_d2(ta, tb, c):
-    return sqrt(ta + tb)*(sqrt(pi)*c**2*(ta + tb)/(ta**(3/2)*tb**(3/2)) - 2*sqrt(pi)*c/(ta**(3/2)*sqrt(tb)))
+pi = 3.141592653589793
 
-def E_s0_d2(ta, tb, c):
-    return sqrt(ta + tb)*((3/4)*sqrt(pi)*c**2*sqrt(tb)/(ta**(3/2)*(ta + tb)) - 1/2*sqrt(pi)*c*sqrt(tb)*(4*ta + 3*tb)/(ta**(3/2)*(ta + tb)**2))
+def cooling_d2(ta, tb, c):
+    """E_00 (d = 2)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = sqrt(pi)*r
+    w1 = 1/((sa*sa*sa)*sb)
+    w2 = (c*c)*w0
+    return (-2*c*w0*w1 + w1*w2 + w2/(sa*(sb*sb*sb)),)
 
-def E_0s_d2(ta, tb, c):
-    return sqrt(ta + tb)*((3/4)*sqrt(pi)*c**2*sqrt(ta)/(tb**(3/2)*(ta + tb)) + (1/2)*sqrt(pi)*c*sqrt(ta)/(sqrt(tb)*(ta + tb)**2))
 
-def F_00_d2(ta, tb, c):
-    return sqrt(ta + tb)*(2*sqrt(pi)*c**4*(ta + tb)**2/(ta**(5/2)*tb**(5/2)) - 8*sqrt(pi)*c**3*(ta + tb)/(ta**(5/2)*tb**(3/2)) + sqrt(pi)*c**2*(4*ta + 13*tb)/(ta**(5/2)*tb**(3/2)) - 2*sqrt(pi)*c*(4*ta + 5*tb)/(ta**(5/2)*sqrt(tb)*(ta + tb)))
+def cooling_sonine_d2(ta, tb, c):
+    """E_s0, E_0s (d = 2)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = sqrt(pi)
+    w1 = c/(r*r*r)
+    w2 = (1/(sa*sa*sa))
+    w3 = (sb*sb*sb)
+    w4 = w0*w1
+    w5 = (c*c)
+    w6 = (1/(r))
+    return ((3/4)*sb*w0*w2*w5*w6 - 3/2*w2*w3*w4 - 2*sb*w0*w1/sa, (3/4)*sa*w0*w5*w6/w3 + (1/2)*sa*w4/sb,)
 
-def F_s0_d2(ta, tb, c):
-    return sqrt(ta + tb)*((15/2)*sqrt(pi)*c**4/(ta**(5/2)*sqrt(tb)) - 6*sqrt(pi)*c**3*(4*ta + 5*tb)/(ta**(5/2)*sqrt(tb)*(ta + tb)) + (3/4)*sqrt(pi)*c**2*(40*ta**2 + 108*ta*tb + 65*tb**2)/(ta**(5/2)*sqrt(tb)*(ta + tb)**2) - 1/2*sqrt(pi)*c*(32*ta**3 + 152*ta**2*tb + 192*ta*tb**2 + 75*tb**3)/(ta**(5/2)*sqrt(tb)*(ta + tb)**3))
 
-def F_0s_d2(ta, tb, c):
-    return sqrt(ta + tb)*((15/2)*sqrt(pi)*c**4/(sqrt(ta)*tb**(5/2)) - 6*sqrt(pi)*c**3/(sqrt(ta)*tb**(3/2)*(ta + tb)) + (3/4)*sqrt(pi)*c**2*(4*ta + tb)/(sqrt(ta)*tb**(3/2)*(ta + tb)**2) + (1/2)*sqrt(pi)*c*(4*ta + tb)/(sqrt(ta)*sqrt(tb)*(ta + tb)**3))
+def fourth_d2(ta, tb, c):
+    """F_00, F_s0, F_0s (d = 2)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = (1/(r))
+    w1 = c*w0
+    w2 = sqrt(pi)
+    w3 = (1/(sa*sa*sa*sa*sa))
+    w4 = w2*w3
+    w5 = sb*w4
+    w6 = (1/(sb))
+    w7 = 8*w6
+    w8 = (1/(sa*sa*sa))
+    w9 = w2*w8
+    w10 = (c*c)
+    w11 = (sb*sb*sb)
+    w12 = (1/(w11))
+    w13 = (c*c*c)
+    w14 = r*w13
+    w15 = (c*c*c*c)
+    w16 = (r*r*r*r*r)
+    w17 = (sb*sb*sb*sb*sb)
+    w18 = (1/(w17))
+    w19 = (1/(sa))
+    w20 = c/w16
+    w21 = w2*w20
+    w22 = sb*w19*w21
+    w23 = sa*w21*w6
+    w24 = (1/(r*r*r))
+    w25 = w0*w13
+    w26 = w10*w24
+    w27 = w19*w2
+    return (4*r*w10*w12*w2*w8 + 13*r*w10*w2*w3*w6 - 10*w1*w5 - w1*w7*w9 - 8*w12*w14*w9 - w14*w4*w7 + 2*w15*w16*w18*w2*w3, (15/2)*r*w15*w2*w3*w6 + 81*sb*w10*w2*w24*w8 + (195/4)*w10*w11*w2*w24*w3 + 30*w10*w19*w2*w24*w6 - 96*w11*w20*w9 - 75/2*w17*w20*w4 - 76*w22 - 16*w23 - 30*w25*w5 - 24*w25*w6*w9, (15/2)*r*w15*w18*w27 + 3*sa*w12*w2*w26 - 6*w12*w25*w27 + (1/2)*w22 + 2*w23 + (3/4)*w26*w27*w6,)
 
-def V_V0_d2(ta, tb, c):
-    return -sqrt(pi)*c*sqrt(ta + tb)/(ta**(3/2)*sqrt(tb))
 
-def V_0V_d2(ta, tb, c):
-    return sqrt(pi)*c*sqrt(ta + tb)/(sqrt(ta)*tb**(3/2))
+def momentum_d2(ta, tb, c):
+    """V_V0, V_0V (d = 2)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = sqrt(pi)*c*r
+    return (-w0/((sa*sa*sa)*sb), w0/(sa*(sb*sb*sb)),)
 
-def R_R0_d2(ta, tb, c):
-    return sqrt(ta + tb)*((3/4)*sqrt(pi)*c**2/(ta**(5/2)*sqrt(tb)) - 1/2*sqrt(pi)*c*(4*ta + 5*tb)/(ta**(5/2)*sqrt(tb)*(ta + tb)))
 
-def R_0R_d2(ta, tb, c):
-    return sqrt(ta + tb)*((3/4)*sqrt(pi)*c**2/(sqrt(ta)*tb**(5/2)) - 1/2*sqrt(pi)*c/(sqrt(ta)*tb**(3/2)*(ta + tb)))
+def viscosity_d2(ta, tb, c):
+    """R_R0, R_0R (d = 2)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = (1/(sa*sa*sa*sa*sa))
+    w1 = sqrt(pi)
+    w2 = c/r
+    w3 = w1*w2
+    w4 = (1/(sb))
+    w5 = (c*c)
+    w6 = (1/(sa))
+    return ((3/4)*r*w0*w1*w4*w5 - 5/2*sb*w0*w3 - 2*w1*w2*w4/(sa*sa*sa), (3/4)*r*w1*w5*w6/(sb*sb*sb*sb*sb) - 1/2*w3*w6/(sb*sb*sb),)
 
-def S_S0_d2(ta, tb, c):
-    return sqrt(ta + tb)*(-3*sqrt(pi)*c**3/(ta**(3/2)*sqrt(tb)) + (3/4)*sqrt(pi)*c**2*(10*ta + 13*tb)/(ta**(3/2)*sqrt(tb)*(ta + tb)) - 1/4*sqrt(pi)*c*(24*ta**2 + 68*ta*tb + 41*tb**2)/(ta**(3/2)*sqrt(tb)*(ta + tb)**2))
 
-def S_0S_d2(ta, tb, c):
-    return sqrt(ta + tb)*(3*sqrt(pi)*c**3*sqrt(ta)/tb**(5/2) - 9/4*sqrt(pi)*c**2*sqrt(ta)/(tb**(3/2)*(ta + tb)) - 3/4*sqrt(pi)*c*sqrt(ta)/(sqrt(tb)*(ta + tb)**2))
+def heat_d2(ta, tb, c):
+    """S_S0, S_0S, S_V0, S_0V (d = 2)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = sqrt(pi)
+    w1 = (1/(sa))
+    w2 = w0*w1
+    w3 = c/(r*r*r)
+    w4 = (1/(sb))
+    w5 = w0*w4
+    w6 = sa*w3*w5
+    w7 = (sb*sb*sb)
+    w8 = (1/(sa*sa*sa))
+    w9 = w0*w8
+    w10 = (c*c)
+    w11 = (1/(r))
+    w12 = (c*c*c)
+    w13 = r*w12
+    w14 = w5*w8
+    w15 = (1/(sb*sb*sb*sb*sb))
+    w16 = (1/(w7))
+    w17 = sa*w0
+    w18 = c*w11
+    w19 = w18*w2*w4
+    w20 = 2*w13
+    w21 = w16*w2
+    w22 = w20*w21
+    return ((39/4)*sb*w0*w10*w11*w8 - 17*sb*w2*w3 + (15/2)*w0*w1*w10*w11*w4 - 3*w13*w14 - 41/4*w3*w7*w9 - 6*w6, 3*r*sa*w0*w12*w15 - 9/4*w10*w11*w16*w17 - 3/4*w6, 2*r*w0*w1*w10*w16 + (13/2)*r*w0*w10*w4*w8 - 11/2*sb*w18*w9 - w14*w20 - 4*w19 - w22, -9/2*r*w10*w21 + w15*w17*w20 + (3/2)*w19 + w22,)
 
-def S_V0_d2(ta, tb, c):
-    return sqrt(ta + tb)*(-2*sqrt(pi)*c**3*(ta + tb)/(ta**(3/2)*tb**(3/2)) + (1/2)*sqrt(pi)*c**2*(4*ta + 13*tb)/(ta**(3/2)*tb**(3/2)) - 1/2*sqrt(pi)*c*(8*ta + 11*tb)/(ta**(3/2)*sqrt(tb)*(ta + tb)))
 
-def S_0V_d2(ta, tb, c):
-    return sqrt(ta + tb)*(2*sqrt(pi)*c**3*(ta + tb)/(sqrt(ta)*tb**(5/2)) - 9/2*sqrt(pi)*c**2/(sqrt(ta)*tb**(3/2)) + (3/2)*sqrt(pi)*c/(sqrt(ta)*sqrt(tb)*(ta + tb)))
+def cooling_d3(ta, tb, c):
+    """E_00 (d = 3)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = sqrt(pi)*r
+    w1 = w0/((sa*sa*sa)*sb)
+    w2 = 2*(c*c)
+    return (-4*c*w1 + w1*w2 + w0*w2/(sa*(sb*sb*sb)),)
 
-def E_00_d3(ta, tb, c):
-    return sqrt(ta + tb)*(2*sqrt(pi)*c**2*(ta + tb)/(ta**(3/2)*tb**(3/2)) - 4*sqrt(pi)*c/(ta**(3/2)*sqrt(tb)))
 
-def E_s0_d3(ta, tb, c):
-    return sqrt(ta + tb)*((3/2)*sqrt(pi)*c**2*sqrt(tb)/(ta**(3/2)*(ta + tb)) - sqrt(pi)*c*sqrt(tb)*(4*ta + 3*tb)/(ta**(3/2)*(ta + tb)**2))
+def cooling_sonine_d3(ta, tb, c):
+    """E_s0, E_0s (d = 3)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = sqrt(pi)
+    w1 = c/(r*r*r)
+    w2 = w0*w1
+    w3 = (1/(sa*sa*sa))
+    w4 = (sb*sb*sb)
+    w5 = (c*c)
+    w6 = (1/(r))
+    w7 = sa*w0
+    return ((3/2)*sb*w0*w3*w5*w6 - 3*w2*w3*w4 - 4*sb*w2/sa, (3/2)*w5*w6*w7/w4 + w1*w7/sb,)
 
-def E_0s_d3(ta, tb, c):
-    return sqrt(ta + tb)*((3/2)*sqrt(pi)*c**2*sqrt(ta)/(tb**(3/2)*(ta + tb)) + sqrt(pi)*c*sqrt(ta)/(sqrt(tb)*(ta + tb)**2))
 
-def F_00_d3(ta, tb, c):
-    return sqrt(ta + tb)*(4*sqrt(pi)*c**4*(ta + tb)**2/(ta**(5/2)*tb**(5/2)) - 16*sqrt(pi)*c**3*(ta + tb)/(ta**(5/2)*tb**(3/2)) + 2*sqrt(pi)*c**2*(5*ta + 14*tb)/(ta**(5/2)*tb**(3/2)) - 4*sqrt(pi)*c*(5*ta + 6*tb)/(ta**(5/2)*sqrt(tb)*(ta + tb)))
+def fourth_d3(ta, tb, c):
+    """F_00, F_s0, F_0s (d = 3)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = (1/(r))
+    w1 = c*w0
+    w2 = sqrt(pi)
+    w3 = (1/(sa*sa*sa*sa*sa))
+    w4 = w2*w3
+    w5 = sb*w4
+    w6 = (1/(sb))
+    w7 = (1/(sa*sa*sa))
+    w8 = w2*w7
+    w9 = w6*w8
+    w10 = (c*c)
+    w11 = (sb*sb*sb)
+    w12 = (1/(w11))
+    w13 = (c*c*c)
+    w14 = 16*r*w13
+    w15 = (c*c*c*c)
+    w16 = (r*r*r*r*r)
+    w17 = (sb*sb*sb*sb*sb)
+    w18 = (1/(w17))
+    w19 = (1/(sa))
+    w20 = c/w16
+    w21 = w2*w20
+    w22 = sb*w19*w21
+    w23 = sa*w21*w6
+    w24 = (1/(r*r*r))
+    w25 = w0*w13
+    w26 = w10*w24
+    w27 = w19*w2
+    return (10*r*w10*w12*w2*w7 + 28*r*w10*w2*w3*w6 - 24*w1*w5 - 20*w1*w9 - w12*w14*w8 - w14*w4*w6 + 4*w15*w16*w18*w2*w3, 15*r*w15*w2*w3*w6 + (351/2)*sb*w10*w2*w24*w7 + 105*w10*w11*w2*w24*w3 + 66*w10*w19*w2*w24*w6 - 231*w11*w20*w8 - 90*w17*w20*w4 - 184*w22 - 40*w23 - 60*w25*w5 - 48*w25*w9, 15*r*w15*w18*w27 + (15/2)*sa*w12*w2*w26 - 12*w12*w25*w27 + 2*w22 + 5*w23 + 3*w26*w27*w6,)
 
-def F_s0_d3(ta, tb, c):
-    return sqrt(ta + tb)*(15*sqrt(pi)*c**4/(ta**(5/2)*sqrt(tb)) - 12*sqrt(pi)*c**3*(4*ta + 5*tb)/(ta**(5/2)*sqrt(tb)*(ta + tb)) + (3/2)*sqrt(pi)*c**2*(4*ta + 7*tb)*(11*ta + 10*tb)/(ta**(5/2)*sqrt(tb)*(ta + tb)**2) - sqrt(pi)*c*(40*ta**3 + 184*ta**2*tb + 231*ta*tb**2 + 90*tb**3)/(ta**(5/2)*sqrt(tb)*(ta + tb)**3))
 
-def F_0s_d3(ta, tb, c):
-    return sqrt(ta + tb)*(15*sqrt(pi)*c**4/(sqrt(ta)*tb**(5/2)) - 12*sqrt(pi)*c**3/(sqrt(ta)*tb**(3/2)*(ta + tb)) + (3/2)*sqrt(pi)*c**2*(5*ta + 2*tb)/(sqrt(ta)*tb**(3/2)*(ta + tb)**2) + sqrt(pi)*c*(5*ta + 2*tb)/(sqrt(ta)*sqrt(tb)*(ta + tb)**3))
+def momentum_d3(ta, tb, c):
+    """V_V0, V_0V (d = 3)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = 2*sqrt(pi)*c*r
+    return (-w0/((sa*sa*sa)*sb), w0/(sa*(sb*sb*sb)),)
 
-def V_V0_d3(ta, tb, c):
-    return -2*sqrt(pi)*c*sqrt(ta + tb)/(ta**(3/2)*sqrt(tb))
 
-def V_0V_d3(ta, tb, c):
-    return 2*sqrt(pi)*c*sqrt(ta + tb)/(sqrt(ta)*tb**(3/2))
+def viscosity_d3(ta, tb, c):
+    """R_R0, R_0R (d = 3)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = sqrt(pi)
+    w1 = (1/(sa*sa*sa*sa*sa))
+    w2 = c/r
+    w3 = (1/(sb))
+    w4 = w0*w2
+    w5 = (c*c)
+    w6 = (1/(sa))
+    return (2*r*w0*w1*w3*w5 - 8*sb*w0*w1*w2 - 20/3*w3*w4/(sa*sa*sa), 2*r*w0*w5*w6/(sb*sb*sb*sb*sb) - 4/3*w4*w6/(sb*sb*sb),)
 
-def R_R0_d3(ta, tb, c):
-    return sqrt(ta + tb)*(2*sqrt(pi)*c**2/(ta**(5/2)*sqrt(tb)) - 4/3*sqrt(pi)*c*(5*ta + 6*tb)/(ta**(5/2)*sqrt(tb)*(ta + tb)))
 
-def R_0R_d3(ta, tb, c):
-    return sqrt(ta + tb)*(2*sqrt(pi)*c**2/(sqrt(ta)*tb**(5/2)) - 4/3*sqrt(pi)*c/(sqrt(ta)*tb**(3/2)*(ta + tb)))
+def heat_d3(ta, tb, c):
+    """S_S0, S_0S, S_V0, S_0V (d = 3)."""
+    sa = sqrt(ta)
+    sb = sqrt(tb)
+    r = sqrt(ta + tb)
+    w0 = (1/(sa))
+    w1 = sqrt(pi)
+    w2 = sb*w1
+    w3 = c/(r*r*r)
+    w4 = (1/(sb))
+    w5 = w1*w4
+    w6 = sa*w3*w5
+    w7 = (1/(sa*sa*sa))
+    w8 = (sb*sb*sb)
+    w9 = (c*c)
+    w10 = (1/(r))
+    w11 = (c*c*c)
+    w12 = r*w11
+    w13 = w5*w7
+    w14 = (1/(sb*sb*sb*sb*sb))
+    w15 = (1/(w8))
+    w16 = sa*w1
+    w17 = c*w10
+    w18 = w0*w17*w5
+    w19 = 4*w12
+    w20 = w0*w1*w15
+    w21 = w19*w20
+    return (21*sb*w1*w10*w7*w9 + (33/2)*w0*w1*w10*w4*w9 - 41*w0*w2*w3 - 49/2*w1*w3*w7*w8 - 6*w12*w13 - 15*w6, 6*r*sa*w1*w11*w14 - 9/2*w10*w15*w16*w9 - 3/2*w6, 5*r*w0*w1*w15*w9 + 14*r*w1*w4*w7*w9 - w13*w19 - 13*w17*w2*w7 - 10*w18 - w21, -9*r*w20*w9 + w14*w16*w19 + 3*w18 + w21,)
 
-def S_S0_d3(ta, tb, c):
-    return sqrt(ta + tb)*(-6*sqrt(pi)*c**3/(ta**(3/2)*sqrt(tb)) + (3/2)*sqrt(pi)*c**2*(11*ta + 14*tb)/(ta**(3/2)*sqrt(tb)*(ta + tb)) - 1/2*sqrt(pi)*c*(30*ta**2 + 82*ta*tb + 49*tb**2)/(ta**(3/2)*sqrt(tb)*(ta + tb)**2))
 
-def S_0S_d3(ta, tb, c):
-    return sqrt(ta + tb)*(6*sqrt(pi)*c**3*sqrt(ta)/tb**(5/2) - 9/2*sqrt(pi)*c**2*sqrt(ta)/(tb**(3/2)*(ta + tb)) - 3/2*sqrt(pi)*c*sqrt(ta)/(sqrt(tb)*(ta + tb)**2))
+GROUP_NAMES = {'cooling': ('E_00',), 'cooling_sonine': ('E_s0', 'E_0s'), 'fourth': ('F_00', 'F_s0', 'F_0s'), 'momentum': ('V_V0', 'V_0V'), 'viscosity': ('R_R0', 'R_0R'), 'heat': ('S_S0', 'S_0S', 'S_V0', 'S_0V')}
 
-def S_V0_d3(ta, tb, c):
-    return sqrt(ta + tb)*(-4*sqrt(pi)*c**3*(ta + tb)/(ta**(3/2)*tb**(3/2)) + sqrt(pi)*c**2*(5*ta + 14*tb)/(ta**(3/2)*tb**(3/2)) - sqrt(pi)*c*(10*ta + 13*tb)/(ta**(3/2)*sqrt(tb)*(ta + tb)))
+GROUPS = {
+    (2, 'cooling'): cooling_d2,
+    (2, 'cooling_sonine'): cooling_sonine_d2,
+    (2, 'fourth'): fourth_d2,
+    (2, 'momentum'): momentum_d2,
+    (2, 'viscosity'): viscosity_d2,
+    (2, 'heat'): heat_d2,
+    (3, 'cooling'): cooling_d3,
+    (3, 'cooling_sonine'): cooling_sonine_d3,
+    (3, 'fourth'): fourth_d3,
+    (3, 'momentum'): momentum_d3,
+    (3, 'viscosity'): viscosity_d3,
+    (3, 'heat'): heat_d3,
+}
 
-def S_0V_d3(ta, tb, c):
-    return sqrt(ta + tb)*(4*sqrt(pi)*c**3*(ta + tb)/(sqrt(ta)*tb**(5/2)) - 9*sqrt(pi)*c**2/(sqrt(ta)*tb**(3/2)) + 3*sqrt(pi)*c/(sqrt(ta)*sqrt(tb)*(ta + tb)))
+
+def _single(group, k):
+    return lambda ta, tb, c: group(ta, tb, c)[k]
+
 
 TABLE = {
-    (2, 'E_00'): E_00_d2,
-    (2, 'E_s0'): E_s0_d2,
-    (2, 'E_0s'): E_0s_d2,
-    (2, 'F_00'): F_00_d2,
-    (2, 'F_s0'): F_s0_d2,
-    (2, 'F_0s'): F_0s_d2,
-    (2, 'V_V0'): V_V0_d2,
-    (2, 'V_0V'): V_0V_d2,
-    (2, 'R_R0'): R_R0_d2,
-    (2, 'R_0R'): R_0R_d2,
-    (2, 'S_S0'): S_S0_d2,
-    (2, 'S_0S'): S_0S_d2,
-    (2, 'S_V0'): S_V0_d2,
-    (2, 'S_0V'): S_0V_d2,
-    (3, 'E_00'): E_00_d3,
-    (3, 'E_s0'): E_s0_d3,
-    (3, 'E_0s'): E_0s_d3,
-    (3, 'F_00'): F_00_d3,
-    (3, 'F_s0'): F_s0_d3,
-    (3, 'F_0s'): F_0s_d3,
-    (3, 'V_V0'): V_V0_d3,
-    (3, 'V_0V'): V_0V_d3,
-    (3, 'R_R0'): R_R0_d3,
-    (3, 'R_0R'): R_0R_d3,
-    (3, 'S_S0'): S_S0_d3,
-    (3, 'S_0S'): S_0S_d3,
-    (3, 'S_V0'): S_V0_d3,
-    (3, 'S_0V'): S_0V_d3,
+    (2, 'E_00'): _single(cooling_d2, 0),
+    (2, 'E_s0'): _single(cooling_sonine_d2, 0),
+    (2, 'E_0s'): _single(cooling_sonine_d2, 1),
+    (2, 'F_00'): _single(fourth_d2, 0),
+    (2, 'F_s0'): _single(fourth_d2, 1),
+    (2, 'F_0s'): _single(fourth_d2, 2),
+    (2, 'V_V0'): _single(momentum_d2, 0),
+    (2, 'V_0V'): _single(momentum_d2, 1),
+    (2, 'R_R0'): _single(viscosity_d2, 0),
+    (2, 'R_0R'): _single(viscosity_d2, 1),
+    (2, 'S_S0'): _single(heat_d2, 0),
+    (2, 'S_0S'): _single(heat_d2, 1),
+    (2, 'S_V0'): _single(heat_d2, 2),
+    (2, 'S_0V'): _single(heat_d2, 3),
+    (3, 'E_00'): _single(cooling_d3, 0),
+    (3, 'E_s0'): _single(cooling_sonine_d3, 0),
+    (3, 'E_0s'): _single(cooling_sonine_d3, 1),
+    (3, 'F_00'): _single(fourth_d3, 0),
+    (3, 'F_s0'): _single(fourth_d3, 1),
+    (3, 'F_0s'): _single(fourth_d3, 2),
+    (3, 'V_V0'): _single(momentum_d3, 0),
+    (3, 'V_0V'): _single(momentum_d3, 1),
+    (3, 'R_R0'): _single(viscosity_d3, 0),
+    (3, 'R_0R'): _single(viscosity_d3, 1),
+    (3, 'S_S0'): _single(heat_d3, 0),
+    (3, 'S_0S'): _single(heat_d3, 1),
+    (3, 'S_V0'): _single(heat_d3, 2),
+    (3, 'S_0V'): _single(heat_d3, 3),
 }

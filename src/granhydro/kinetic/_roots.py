@@ -11,53 +11,55 @@ class RootError(ArithmeticError):
     """No sign change found for the temperature-ratio condition."""
 
 
-def bracketed_root(func, shape, start=1.0, max_abs=60.0, xtol=1e-13, maxiter=200):
-    """Root of an increasing-through-zero function ``func(t)`` (t arrays of ``shape``).
+def bracketed_root(func, n: int, start=1.0, max_abs=64.0, xtol=1e-14, maxiter=100):
+    """Roots of ``n`` increasing-through-zero scalar functions, evaluated together.
 
-    Widens [-start, start] by doubling until the sign changes (up to |t| = max_abs), then
-    iterates the Illinois method on every point at once.  Returns (t, ok) where ok marks the
-    points with a sign change; points without one are left as NaN.
+    ``func(t, idx)`` returns f_k(t) for the points k in the index array ``idx`` (t has the
+    shape of idx): only unconverged points are re-evaluated.  The bracket [-start, start]
+    is doubled where needed (up to |t| = max_abs), then Illinois steps run until the step or the
+    bracket width is below xtol (1 + |t|).  Returns (t, ok); points without a sign change are NaN.
     """
-    lo = np.full(shape, -start)
-    hi = np.full(shape, start)
-    flo = func(lo)
-    fhi = func(hi)
+    all_idx = np.arange(n)
+    lo = np.full(n, -start)
+    hi = np.full(n, start)
+    flo = func(lo, all_idx)
+    fhi = func(hi, all_idx)
     width = start
-    while True:
-        bad = np.sign(flo) == np.sign(fhi)
-        bad &= ~((flo == 0) | (fhi == 0))
-        if not bad.any() or width >= max_abs:
-            break
+    need = np.nonzero((np.sign(flo) == np.sign(fhi)) & (flo != 0) & (fhi != 0))[0]
+    while need.size and width < max_abs:
         width *= 2.0
-        lo = np.where(bad, -width, lo)
-        hi = np.where(bad, width, hi)
-        flo = np.where(bad, func(lo), flo)  # evaluated everywhere: vectorised, simple
-        fhi = np.where(bad, func(hi), fhi)
-    ok = ~bad
-    # orient so that f(lo) < 0 < f(hi)
-    swap = flo > fhi
+        lo[need], hi[need] = -width, width
+        flo[need] = func(lo[need], need)
+        fhi[need] = func(hi[need], need)
+        sub = (np.sign(flo[need]) == np.sign(fhi[need])) & (flo[need] != 0) & (fhi[need] != 0)
+        need = need[sub]
+    ok = np.ones(n, dtype=bool)
+    ok[need] = False
+    swap = flo > fhi  # orient so that f(lo) < 0 < f(hi)
     lo, hi = np.where(swap, hi, lo), np.where(swap, lo, hi)
     flo, fhi = np.where(swap, fhi, flo), np.where(swap, flo, fhi)
-    side = np.zeros(shape, dtype=int)
     t = np.where(flo == 0, lo, np.where(fhi == 0, hi, 0.5 * (lo + hi)))
-    done = (flo == 0) | (fhi == 0) | ~ok
+    side = np.zeros(n, dtype=np.int8)
+    active = np.nonzero(ok & (flo != 0) & (fhi != 0))[0]
     for _ in range(maxiter):
-        denom = fhi - flo
-        t_new = np.where(denom != 0, (lo * fhi - hi * flo) / np.where(denom != 0, denom, 1.0), 0.5 * (lo + hi))
-        t_new = np.clip(t_new, np.minimum(lo, hi), np.maximum(lo, hi))
-        t = np.where(done, t, t_new)
-        f = func(t)
-        neg = f < 0
-        # replace lo where f<0, hi where f>0; Illinois halving of the retained end
-        flo_new = np.where(neg, f, np.where(side == 1, 0.5 * flo, flo))
-        fhi_new = np.where(~neg, f, np.where(side == -1, 0.5 * fhi, fhi))
-        lo = np.where(done, lo, np.where(neg, t, lo))
-        hi = np.where(done, hi, np.where(neg, hi, t))
-        flo = np.where(done, flo, flo_new)
-        fhi = np.where(done, fhi, fhi_new)
-        side = np.where(neg, -1, 1)
-        done |= (np.abs(hi - lo) < xtol * (1.0 + np.abs(t))) | (f == 0)
-        if done.all():
+        if not active.size:
             break
+        a, b, fa, fb = lo[active], hi[active], flo[active], fhi[active]
+        tn = (a * fb - b * fa) / (fb - fa)
+        tn = np.where(np.isfinite(tn) & (tn > a) & (tn < b), tn, 0.5 * (a + b))
+        f = func(tn, active)
+        neg = f < 0
+        sd = side[active]
+        # Illinois: halve the retained end's value when the same end is replaced twice running
+        fa_new = np.where(neg, f, np.where(sd == 1, 0.5 * fa, fa))
+        fb_new = np.where(neg, np.where(sd == -1, 0.5 * fb, fb), f)
+        lo[active] = np.where(neg, tn, a)
+        hi[active] = np.where(neg, b, tn)
+        flo[active], fhi[active] = fa_new, fb_new
+        side[active] = np.where(neg, -1, 1)
+        step = np.abs(tn - t[active])
+        t[active] = tn
+        conv = (step < xtol * (1.0 + np.abs(tn))) | (hi[active] - lo[active] < xtol * (1.0 + np.abs(tn))) | (f == 0)
+        active = active[~conv]
     t = np.where(ok, t, np.nan)
     return t, ok

@@ -14,11 +14,13 @@ Species-i operators (Eqs. 4.n3-4.n4):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._collision_integrals import TABLE
+from ._collision_integrals import GROUP_NAMES, GROUPS
+
+_WHERE = {n: (g, k) for g, names in GROUP_NAMES.items() for k, n in enumerate(names)}
 
 __all__ = ["Pairs", "pairs", "cooling_rates", "fourth_moments", "nu_D", "tau_matrix", "heat_matrices"]
 
@@ -33,10 +35,15 @@ class Pairs:
     theta: tuple  # (theta_1, theta_2)
     c: tuple  # ((c_11, c_12), (c_21, c_22)), c_ij = mu_ji (1 + alpha_ij)
     w: tuple  # ((sig_11^(d-1), sig_12^(d-1)), (.., sig_22^(d-1)))
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def K(self, name: str, i: int, j: int):
-        """K[name](theta_i, theta_j, c_ij)."""
-        return TABLE[(self.dim, name)](self.theta[i], self.theta[j], self.c[i][j])
+        """K[name](theta_i, theta_j, c_ij); integrals of one group are evaluated together, once."""
+        group, k = _WHERE[name]
+        key = (group, i, j)
+        if key not in self._cache:
+            self._cache[key] = GROUPS[(self.dim, group)](self.theta[i], self.theta[j], self.c[i][j])
+        return self._cache[key][k]
 
 
 def pairs(dim, x_1, mu_12, sigma_1, sigma_2, alpha_11, alpha_22, alpha_12, gamma_1, gamma_2) -> Pairs:
@@ -59,12 +66,12 @@ def _other(i: int) -> int:
     return 1 - i
 
 
-def cooling_rates(P: Pairs, c_1=0.0, c_2=0.0):
+def cooling_rates(P: Pairs, sonine: bool = True):
     """Partial cooling rates zeta_i* = zeta_i/nu0 (Eq. 2.7.1) to first order in the cumulants.
 
     Maxwellian part (c = 0) is Eq. (3.7.1).  With the Sonine form (3.4) of Phi_i (erratum:
     theta_i^2 v*^4), zeta_i = zeta_i^0 + sum_k Z_ik c_k; returns (zeta_1^0, zeta_2^0, Z) with
-    Z a 2x2 nested tuple, so that callers can build the cumulant equations.
+    Z a 2x2 nested tuple (None when ``sonine`` is False), for the cumulant equations.
     """
     d = P.dim
     zeta0 = []
@@ -75,10 +82,12 @@ def cooling_rates(P: Pairs, c_1=0.0, c_2=0.0):
         self_ = P.x[i] * P.w[i][i]
         cross = P.x[j] * P.w[i][j]
         zeta0.append(pre * (self_ * P.K("E_00", i, i) + cross * P.K("E_00", i, j)))
+        if not sonine:
+            continue
         Zii = pre * 0.25 * (self_ * (P.K("E_s0", i, i) + P.K("E_0s", i, i)) + cross * P.K("E_s0", i, j))
         Zij = pre * 0.25 * cross * P.K("E_0s", i, j)
         Z.append((Zii, Zij) if i == 0 else (Zij, Zii))
-    return zeta0[0], zeta0[1], (Z[0], Z[1])
+    return zeta0[0], zeta0[1], ((Z[0], Z[1]) if sonine else None)
 
 
 def fourth_moments(P: Pairs):

@@ -46,7 +46,29 @@ def _check_options(driving: str, approximation: str) -> None:
         raise ParameterError(f"approximation must be one of {', '.join(APPROXIMATIONS)}, got {approximation!r}")
 
 
-def _local(mix: Mixture, x_1, t, driving: str, approximation: str) -> dict:
+@dataclass(frozen=True)
+class _Par:
+    """Flattened mixture arrays (so that the root finder can evaluate subsets)."""
+
+    dim: int
+    mu_12: np.ndarray
+    sigma_1: np.ndarray
+    sigma_2: np.ndarray
+    alpha_11: np.ndarray
+    alpha_22: np.ndarray
+    alpha_12: np.ndarray
+
+    @classmethod
+    def of(cls, mix: Mixture) -> "_Par":
+        return cls(mix.dim, *(np.ravel(a) for a in (mix.mu_12, mix.sigma_1, mix.sigma_2, mix.alpha_11,
+                                                    mix.alpha_22, mix.alpha_12)))
+
+    def take(self, idx) -> "_Par":
+        return _Par(self.dim, self.mu_12[idx], self.sigma_1[idx], self.sigma_2[idx], self.alpha_11[idx],
+                    self.alpha_22[idx], self.alpha_12[idx])
+
+
+def _local(mix: _Par, x_1, t, driving: str, approximation: str) -> dict:
     """Explicit state functions at composition x_1 and ln(gamma) = t (complex-safe)."""
     gamma = np.exp(t)
     x_2 = 1.0 - x_1
@@ -55,7 +77,7 @@ def _local(mix: Mixture, x_1, t, driving: str, approximation: str) -> dict:
     P = collision.pairs(
         mix.dim, x_1, mix.mu_12, mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22, mix.alpha_12, gamma_1, gamma_2
     )
-    z1, z2, Z = collision.cooling_rates(P)
+    z1, z2, Z = collision.cooling_rates(P, sonine=approximation == "sonine")
     c1 = c2 = 0.0 * z1
     if approximation == "sonine":
         d = mix.dim
@@ -126,20 +148,22 @@ def homogeneous_state(mixture: Mixture, driving: str = "free", approximation: st
     """
     _check_options(driving, approximation)
     mix = mixture
-    x = mix.x_1
+    shape = mix.shape
+    par = _Par.of(mix)
+    x = np.ravel(mix.x_1)
 
-    def cond(t):
-        return _local(mix, x, t, driving, approximation)["F"]
+    def cond(t, idx):
+        return _local(par.take(idx), x[idx], t, driving, approximation)["F"]
 
-    t, ok = bracketed_root(cond, mix.shape)
+    t, ok = bracketed_root(cond, x.size)
     if not np.all(ok):
-        bad = np.argwhere(~ok)[0] if np.ndim(ok) else ()
-        pick = {k: float(np.asarray(v)[tuple(bad)]) for k, v in mix.as_dict().items() if k != "dim"}
-        raise RootError(f"no temperature ratio found (|ln T1/T2| < 60) for dim={mix.dim}, {pick}")
-    s = _local(mix, x, t, driving, approximation)
+        bad = int(np.argmin(ok))
+        pick = {k: float(np.ravel(np.broadcast_to(v, shape))[bad]) for k, v in mix.as_dict().items() if k != "dim"}
+        raise RootError(f"no temperature ratio found (|ln T1/T2| < 64) for dim={mix.dim}, {pick}")
+    s = _local(par, x, t, driving, approximation)
     # complex-step partial derivatives of the explicit functions, then chain along F = 0
-    sx = _local(mix, x + 1j * _H, t + 0j, driving, approximation)
-    st = _local(mix, x + 0j, t + 1j * _H, driving, approximation)
+    sx = _local(par, x + 1j * _H, t + 0j, driving, approximation)
+    st = _local(par, x + 0j, t + 1j * _H, driving, approximation)
 
     def dx(key):
         return np.imag(sx[key]) / _H
@@ -149,22 +173,27 @@ def homogeneous_state(mixture: Mixture, driving: str = "free", approximation: st
 
     dt_dx = -dx("F") / dt("F")
     total = {k: dx(k) + dt_dx * dt(k) for k in ("zeta", "c_1", "c_2")}
-    with np.errstate(all="ignore"):
-        return HomogeneousState(
-            mixture=mix,
-            driving=driving,
-            approximation=approximation,
-            temperature_ratio=s["gamma"],
-            gamma_1=s["gamma_1"],
-            gamma_2=s["gamma_2"],
-            zeta_star=s["zeta"],
-            zeta_1_star=s["zeta_1"],
-            zeta_2_star=s["zeta_2"],
-            c_1=np.broadcast_to(s["c_1"], mix.shape).copy(),
-            c_2=np.broadcast_to(s["c_2"], mix.shape).copy(),
-            dgamma_dx1=s["gamma"] * dt_dx,
-            dzeta_star_dx1=total["zeta"],
-            dc_1_dx1=np.broadcast_to(total["c_1"], mix.shape).copy(),
-            dc_2_dx1=np.broadcast_to(total["c_2"], mix.shape).copy(),
-            pairs=s["pairs"],
-        )
+
+    def shaped(a):
+        return np.reshape(np.broadcast_to(a, x.shape), shape).copy()
+
+    P = collision.pairs(mix.dim, mix.x_1, mix.mu_12, mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22,
+                        mix.alpha_12, shaped(s["gamma_1"]), shaped(s["gamma_2"]))
+    return HomogeneousState(
+        mixture=mix,
+        driving=driving,
+        approximation=approximation,
+        temperature_ratio=shaped(s["gamma"]),
+        gamma_1=shaped(s["gamma_1"]),
+        gamma_2=shaped(s["gamma_2"]),
+        zeta_star=shaped(s["zeta"]),
+        zeta_1_star=shaped(s["zeta_1"]),
+        zeta_2_star=shaped(s["zeta_2"]),
+        c_1=shaped(s["c_1"]),
+        c_2=shaped(s["c_2"]),
+        dgamma_dx1=shaped(s["gamma"] * dt_dx),
+        dzeta_star_dx1=shaped(total["zeta"]),
+        dc_1_dx1=shaped(total["c_1"]),
+        dc_2_dx1=shaped(total["c_2"]),
+        pairs=P,
+    )
