@@ -11,24 +11,26 @@ class RootError(ArithmeticError):
     """No sign change found for the temperature-ratio condition."""
 
 
-def bracketed_root(func, n: int, start=1.0, max_abs=64.0, xtol=1e-14, maxiter=100):
+def bracketed_root(func, n: int, center=0.0, start=1.0, max_abs=64.0, xtol=1e-14, maxiter=100):
     """Roots of ``n`` increasing-through-zero scalar functions, evaluated together.
 
     ``func(t, idx)`` returns f_k(t) for the points k in the index array ``idx`` (t has the
-    shape of idx): only unconverged points are re-evaluated.  The bracket [-start, start]
-    is doubled where needed (up to |t| = max_abs), then Illinois steps run until the step or the
+    shape of idx): only unconverged points are re-evaluated.  The bracket
+    center +- start is doubled where needed (half-width up to max_abs), so the sign change
+    nearest to ``center`` is found first, then Illinois steps run until the step or the
     bracket width is below xtol (1 + |t|).  Returns (t, ok); points without a sign change are NaN.
     """
     all_idx = np.arange(n)
-    lo = np.full(n, -start)
-    hi = np.full(n, start)
+    center = np.broadcast_to(np.asarray(center, dtype=float), (n,)).copy()
+    lo = center - start
+    hi = center + start
     flo = func(lo, all_idx)
     fhi = func(hi, all_idx)
     width = start
     need = np.nonzero((np.sign(flo) == np.sign(fhi)) & (flo != 0) & (fhi != 0))[0]
     while need.size and width < max_abs:
         width *= 2.0
-        lo[need], hi[need] = -width, width
+        lo[need], hi[need] = center[need] - width, center[need] + width
         flo[need] = func(lo[need], need)
         fhi[need] = func(hi[need], need)
         sub = (np.sign(flo[need]) == np.sign(fhi[need])) & (flo[need] != 0) & (fhi[need] != 0)

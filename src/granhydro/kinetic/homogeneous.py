@@ -155,7 +155,17 @@ def homogeneous_state(mixture: Mixture, driving: str = "free", approximation: st
     def cond(t, idx):
         return _local(par.take(idx), x[idx], t, driving, approximation)["F"]
 
-    t, ok = bracketed_root(cond, x.size)
+    if approximation == "sonine":
+        # the cumulant-corrected condition can have spurious far roots and poles (where the
+        # linear cumulant system turns singular): follow the branch that continues the
+        # Maxwellian root, i.e. the sign change nearest to it
+        def cond_m(t, idx):
+            return _local(par.take(idx), x[idx], t, driving, "maxwellian")["F"]
+
+        t_m, ok = bracketed_root(cond_m, x.size)
+        t, ok = bracketed_root(cond, x.size, center=np.where(ok, t_m, 0.0), start=0.125)
+    else:
+        t, ok = bracketed_root(cond, x.size)
     if not np.all(ok):
         bad = int(np.argmin(ok))
         pick = {k: float(np.ravel(np.broadcast_to(v, shape))[bad]) for k, v in mix.as_dict().items() if k != "dim"}
