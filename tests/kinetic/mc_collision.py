@@ -26,6 +26,9 @@ A second sampler, ``method="rqmc"``, draws the same distributions from scrambled
 per batch.  It is unbiased like plain MC and typically 3-10x more accurate for the smooth
 integrands; it also checks the iid sigma sampler against a differently built one.
 
+``cubature`` evaluates the same K deterministically (Gauss quadrature in centre-of-mass
+variables, ~1e-14) as a sharp check of what MC can only resolve to a few percent.
+
 Errors are batch-mean standard errors (std of the batch means / sqrt(n_batches)); batches are
 independent, so these are honest for both methods.
 """

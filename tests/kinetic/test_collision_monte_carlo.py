@@ -41,9 +41,10 @@ from granhydro.kinetic._collision_integrals import TABLE  # noqa: E402
 DIMS = (2, 3)
 POINTS = ((1.3, 0.6, 0.9), (0.5, 2.0, 1.3), (2.4, 0.7, 1.1))  # (ta, tb, c), ta != tb
 NAMES = sorted({name for (_, name) in TABLE})
-N_FAST = 2**20  # per point, shared by all 14 integrands: ~1.5 s per point
+N_FAST = 2**20  # per (d, point), shared by all 14 integrands: ~0.7 s (2D), ~1 s (3D)
 N_SLOW = 2**23
 REL = 1e-3
+
 
 @functools.lru_cache(maxsize=None)
 def _mc(d, point, method, n, seed=20240611):

@@ -156,7 +156,7 @@ def test_cooling_rates_and_nu_D_closed_forms(dim):
     st = homogeneous_state(m, "stochastic")
     P = st.pairs
     K = m.K_d
-    th = P.theta
+    th = (P.th1, P.th2)
     mu = ((0.5, m.mu_21), (m.mu_12, 0.5))  # mu_ji indexed [i][j]
     sig = ((m.sigma_1, 1.0), (1.0, m.sigma_2))
     alpha = ((m.alpha_11, m.alpha_12), (m.alpha_12, m.alpha_22))
@@ -178,13 +178,14 @@ def test_tau_closed_forms(dim):
     """Viscosity frequencies against the d-dimensional closed forms (scheme notes Sec. 3)."""
     m = Mixture(dim, 0.4, 1.8, 0.6, 0.9, 0.7, 0.55)
     P = homogeneous_state(m).pairs
-    th, x = P.theta, P.x
+    th, x = (P.th1, P.th2), (P.x1, P.x2)
     Pd = 2 * math.pi ** ((dim - 1) / 2) / (dim * (dim + 2) * math.gamma(dim / 2))
     mu = ((0.5, m.mu_21), (m.mu_12, 0.5))
     muij = ((0.5, m.mu_12), (m.mu_21, 0.5))
     sig = ((m.sigma_1, 1.0), (1.0, m.sigma_2))
     al = ((m.alpha_11, m.alpha_12), (m.alpha_12, m.alpha_22))
-    tau = collision.tau_matrix(P)
+    t11, t12, t21, t22 = collision.tau_matrix(P)
+    tau = ((t11, t12), (t21, t22))
     for i in (0, 1):
         j = 1 - i
         s = th[i] + th[j]
@@ -205,19 +206,17 @@ def test_heat_frequency_identity():
     for dim in (2, 3):
         m = Mixture(dim, 2.0, 1.5, 0.7, 0.8, 0.75, 0.4)
         base = homogeneous_state(m).pairs
-        from granhydro.kinetic.collision import Pairs
 
-        def omega12(theta_2):
-            P = Pairs(dim, base.x, base.m, (base.theta[0], theta_2), base.c, base.w)
-            return collision.heat_matrices(P)
+        def mats(theta_2):
+            return collision.heat_matrices(base._replace(th2=theta_2))
 
-        th2 = base.theta[1]
+        th2 = base.th2
         h = 1e-30
-        G, W = omega12(th2)
-        _, Wc = omega12(th2 + 1j * h)
-        # T_2 d/dT_2 = -theta_2 d/dtheta_2 ; W[0][1] = x_1 Omega_12 / x_2 (fixed x)
-        dW = -th2 * np.imag(Wc[0][1]) / h
-        assert G[0][1] == pytest.approx(dW - W[0][1], rel=1e-11)
+        G = mats(th2)
+        Wc = mats(th2 + 1j * h)
+        # T_2 d/dT_2 = -theta_2 d/dtheta_2 ; entries 1 and 5 are x_1 Gamma_12/x_2 and x_1 Omega_12/x_2
+        dW = -th2 * np.imag(Wc[5]) / h
+        assert G[1] == pytest.approx(dW - G[5], rel=1e-11)
 
 
 # --- driven closed forms -----------------------------------------------------------------

@@ -26,7 +26,7 @@ differentiation of the explicit functions (never by differencing the root finder
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -68,38 +68,16 @@ class _Par:
                     self.alpha_22[idx], self.alpha_12[idx])
 
 
+_KEYS = ("F", "zeta", "gamma_1", "gamma_2", "zeta_1", "zeta_2", "c_1", "c_2")
+
+
 def _local(mix: _Par, x_1, t, driving: str, approximation: str) -> dict:
     """Explicit state functions at composition x_1 and ln(gamma) = t (complex-safe)."""
-    gamma = np.exp(t)
-    x_2 = 1.0 - x_1
-    gamma_2 = 1.0 / (x_1 * gamma + x_2)  # Eq. (3.3.2)
-    gamma_1 = gamma * gamma_2
-    P = collision.pairs(
-        mix.dim, x_1, mix.mu_12, mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22, mix.alpha_12, gamma_1, gamma_2
-    )
-    z1, z2, Z = collision.cooling_rates(P, sonine=approximation == "sonine")
-    c1 = c2 = 0.0 * z1
-    if approximation == "sonine":
-        d = mix.dim
-        q1, q2, Y = collision.fourth_moments(P)
-        kappa = 0.0 if driving == "stochastic" else 1.0
-        M = [d * (d + 2) / (4.0 * th**2) for th in P.theta]  # M_i/n_i, v0 = 1
-        zeta0 = (z1, z2)
-        A = [[-2.0 * M[i] * Z[i][k] - Y[i][k] - (kappa * M[i] * zeta0[i] if i == k else 0.0) for k in (0, 1)]
-             for i in (0, 1)]
-        b = [q1 + 2.0 * M[0] * z1, q2 + 2.0 * M[1] * z2]
-        det = A[0][0] * A[1][1] - A[0][1] * A[1][0]
-        c1 = (b[0] * A[1][1] - A[0][1] * b[1]) / det
-        c2 = (A[0][0] * b[1] - A[1][0] * b[0]) / det
-        z1 = z1 + Z[0][0] * c1 + Z[0][1] * c2
-        z2 = z2 + Z[1][0] * c1 + Z[1][1] * c2
-    if driving == "stochastic":
-        F = z1 / P.theta[0] - z2 / P.theta[1]  # Eq. (3.7): T_i zeta_i/m_i = zeta_i/(2 theta_i)
-    else:
-        F = z1 - z2  # Eq. (3.3.1)
-    zeta = x_1 * gamma_1 * z1 + x_2 * gamma_2 * z2  # Eq. (2.7.2)
-    return dict(gamma=gamma, gamma_1=gamma_1, gamma_2=gamma_2, zeta_1=z1, zeta_2=z2, zeta=zeta,
-                c_1=c1, c_2=c2, F=F, pairs=P)
+    out = collision.state_functions(mix.dim, collision.DRIVING_CODES[driving], approximation == "sonine", x_1, t,
+                                    mix.mu_12, mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22, mix.alpha_12)
+    res = dict(zip(_KEYS, out))
+    res["gamma"] = np.exp(t)
+    return res
 
 
 @dataclass(frozen=True)
@@ -127,12 +105,18 @@ class HomogeneousState:
     dzeta_star_dx1: np.ndarray
     dc_1_dx1: np.ndarray
     dc_2_dx1: np.ndarray
-    pairs: collision.Pairs = field(repr=False)
 
     @property
     def theta_bne(self) -> np.ndarray:
         """theta = m_2 T_1/(m_1 T_2) = gamma/mu, the BNE/RBNE control parameter (Eq. 9.10)."""
         return self.temperature_ratio / self.mixture.mass_ratio
+
+    @property
+    def pairs(self) -> collision.Pairs:
+        """Per-pair collision data (theta_i, c_ij, ...) at this state."""
+        m = self.mixture
+        return collision.pairs(m.dim, m.x_1, m.mu_12, m.sigma_1, m.sigma_2, m.alpha_11, m.alpha_22, m.alpha_12,
+                               self.gamma_1, self.gamma_2)
 
     @property
     def cumulants(self) -> tuple[np.ndarray, np.ndarray]:
@@ -186,9 +170,6 @@ def homogeneous_state(mixture: Mixture, driving: str = "free", approximation: st
 
     def shaped(a):
         return np.reshape(np.broadcast_to(a, x.shape), shape).copy()
-
-    P = collision.pairs(mix.dim, mix.x_1, mix.mu_12, mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22,
-                        mix.alpha_12, shaped(s["gamma_1"]), shaped(s["gamma_2"]))
     return HomogeneousState(
         mixture=mix,
         driving=driving,
@@ -205,5 +186,4 @@ def homogeneous_state(mixture: Mixture, driving: str = "free", approximation: st
         dzeta_star_dx1=shaped(total["zeta"]),
         dc_1_dx1=shaped(total["c_1"]),
         dc_2_dx1=shaped(total["c_2"]),
-        pairs=P,
     )

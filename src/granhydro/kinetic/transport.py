@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import collision
+from . import first_sonine
+from .collision import DRIVING_CODES
 from .homogeneous import HomogeneousState, homogeneous_state
 from .mixture import Mixture
 
@@ -41,19 +42,6 @@ HEAT_MARGIN_WARN = 0.2
 
 class TransportWarning(RuntimeWarning):
     """The first Sonine approximation is near or past a singular denominator."""
-
-
-def _solve2(a11, a12, a21, a22, b1, b2):
-    det = a11 * a22 - a12 * a21
-    return (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
-
-
-def _eig2_min_real(a11, a12, a21, a22):
-    """Smallest real part of the eigenvalues of a 2x2 matrix (vectorised)."""
-    tr = 0.5 * (a11 + a22)
-    disc = tr**2 - (a11 * a22 - a12 * a21)
-    root = np.sqrt(np.abs(disc))
-    return np.where(disc >= 0, tr - root, tr)
 
 
 @dataclass(frozen=True)
@@ -119,109 +107,24 @@ def transport_coefficients(
     S_i).  The mass-flux and viscosity sources do not depend on c_i.
     """
     state = mixture if isinstance(mixture, HomogeneousState) else homogeneous_state(mixture, driving, approximation)
-    mix, drv = state.mixture, state.driving
-    P = state.pairs
-    d = mix.dim
-    x1, x2 = mix.x_1, mix.x_2
-    m1, m2 = mix.mu_12, mix.mu_21
-    rho = mix.mass_density
-    T = 0.5 * m1 * m2  # reduced units: n = v0 = 1, m_1 + m_2 = 1
-    p = T
-    g, g1, g2 = state.temperature_ratio, state.gamma_1, state.gamma_2
-    T1, T2 = g1 * T, g2 * T
-    zeta = state.zeta_star
-    zi = (state.zeta_1_star, state.zeta_2_star)
-    free, gauss = drv == "free", drv == "gaussian"
-    cz = zeta if free else 0.0 * zeta  # c_zeta^(0)
-    dcz = state.dzeta_star_dx1 if free else 0.0 * zeta
-    tV = 0.5 * zeta if gauss else 0.0 * zeta
-
+    mix = state.mixture
     with np.errstate(divide="ignore", invalid="ignore"):
-        # ---- mass flux: Eqs. (4.13)-(4.15) projected on m_1 V ----
-        nu = collision.nu_D(P)
-        gp = state.dgamma_dx1
-        den = x1 * g + x2
-        dx1g1 = (g + x1 * x2 * gp) / den**2  # d(x_1 gamma_1)/dx_1
-        XB, XC = _solve2(nu - 1.5 * cz - tV, -(T / p) * cz, (p / (2 * T)) * cz, nu - tV,
-                         -(x1 / p) * (T1 - m1 * p / rho), 0.0 * nu)
-        XA = (-p * dx1g1 + dcz * (p * XB + T * XC)) / (nu - 0.5 * cz - tV)
-        D = -rho * XA / (m1 * m2)
-        D_p = -rho * p * XB / (m1 * m2)
-        D_prime = -rho * T * XC / (m1 * m2)
+        out = first_sonine.transport_kernel(
+            mix.dim, DRIVING_CODES[state.driving], state.approximation == "sonine", mix.x_1, mix.mu_12,
+            mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22, mix.alpha_12, state.temperature_ratio,
+            state.gamma_1, state.gamma_2, state.zeta_star, state.zeta_1_star, state.zeta_2_star, state.c_1,
+            state.c_2, state.dgamma_dx1, state.dzeta_star_dx1, state.dc_1_dx1, state.dc_2_dx1)
+        return _finish(state, out, on_invalid)
 
-        # ---- shear viscosity: Eq. (4.16) projected on R_i ----
-        tau = collision.tau_matrix(P)
-        t_eta = zi if gauss else (0.0, 0.0)
-        rhs = [x1 * g1 * m1 * m2 / (2 * rho), x2 * g2 * m1 * m2 / (2 * rho)]
-        e1, e2 = _solve2(tau[0][0] - 0.5 * cz - t_eta[0], tau[0][1], tau[1][0], tau[1][1] - 0.5 * cz - t_eta[1],
-                         rhs[0], rhs[1])
-        eta = e1 + e2
 
-        # ---- heat flux: projections on S_i, scaled unknowns beta_i = x_i b_i ----
-        G, W = collision.heat_matrices(P)
-        ta, tb = (zi, (1.5 * zi[0], 1.5 * zi[1])) if gauss else ((zi, (0.0, 0.0)) if drv == "stochastic"
-                                                                  else ((0.0, 0.0), (0.0, 0.0)))
-        Ts = (T1, T2)
-        xs = (x1, x2)
-        alpha = {X: (XX / T1, -XX / T2) for X, XX in (("A", XA), ("B", XB), ("C", XC))}  # x_i a_i
-        c = (state.c_1, state.c_2)
-        dlng2 = -(g - 1.0 + x1 * gp) / den
-        dlng = (gp / g + dlng2, dlng2)
-        dc = (state.dc_1_dx1, state.dc_2_dx1)
-        dxi = (1.0, -1.0)
-        src = {
-            "A": [-xs[i] * dlng[i] - 0.5 * c[i] * (dxi[i] + 2 * xs[i] * dlng[i]) - 0.5 * xs[i] * dc[i] for i in (0, 1)],
-            "B": [-xs[i] * c[i] / (2 * p) for i in (0, 1)],
-            "C": [-xs[i] * (1.0 + 0.5 * c[i]) / T for i in (0, 1)],
-        }
-
-        def rhs_of(X):
-            a = alpha[X]
-            return [src[X][i] - (W[i][0] * a[0] + W[i][1] * a[1]) + (cz + ta[i]) * a[i] for i in (0, 1)]
-
-        # B and C jointly (coupled through c_zeta in free cooling): 4x4 system
-        rB, rC = rhs_of("B"), rhs_of("C")
-        shape = np.broadcast(x1, zeta, G[0][0]).shape
-        Mat = np.zeros(shape + (4, 4))
-        vec = np.zeros(shape + (4,))
-        for i in (0, 1):
-            for j in (0, 1):
-                Mat[..., i, j] = G[i][j]
-                Mat[..., 2 + i, 2 + j] = G[i][j]
-            Mat[..., i, i] -= 2.5 * cz + tb[i]
-            Mat[..., 2 + i, 2 + i] -= cz + tb[i]
-            Mat[..., i, 2 + i] = -(T / p) * cz  # K^B = (T zeta/p) b^C, moved left
-            Mat[..., 2 + i, i] = (p / (2 * T)) * cz  # K^C = -(p zeta/2T) b^B, moved left
-            vec[..., i] = rB[i]
-            vec[..., 2 + i] = rC[i]
-        bad_mat = ~np.isfinite(Mat).all(axis=(-1, -2)) | ~np.isfinite(vec).all(axis=-1)
-        Mat[bad_mat] = np.eye(4)
-        sol = np.linalg.solve(Mat, vec[..., None])[..., 0]
-        sol[bad_mat] = np.nan
-        bB = (sol[..., 0], sol[..., 1])
-        bC = (sol[..., 2], sol[..., 3])
-        rA = rhs_of("A")
-        rA = [rA[i] + dcz * (p * bB[i] + T * bC[i]) for i in (0, 1)]
-        bA = _solve2(G[0][0] - 1.5 * cz - tb[0], G[0][1], G[1][0], G[1][1] - 1.5 * cz - tb[1], rA[0], rA[1])
-
-        def Q(a, b):  # Q^X = sum_i (d+2) n_i T_i^2 (a_i + b_i)/(2 m_i)
-            return sum((d + 2) * Ts[i] ** 2 * (a[i] + b[i]) / (2 * (m1, m2)[i]) for i in (0, 1))
-
-        D_dprime = -Q(alpha["A"], bA) / T  # -T^2 D'' = Q^A, D''* = T D''
-        L = -Q(alpha["B"], bB)
-        lam = -Q(alpha["C"], bC)
-
-        # ---- diagnostics: first-Sonine denominators (scheme notes Sec. 6) ----
-        gc = (2.0 * zeta, 2.0 * zeta) if free else (tb if gauss else (0.0, 0.0))
-        gmin = _eig2_min_real(G[0][0] - gc[0], G[0][1], G[1][0], G[1][1] - gc[1])
-        gscale = _eig2_min_real(G[0][0], G[0][1], G[1][0], G[1][1])
-        margin = gmin / np.abs(gscale)
-        vmin = _eig2_min_real(tau[0][0] - 0.5 * cz - t_eta[0], tau[0][1], tau[1][0], tau[1][1] - 0.5 * cz - t_eta[1])
-        mass_ok = (nu - (zeta if free else 0.0) > 0) & (nu - 0.5 * cz - tV > 0)
+def _finish(state: HomogeneousState, out, on_invalid: str) -> TransportCoefficients:
+    """Package kernel output, judge validity, and warn or raise as asked."""
+    mix = state.mixture
+    D, D_p, D_prime, eta, D_dprime, L, lam, nu, margin, vmin, mass = out
+    with np.errstate(invalid="ignore"):
         finite = np.isfinite(D) & np.isfinite(D_p) & np.isfinite(eta) & np.isfinite(lam) & np.isfinite(L) \
             & np.isfinite(D_dprime)
-        valid = (margin > 0) & (vmin > 0) & mass_ok & finite & (D > 0) & (eta > 0) & (lam > 0) & (lam + L > 0)
-
+        valid = (margin > 0) & (vmin > 0) & (mass > 0) & finite & (D > 0) & (eta > 0) & (lam > 0) & (lam + L > 0)
     shape = mix.shape
 
     def arr(a):
@@ -239,11 +142,11 @@ def transport_coefficients(
                                    "reached zero, or a coefficient lost its sign)")
             if on_invalid == "raise":
                 raise ArithmeticError(msg)
-            warnings.warn(msg, TransportWarning, stacklevel=2)
+            warnings.warn(msg, TransportWarning, stacklevel=3)
         near = tc.valid & (tc.heat_flux_margin < HEAT_MARGIN_WARN)
         if near.any():
             warnings.warn(_invalid_message(mix, near, f"is near its heat-flux singularity (margin < "
-                                           f"{HEAT_MARGIN_WARN})"), TransportWarning, stacklevel=2)
+                                           f"{HEAT_MARGIN_WARN})"), TransportWarning, stacklevel=3)
     return tc
 
 
