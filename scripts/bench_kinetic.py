@@ -37,24 +37,29 @@ def main(argv=None) -> None:
     ap.add_argument("--dim", type=int, default=3)
     ap.add_argument("--driving", default="free")
     ap.add_argument("--approximation", default="maxwellian")
+    ap.add_argument("--backend", choices=["numba", "numpy"], default="numba")
     ap.add_argument("--out", default="benchmarks/kinetic.json")
     a = ap.parse_args(argv)
     rng = np.random.default_rng(1)
     mixes = [sample(min(a.chunk, a.points - k), a.dim, rng) for k in range(0, a.points, a.chunk)]
+    t0 = time.perf_counter()
+    transport_coefficients(mixes[0], a.driving, a.approximation, on_invalid="ignore", backend=a.backend)
+    warmup = time.perf_counter() - t0  # includes numba compilation (or loading its disk cache)
     times = []
     for _ in range(a.repeats):
         t0 = time.perf_counter()
         for m in mixes:
-            transport_coefficients(m, a.driving, a.approximation, on_invalid="ignore")
+            transport_coefficients(m, a.driving, a.approximation, on_invalid="ignore", backend=a.backend)
         times.append(time.perf_counter() - t0)
     med = float(np.median(times))
-    rec = {"points": a.points, "chunk": a.chunk, "dim": a.dim, "driving": a.driving,
+    rec = {"backend": a.backend, "warmup_s": warmup, "points": a.points, "chunk": a.chunk, "dim": a.dim, "driving": a.driving,
            "approximation": a.approximation, "times_s": times, "median_s": med,
            "points_per_second": a.points / med, "machine": platform.platform(), "python": platform.python_version()}
     out = pathlib.Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rec, indent=2))
-    print(f"median {med:.3f} s for {a.points} points ({a.driving}, {a.approximation}, d={a.dim})")
+    print(f"{a.backend}: warm-up {warmup:.2f} s; median {med:.3f} s for {a.points} points "
+          f"({a.driving}, {a.approximation}, d={a.dim})")
     print(f"points_per_second: {a.points / med:.0f}")
 
 

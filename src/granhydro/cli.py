@@ -1,4 +1,4 @@
-"""Command line: ``granhydro transport`` and ``granhydro run CASE``.
+"""Command line: ``granhydro transport``, ``granhydro dispersion`` and ``granhydro run CASE``.
 
 Bad input gives a one-line ``granhydro: error: ...`` on stderr and exit code 2.
 """
@@ -16,6 +16,7 @@ import numpy as np
 from .cases import CaseError, load_case
 from .kinetic import (APPROXIMATIONS, DRIVINGS, Mixture, ParameterError, RootError, TransportWarning,
                       transport_coefficients)
+from .linear import critical_wavenumbers, longitudinal_modes, transverse_mode
 
 
 class _Parser(argparse.ArgumentParser):
@@ -132,6 +133,115 @@ def cmd_transport(a) -> int:
     return 0
 
 
+# ---- granhydro dispersion: HCS linear stability, review Sec. 8 (Eqs. 8.20, 8.21, 8.28) ----
+
+def _k_grid(spec: str) -> tuple[float, float, int]:
+    parts = spec.split(":")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        _fail(f"--k must be START:STOP:NUM (floats, integer NUM), got {spec!r}")
+    if not (np.isfinite(start) and np.isfinite(stop)) or start < 0 or stop < start:
+        _fail(f"--k needs 0 <= START <= STOP (finite), got {spec!r}")
+    if not 1 <= num <= 100000:
+        _fail(f"--k NUM must lie in [1, 100000], got {num}")
+    return start, stop, num
+
+
+def _finite_or_none(x: float):
+    return float(x) if np.isfinite(x) else None
+
+
+def dispersion_record(mix: Mixture, approximation: str, k_spec: tuple[float, float, int]) -> dict:
+    """The JSON object of ``granhydro dispersion --json`` (keys are a stable interface)."""
+    k = np.linspace(*k_spec)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TransportWarning)
+        tc = transport_coefficients(mix, "free", approximation)
+    try:
+        s = longitudinal_modes(tc, k).eigenvalues
+        kc = critical_wavenumbers(tc)
+    except ParameterError as exc:
+        msg = str(exc)
+        _fail("--x1" + msg[len("x_1"):] if msg.startswith("x_1") else msg)
+    return {
+        "inputs": {**mix.as_dict(), "driving": "free", "approximation": approximation,
+                   "k": {"start": k_spec[0], "stop": k_spec[1], "num": k_spec[2]}},
+        "k": k.tolist(),
+        "transverse": np.asarray(transverse_mode(tc, k), dtype=float).tolist(),
+        "longitudinal": [[[float(z.real), float(z.imag)] for z in row] for row in s],
+        "k_critical": {"transverse": _finite_or_none(kc.transverse), "longitudinal": _finite_or_none(kc.longitudinal)},
+        "cooling_rate": _f(tc.state.zeta_star),
+        "warnings": [str(w.message) for w in caught],
+        "units": "perturbations ~ exp(i k.s + s tau), Eq. (8.13); k in nu0/v0, s in nu0; growth rate = Re s; "
+                 "longitudinal sorted by Re s, largest first",
+    }
+
+
+def _dispersion_table(rec: dict) -> str:
+    inp, kc = rec["inputs"], rec["k_critical"]
+    lines = [
+        f"granhydro dispersion  d={inp['dim']}  m1/m2={inp['mass_ratio']:g}  sigma1/sigma2={inp['size_ratio']:g}  "
+        f"alpha=({inp['alpha_11']:g}, {inp['alpha_22']:g}, {inp['alpha_12']:g})  x1={inp['x_1']:g}  "
+        f"approximation={inp['approximation']}",
+        f"zeta* = {rec['cooling_rate']:.10g}   k_perp_c = {kc['transverse']}  (Eq. 8.21)   "
+        f"k_par_c = {kc['longitudinal']}  (max Re s_n = 0)",
+        "",
+        f"{'k':>10}{'s_perp':>14}" + "".join(f"{'s_' + str(n) + ' (re, im)':>30}" for n in range(1, 5)),
+    ]
+    for k, sp, row in zip(rec["k"], rec["transverse"], rec["longitudinal"]):
+        lines.append(f"{k:>10.5g}{sp:>14.6g}" + "".join(f"{re:>16.6g}{im:>14.6g}" for re, im in row))
+    lines += [f"WARNING: {w}" for w in rec["warnings"]]
+    return "\n".join(lines)
+
+
+def _plot_dispersion(rec: dict, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    k, s = np.asarray(rec["k"]), np.asarray(rec["longitudinal"])[..., 0]
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.plot(k, rec["transverse"], "k--", label=r"$s_\perp$ (Eq. 8.20)")
+    for n in range(4):
+        ax.plot(k, s[:, n], label=f"Re $s_{n + 1}$")
+    labels = {"transverse": r"$k_\perp^c$", "longitudinal": r"$k_\parallel^c$"}
+    for name, kc in rec["k_critical"].items():
+        if kc is not None:
+            ax.axvline(kc, color="0.6", lw=0.8, ls=":")
+            ax.annotate(labels[name], (kc, 0), fontsize=9, xytext=(3, 5), textcoords="offset points")
+    ax.axhline(0.0, color="0.3", lw=0.6)
+    inp = rec["inputs"]
+    ax.set(xlabel="$k$", ylabel="Re $s$", title=f"d={inp['dim']}, m1/m2={inp['mass_ratio']:g}, "
+           f"s1/s2={inp['size_ratio']:g}, alpha={inp['alpha_11']:g}, x1={inp['x_1']:g}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    try:
+        fig.savefig(path, dpi=120)
+    except (OSError, ValueError) as exc:
+        _fail(f"--plot: cannot write {path}: {exc}")
+    finally:
+        plt.close(fig)
+
+
+def cmd_dispersion(a) -> int:
+    if a.driving != "free":
+        _fail(f"--driving must be 'free' for the HCS dispersion relation (Eqs. 8.22-8.25), got {a.driving!r}")
+    k_spec = _k_grid(a.k)
+    mix = _mixture_from_args(a)
+    try:
+        rec = dispersion_record(mix, a.approximation, k_spec)
+    except RootError as exc:
+        _fail(str(exc))
+    if a.plot:
+        _plot_dispersion(rec, a.plot)
+    print(json.dumps(rec, indent=None if a.compact else 2) if a.json else _dispersion_table(rec))
+    return 0
+
+
 def _prepare_out(out: str, overwrite: bool) -> pathlib.Path:
     d = pathlib.Path(out)
     if d.exists() and any(d.iterdir()) and not overwrite:
@@ -169,6 +279,13 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--json", action="store_true", help="print one JSON object")
     t.add_argument("--compact", action="store_true", help="with --json: one line")
     t.set_defaults(func=cmd_transport)
+    ds = sub.add_parser("dispersion", help="HCS linear stability: transverse and longitudinal modes s(k) (Sec. 8)")
+    _add_mixture_flags(ds)
+    ds.add_argument("--k", default="0:2:201", metavar="START:STOP:NUM", help="wavenumber grid (np.linspace)")
+    ds.add_argument("--plot", metavar="FILE.png", help="also write Re s(k) as a figure")
+    ds.add_argument("--json", action="store_true", help="print one JSON object")
+    ds.add_argument("--compact", action="store_true", help="with --json: one line")
+    ds.set_defaults(func=cmd_dispersion)
     r = sub.add_parser("run", help="run a case file")
     r.add_argument("case", help="path to a TOML case file")
     r.add_argument("--out", default="out", help="output directory")

@@ -111,9 +111,10 @@ def test_mechanically_equivalent_is_one_component(dim, alpha):
         ])
         expect = np.concatenate([np.linalg.eigvals(one), [-D * k**2]])
         got = longitudinal_modes(tc, k).eigenvalues
-        np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(expect), atol=1e-12)
+        assert max(np.min(np.abs(got - e)) for e in expect) < 1e-12  # same spectrum
+        assert max(np.min(np.abs(expect - g)) for g in got) < 1e-12
         M = dispersion_matrices(tc).at(k)
-        assert np.all(M[1:, 0] == 0) and np.all(M[0, 1:] == 0)  # composition decouples
+        assert np.abs(M[1:, 0]).max() < 1e-14 and np.abs(M[0, 1:]).max() < 1e-14  # composition decouples
         assert M[0, 0] == pytest.approx(-D * k**2, abs=1e-14)
 
 
@@ -144,13 +145,14 @@ def test_eigenvectors_and_sorting(fig7):
     assert np.max(np.abs(res)) < 1e-12
     assert np.all(np.diff(modes.growth_rates, axis=-1) <= 1e-12)
     assert np.any(np.abs(modes.eigenvalues.imag) > 0.1)  # a sound-like pair at larger k
+    np.testing.assert_array_equal(np.sort_complex(modes.eigenvalues), np.sort_complex(modes.eigenvalues.conj()))
     for b in range(4):
         em = eigenmode(fig7, 1.2, b)
         assert np.linalg.norm(em.vector) == pytest.approx(1.0)
         j = int(np.argmax(np.abs(em.vector)))
         assert em.vector[j].imag == 0 and em.vector[j].real > 0
         np.testing.assert_allclose(dispersion_matrices(fig7).at(1.2) @ em.vector, em.rate * em.vector, atol=1e-12)
-        assert em.rate == modes.eigenvalues[np.argmin(np.abs(k - 1.2)), b]
+        assert em.rate == pytest.approx(modes.eigenvalues[np.argmin(np.abs(k - 1.2)), b], abs=1e-13)
 
 
 def test_vectorised_over_mixtures_and_k():
@@ -258,6 +260,6 @@ def test_matrices_against_finite_difference_linearisation(kw, k):
     Mfd = np.mean(resp * np.exp(-1j * kr * r), axis=-1)  # Fourier coefficient: column j of M(k)
     tc = transport_coefficients(mix)
     M = dispersion_matrices(tc).at(k)
-    np.testing.assert_allclose(Mfd[:4, :4], M, atol=2e-7 * np.abs(M).max())
-    assert Mfd[4, 4] == pytest.approx(float(transverse_mode(tc, k)), abs=1e-7)
-    assert np.max(np.abs(Mfd[4, :4])) < 1e-7 and np.max(np.abs(Mfd[:4, 4])) < 1e-7  # transverse decouples
+    np.testing.assert_allclose(Mfd[:4, :4], M, atol=1e-8 * np.abs(M).max())  # observed: 2e-11 .. 2e-10
+    assert Mfd[4, 4] == pytest.approx(float(transverse_mode(tc, k)), abs=1e-8)
+    assert np.max(np.abs(Mfd[4, :4])) < 1e-8 and np.max(np.abs(Mfd[:4, 4])) < 1e-8  # transverse decouples

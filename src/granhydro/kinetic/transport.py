@@ -94,8 +94,12 @@ def transport_coefficients(
     driving: str = "free",
     approximation: str = "maxwellian",
     on_invalid: str = "warn",
+    backend: str = "numpy",
 ) -> TransportCoefficients:
     """First Sonine Navier-Stokes coefficients, vectorised over the mixture's arrays.
+
+    ``backend="numba"`` evaluates the same formulas compiled per point (see
+    :mod:`granhydro.kinetic.fast`; needs numba; for large parameter sweeps).
 
     ``mixture`` may also be a precomputed :class:`HomogeneousState` (then ``driving`` and
     ``approximation`` are taken from it).  ``on_invalid``: "warn" (TransportWarning naming
@@ -106,6 +110,10 @@ def transport_coefficients(
     dc_i/dx_1, s^B_i = -c_i/(2p), s^C_i = -(1 + c_i/2)/T (projections of Eqs. 4.17-4.19 on
     S_i).  The mass-flux and viscosity sources do not depend on c_i.
     """
+    if backend == "numba" and not isinstance(mixture, HomogeneousState):
+        return _numba_path(mixture, driving, approximation, on_invalid)
+    if backend not in ("numpy", "numba"):
+        raise ValueError(f"backend must be 'numpy' or 'numba', got {backend!r}")
     state = mixture if isinstance(mixture, HomogeneousState) else homogeneous_state(mixture, driving, approximation)
     mix = state.mixture
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -115,6 +123,22 @@ def transport_coefficients(
             state.gamma_1, state.gamma_2, state.zeta_star, state.zeta_1_star, state.zeta_2_star, state.c_1,
             state.c_2, state.dgamma_dx1, state.dzeta_star_dx1, state.dc_1_dx1, state.dc_2_dx1)
         return _finish(state, out, on_invalid)
+
+
+def _numba_path(mix: Mixture, driving: str, approximation: str, on_invalid: str) -> TransportCoefficients:
+    from . import fast
+    from .homogeneous import RootError, _check_options
+
+    _check_options(driving, approximation)
+    out = np.moveaxis(fast.evaluate(mix, DRIVING_CODES[driving], approximation == "sonine"), -1, 0)
+    if np.isnan(out[0]).any():
+        bad = np.isnan(out[0])
+        raise RootError(_invalid_message(mix, bad, "has no temperature ratio (|ln T1/T2| < 64)"))
+    names = ("temperature_ratio", "gamma_1", "gamma_2", "zeta_star", "zeta_1_star", "zeta_2_star", "c_1", "c_2",
+             "dgamma_dx1", "dzeta_star_dx1", "dc_1_dx1", "dc_2_dx1")
+    state = HomogeneousState(mixture=mix, driving=driving, approximation=approximation,
+                             **{k: out[i] for i, k in enumerate(names)})
+    return _finish(state, tuple(out[12:]), on_invalid)
 
 
 def _finish(state: HomogeneousState, out, on_invalid: str) -> TransportCoefficients:

@@ -70,6 +70,17 @@ class DispersionMatrices:
         k = np.asarray(k, dtype=float)[..., None, None]
         return self.M0 + 1j * k * self.M1 + k**2 * self.M2
 
+    def real_at(self, k) -> np.ndarray:
+        """The real matrix S^-1 M(k) S with S = diag(1, 1, 1, i), i.e. in (rho, theta, Pi, -i w_par).
+
+        M1 only links w_par with the scalar fields, so this is M0 + k M1' + k^2 M2 with
+        M1'[a, 3] = -M1[a, 3] and M1'[3, b] = M1[3, b]: the quartic (8.28) has real coefficients.
+        """
+        k = np.asarray(k, dtype=float)[..., None, None]
+        M1r = self.M1.copy()
+        M1r[..., :3, 3] *= -1.0
+        return self.M0 + k * M1r + k**2 * self.M2
+
 
 @dataclass(frozen=True)
 class LongitudinalModes:
@@ -158,9 +169,15 @@ def dispersion_matrices(tc: TransportCoefficients) -> DispersionMatrices:
     return DispersionMatrices(M0, M1, M2)
 
 
-def _sorted_eig(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Batched eig, sorted by Re s (largest first), ties (conjugate pairs) by Im s (largest first)."""
-    w, v = np.linalg.eig(M)
+def _sorted_eig(mats: DispersionMatrices, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Batched eig of M(k), sorted by Re s (largest first), conjugate pairs by Im s (largest first).
+
+    Uses the real similar matrix (:meth:`DispersionMatrices.real_at`), so real modes come out
+    exactly real and complex ones in exact conjugate pairs; eigenvectors are mapped back by S.
+    """
+    w, v = np.linalg.eig(mats.real_at(k))
+    w, v = w.astype(complex), v.astype(complex)
+    v[..., 3, :] *= 1j
     scale = np.max(np.abs(w), axis=-1, keepdims=True) + 1e-300
     key_re = np.round(w.real / scale, 10)
     order = np.lexsort((-w.imag, -key_re), axis=-1)
@@ -178,7 +195,7 @@ def longitudinal_modes(tc: TransportCoefficients, k) -> LongitudinalModes:
     """
     mats = dispersion_matrices(tc)
     k = np.asarray(k, dtype=float)
-    w, v = _sorted_eig(mats.at(k))
+    w, v = _sorted_eig(mats, k)
     return LongitudinalModes(k=np.broadcast_to(k, w.shape[:-1]).copy(), eigenvalues=w, eigenvectors=v)
 
 
@@ -190,7 +207,7 @@ def transverse_mode(tc: TransportCoefficients, k) -> np.ndarray:
 
 
 def _max_growth(mats: DispersionMatrices, k) -> np.ndarray:
-    return np.max(np.linalg.eigvals(mats.at(k)).real, axis=-1)
+    return np.max(np.linalg.eigvals(mats.real_at(k)).real, axis=-1)
 
 
 def _longitudinal_threshold(mats: DispersionMatrices, zeta: float, k_perp: float) -> float:
