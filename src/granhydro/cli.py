@@ -307,6 +307,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("granhydro: interrupted\n")
         return 130
+    except BrokenPipeError:  # e.g. `granhydro transport --json | head`
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

@@ -313,3 +313,27 @@ def test_dimensional_coefficients_scale_with_temperature():
     v0 = math.sqrt(2 * T * 3.0 / 2.0)
     nu0 = n * s12**2 * v0
     assert a.eta == pytest.approx(tc.eta_star * rho * v0**2 / nu0, rel=1e-12)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("drv", ["free", "gaussian"])
+def test_mass_flux_closed_forms(dim, drv):
+    """Scheme notes, mass-flux table: D_p*, D'*, D* for free cooling and the Gaussian thermostat."""
+    m = Mixture(dim, 2.5, 1.4, 0.7, 0.8, 0.75, np.array([0.15, 0.5, 0.85]))
+    tc = transport_coefficients(m, drv, "sonine")
+    st = tc.state
+    nu, z, X, x1, x2 = tc.nu_D_star, st.zeta_star, m.mass_density, m.x_1, m.x_2
+    g, gp = st.temperature_ratio, st.dgamma_dx1
+    dx1g1 = (g + x1 * x2 * gp) / (x1 * g + x2) ** 2
+    if drv == "free":
+        Delta = (nu - z) * (2 * nu - z) / (2 * nu)
+        Dp = 0.5 * x1 * (X * st.gamma_1 - m.mu_12) / Delta
+        Dq = -z * Dp / (2 * nu)
+        D = (0.5 * X * dx1g1 + st.dzeta_star_dx1 * (Dp + Dq)) / (nu - z / 2)
+    else:
+        Dp = 0.5 * x1 * (X * st.gamma_1 - m.mu_12) / (nu - z / 2)
+        Dq = 0.0 * Dp
+        D = 0.5 * X * dx1g1 / (nu - z / 2)
+    np.testing.assert_allclose(tc.D_p_star, Dp, rtol=1e-12)
+    np.testing.assert_allclose(tc.D_prime_star, Dq, rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(tc.D_star, D, rtol=1e-12)

@@ -145,10 +145,24 @@ def _finish(state: HomogeneousState, out, on_invalid: str) -> TransportCoefficie
     """Package kernel output, judge validity, and warn or raise as asked."""
     mix = state.mixture
     D, D_p, D_prime, eta, D_dprime, L, lam, nu, margin, vmin, mass = out
+    zeta = state.zeta_star
+    # D_p and D' (and the a-terms of the heat flux) vanish identically for a pure species, so
+    # there only D's own denominator nu_D - c_zeta/2 - t_V must stay positive.
+    pure = (mix.x_1 == 0.0) | (mix.x_1 == 1.0)
+    d_only = nu - (0.5 * zeta if state.driving in ("free", "gaussian") else 0.0 * zeta)
+    mass_ok = np.where(pure, d_only > 0, mass > 0)
     with np.errstate(invalid="ignore"):
         finite = np.isfinite(D) & np.isfinite(D_p) & np.isfinite(eta) & np.isfinite(lam) & np.isfinite(L) \
             & np.isfinite(D_dprime)
-        valid = (margin > 0) & (vmin > 0) & (mass > 0) & finite & (D > 0) & (eta > 0) & (lam > 0) & (lam + L > 0)
+        checks = {
+            "mass-flux denominator (nu_D* - zeta* in free cooling, nu_D* - zeta*/2 Gaussian) <= 0": ~mass_ok,
+            "heat-flux frequency matrix minus its zeta* shift not positive (margin <= 0)": ~(margin > 0),
+            "viscosity frequency matrix minus its zeta* shift not positive": ~(vmin > 0),
+            "non-finite coefficient": ~finite,
+            "negative D*, eta*, lambda* or lambda* + L*": finite & ~((D > 0) & (eta > 0) & (lam > 0) & (lam + L > 0)),
+        }
+    valid = ~np.logical_or.reduce([np.asarray(v) for v in checks.values()])
+    reasons = [k for k, v in checks.items() if np.any(v)]
     shape = mix.shape
 
     def arr(a):
@@ -162,8 +176,7 @@ def _finish(state: HomogeneousState, out, on_invalid: str) -> TransportCoefficie
     if on_invalid != "ignore":
         invalid = ~tc.valid
         if invalid.any():
-            msg = _invalid_message(mix, invalid, "breaks down (a collision frequency minus its zeta* shift "
-                                   "reached zero, or a coefficient lost its sign)")
+            msg = _invalid_message(mix, invalid, "breaks down (" + "; ".join(reasons) + ")")
             if on_invalid == "raise":
                 raise ArithmeticError(msg)
             warnings.warn(msg, TransportWarning, stacklevel=3)
