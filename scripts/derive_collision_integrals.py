@@ -149,6 +149,8 @@ TABLE[(d, name)] evaluates one integral.
 from numpy import sqrt
 
 pi = 3.141592653589793
+_JIT = globals().get("_JIT")  # injected by granhydro.kinetic.fast into its compiled copy
+kernel = _JIT["njit"] if _JIT is not None else (lambda f: f)
 '''
 
 GROUPS = {
@@ -188,7 +190,7 @@ def _group_code(d: int, group: str, names, exprs) -> str:
         sub.append(e)
     repl, reduced = sp.cse(sub, symbols=sp.numbered_symbols("w"))
     pr = _Printer()
-    lines = [f"def {group}_d{d}(ta, tb, c):", f'    """{", ".join(names)} (d = {d})."""',
+    lines = ["@kernel", f"def {group}_d{d}(ta, tb, c):", f'    """{", ".join(names)} (d = {d})."""',
              "    sa = sqrt(ta)", "    sb = sqrt(tb)", "    r = sqrt(ta + tb)"]
     for sym, val in repl:
         lines.append(f"    {sym} = {pr.doprint(val)}")
@@ -203,6 +205,10 @@ def main() -> None:
         res = derive(d)
         for group, names in GROUPS.items():
             lines.append(_group_code(d, group, names, [res[n] for n in names]))
+    for group, names in GROUPS.items():
+        lines.append(f"@kernel\ndef {group}(dim, ta, tb, c):\n"
+                     f'    """{", ".join(names)} in d = 2 or 3 dimensions."""\n'
+                     f"    return {group}_d2(ta, tb, c) if dim == 2 else {group}_d3(ta, tb, c)\n\n\n")
     lines.append(f"GROUP_NAMES = {dict((g, tuple(n)) for g, n in GROUPS.items())!r}\n\n")
     lines.append("GROUPS = {\n")
     for d in (2, 3):

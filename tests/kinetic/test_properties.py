@@ -42,7 +42,9 @@ def test_no_silent_nan_and_flags_are_honest(mix, drv, approx):
 def test_relabelling_symmetry_everywhere(mix, drv):
     a = transport_coefficients(mix, drv, on_invalid="ignore")
     b = transport_coefficients(mix.swapped(), drv, on_invalid="ignore")
-    assert b.valid == a.valid
+    if b.valid != a.valid:  # only on a breakdown boundary, e.g. lambda* = 0 exactly (d = 2, alpha = 0.2, pure gas)
+        assert min(abs(float(a.lambda_star)), abs(float(a.heat_flux_margin))) < 1e-9
+        return
     if not a.valid:
         return
     assert b.state.temperature_ratio == pytest.approx(1 / a.state.temperature_ratio, rel=1e-9)

@@ -15,7 +15,10 @@ TABLE[(d, name)] evaluates one integral.
 from numpy import sqrt
 
 pi = 3.141592653589793
+_JIT = globals().get("_JIT")  # injected by granhydro.kinetic.fast into its compiled copy
+kernel = _JIT["njit"] if _JIT is not None else (lambda f: f)
 
+@kernel
 def cooling_d2(ta, tb, c):
     """E_00 (d = 2)."""
     sa = sqrt(ta)
@@ -27,6 +30,7 @@ def cooling_d2(ta, tb, c):
     return (-2*c*w0*w1 + w1*w2 + w2/(sa*(sb*sb*sb)),)
 
 
+@kernel
 def cooling_sonine_d2(ta, tb, c):
     """E_s0, E_0s (d = 2)."""
     sa = sqrt(ta)
@@ -42,6 +46,7 @@ def cooling_sonine_d2(ta, tb, c):
     return ((3/4)*sb*w0*w2*w5*w6 - 3/2*w2*w3*w4 - 2*sb*w0*w1/sa, (3/4)*sa*w0*w5*w6/w3 + (1/2)*sa*w4/sb,)
 
 
+@kernel
 def fourth_d2(ta, tb, c):
     """F_00, F_s0, F_0s (d = 2)."""
     sa = sqrt(ta)
@@ -78,6 +83,7 @@ def fourth_d2(ta, tb, c):
     return (4*r*w10*w12*w2*w8 + 13*r*w10*w2*w3*w6 - 10*w1*w5 - w1*w7*w9 - 8*w12*w14*w9 - w14*w4*w7 + 2*w15*w16*w18*w2*w3, (15/2)*r*w15*w2*w3*w6 + 81*sb*w10*w2*w24*w8 + (195/4)*w10*w11*w2*w24*w3 + 30*w10*w19*w2*w24*w6 - 96*w11*w20*w9 - 75/2*w17*w20*w4 - 76*w22 - 16*w23 - 30*w25*w5 - 24*w25*w6*w9, (15/2)*r*w15*w18*w27 + 3*sa*w12*w2*w26 - 6*w12*w25*w27 + (1/2)*w22 + 2*w23 + (3/4)*w26*w27*w6,)
 
 
+@kernel
 def momentum_d2(ta, tb, c):
     """V_V0, V_0V (d = 2)."""
     sa = sqrt(ta)
@@ -87,6 +93,7 @@ def momentum_d2(ta, tb, c):
     return (-w0/((sa*sa*sa)*sb), w0/(sa*(sb*sb*sb)),)
 
 
+@kernel
 def viscosity_d2(ta, tb, c):
     """R_R0, R_0R (d = 2)."""
     sa = sqrt(ta)
@@ -102,6 +109,7 @@ def viscosity_d2(ta, tb, c):
     return ((3/4)*r*w0*w1*w4*w5 - 5/2*sb*w0*w3 - 2*w1*w2*w4/(sa*sa*sa), (3/4)*r*w1*w5*w6/(sb*sb*sb*sb*sb) - 1/2*w3*w6/(sb*sb*sb),)
 
 
+@kernel
 def heat_d2(ta, tb, c):
     """S_S0, S_0S, S_V0, S_0V (d = 2)."""
     sa = sqrt(ta)
@@ -133,6 +141,7 @@ def heat_d2(ta, tb, c):
     return ((39/4)*sb*w0*w10*w11*w8 - 17*sb*w2*w3 + (15/2)*w0*w1*w10*w11*w4 - 3*w13*w14 - 41/4*w3*w7*w9 - 6*w6, 3*r*sa*w0*w12*w15 - 9/4*w10*w11*w16*w17 - 3/4*w6, 2*r*w0*w1*w10*w16 + (13/2)*r*w0*w10*w4*w8 - 11/2*sb*w18*w9 - w14*w20 - 4*w19 - w22, -9/2*r*w10*w21 + w15*w17*w20 + (3/2)*w19 + w22,)
 
 
+@kernel
 def cooling_d3(ta, tb, c):
     """E_00 (d = 3)."""
     sa = sqrt(ta)
@@ -144,6 +153,7 @@ def cooling_d3(ta, tb, c):
     return (-4*c*w1 + w1*w2 + w0*w2/(sa*(sb*sb*sb)),)
 
 
+@kernel
 def cooling_sonine_d3(ta, tb, c):
     """E_s0, E_0s (d = 3)."""
     sa = sqrt(ta)
@@ -160,6 +170,7 @@ def cooling_sonine_d3(ta, tb, c):
     return ((3/2)*sb*w0*w3*w5*w6 - 3*w2*w3*w4 - 4*sb*w2/sa, (3/2)*w5*w6*w7/w4 + w1*w7/sb,)
 
 
+@kernel
 def fourth_d3(ta, tb, c):
     """F_00, F_s0, F_0s (d = 3)."""
     sa = sqrt(ta)
@@ -196,6 +207,7 @@ def fourth_d3(ta, tb, c):
     return (10*r*w10*w12*w2*w7 + 28*r*w10*w2*w3*w6 - 24*w1*w5 - 20*w1*w9 - w12*w14*w8 - w14*w4*w6 + 4*w15*w16*w18*w2*w3, 15*r*w15*w2*w3*w6 + (351/2)*sb*w10*w2*w24*w7 + 105*w10*w11*w2*w24*w3 + 66*w10*w19*w2*w24*w6 - 231*w11*w20*w8 - 90*w17*w20*w4 - 184*w22 - 40*w23 - 60*w25*w5 - 48*w25*w9, 15*r*w15*w18*w27 + (15/2)*sa*w12*w2*w26 - 12*w12*w25*w27 + 2*w22 + 5*w23 + 3*w26*w27*w6,)
 
 
+@kernel
 def momentum_d3(ta, tb, c):
     """V_V0, V_0V (d = 3)."""
     sa = sqrt(ta)
@@ -205,6 +217,7 @@ def momentum_d3(ta, tb, c):
     return (-w0/((sa*sa*sa)*sb), w0/(sa*(sb*sb*sb)),)
 
 
+@kernel
 def viscosity_d3(ta, tb, c):
     """R_R0, R_0R (d = 3)."""
     sa = sqrt(ta)
@@ -220,6 +233,7 @@ def viscosity_d3(ta, tb, c):
     return (2*r*w0*w1*w3*w5 - 8*sb*w0*w1*w2 - 20/3*w3*w4/(sa*sa*sa), 2*r*w0*w5*w6/(sb*sb*sb*sb*sb) - 4/3*w4*w6/(sb*sb*sb),)
 
 
+@kernel
 def heat_d3(ta, tb, c):
     """S_S0, S_0S, S_V0, S_0V (d = 3)."""
     sa = sqrt(ta)
@@ -248,6 +262,42 @@ def heat_d3(ta, tb, c):
     w20 = w0*w1*w15
     w21 = w19*w20
     return (21*sb*w1*w10*w7*w9 + (33/2)*w0*w1*w10*w4*w9 - 41*w0*w2*w3 - 49/2*w1*w3*w7*w8 - 6*w12*w13 - 15*w6, 6*r*sa*w1*w11*w14 - 9/2*w10*w15*w16*w9 - 3/2*w6, 5*r*w0*w1*w15*w9 + 14*r*w1*w4*w7*w9 - w13*w19 - 13*w17*w2*w7 - 10*w18 - w21, -9*r*w20*w9 + w14*w16*w19 + 3*w18 + w21,)
+
+
+@kernel
+def cooling(dim, ta, tb, c):
+    """E_00 in d = 2 or 3 dimensions."""
+    return cooling_d2(ta, tb, c) if dim == 2 else cooling_d3(ta, tb, c)
+
+
+@kernel
+def cooling_sonine(dim, ta, tb, c):
+    """E_s0, E_0s in d = 2 or 3 dimensions."""
+    return cooling_sonine_d2(ta, tb, c) if dim == 2 else cooling_sonine_d3(ta, tb, c)
+
+
+@kernel
+def fourth(dim, ta, tb, c):
+    """F_00, F_s0, F_0s in d = 2 or 3 dimensions."""
+    return fourth_d2(ta, tb, c) if dim == 2 else fourth_d3(ta, tb, c)
+
+
+@kernel
+def momentum(dim, ta, tb, c):
+    """V_V0, V_0V in d = 2 or 3 dimensions."""
+    return momentum_d2(ta, tb, c) if dim == 2 else momentum_d3(ta, tb, c)
+
+
+@kernel
+def viscosity(dim, ta, tb, c):
+    """R_R0, R_0R in d = 2 or 3 dimensions."""
+    return viscosity_d2(ta, tb, c) if dim == 2 else viscosity_d3(ta, tb, c)
+
+
+@kernel
+def heat(dim, ta, tb, c):
+    """S_S0, S_0S, S_V0, S_0V in d = 2 or 3 dimensions."""
+    return heat_d2(ta, tb, c) if dim == 2 else heat_d3(ta, tb, c)
 
 
 GROUP_NAMES = {'cooling': ('E_00',), 'cooling_sonine': ('E_s0', 'E_0s'), 'fourth': ('F_00', 'F_s0', 'F_0s'), 'momentum': ('V_V0', 'V_0V'), 'viscosity': ('R_R0', 'R_0R'), 'heat': ('S_S0', 'S_0S', 'S_V0', 'S_0V')}

@@ -55,37 +55,6 @@ class Pairs(NamedTuple):
     w22: object
 
 
-# ---- dimension dispatch of the generated integrals (one group per call) ----
-@kernel
-def _cooling(dim, ta, tb, c):
-    return ci.cooling_d2(ta, tb, c) if dim == 2 else ci.cooling_d3(ta, tb, c)
-
-
-@kernel
-def _cooling_sonine(dim, ta, tb, c):
-    return ci.cooling_sonine_d2(ta, tb, c) if dim == 2 else ci.cooling_sonine_d3(ta, tb, c)
-
-
-@kernel
-def _fourth(dim, ta, tb, c):
-    return ci.fourth_d2(ta, tb, c) if dim == 2 else ci.fourth_d3(ta, tb, c)
-
-
-@kernel
-def _momentum(dim, ta, tb, c):
-    return ci.momentum_d2(ta, tb, c) if dim == 2 else ci.momentum_d3(ta, tb, c)
-
-
-@kernel
-def _viscosity(dim, ta, tb, c):
-    return ci.viscosity_d2(ta, tb, c) if dim == 2 else ci.viscosity_d3(ta, tb, c)
-
-
-@kernel
-def _heat(dim, ta, tb, c):
-    return ci.heat_d2(ta, tb, c) if dim == 2 else ci.heat_d3(ta, tb, c)
-
-
 @kernel
 def pairs(dim, x_1, mu_12, sigma_1, sigma_2, alpha_11, alpha_22, alpha_12, gamma_1, gamma_2):
     """Build :class:`Pairs`; gamma_i = T_i/T (Eq. 3.3.2), theta_i = m_i(m_1+m_2)/(m_1 m_2 gamma_i)."""
@@ -106,10 +75,10 @@ def cooling_rates(P, sonine):
     Returns (zeta_1^0, zeta_2^0, Z_11, Z_12, Z_21, Z_22) (Z = 0 unless ``sonine``).
     """
     d = P.dim
-    (e11,) = _cooling(d, P.th1, P.th1, P.c11)
-    (e12,) = _cooling(d, P.th1, P.th2, P.c12)
-    (e21,) = _cooling(d, P.th2, P.th1, P.c21)
-    (e22,) = _cooling(d, P.th2, P.th2, P.c22)
+    (e11,) = ci.cooling(d, P.th1, P.th1, P.c11)
+    (e12,) = ci.cooling(d, P.th1, P.th2, P.c12)
+    (e21,) = ci.cooling(d, P.th2, P.th1, P.c21)
+    (e22,) = ci.cooling(d, P.th2, P.th2, P.c22)
     pre1, pre2 = -2.0 * P.th1 / d, -2.0 * P.th2 / d
     a1, b1 = P.x1 * P.w11, P.x2  # partner weights n_j sigma_ij^(d-1) (sigma_12 = 1)
     a2, b2 = P.x2 * P.w22, P.x1
@@ -118,10 +87,10 @@ def cooling_rates(P, sonine):
     if not sonine:
         zero = 0.0 * z1
         return z1, z2, zero, zero, zero, zero
-    s11, t11 = _cooling_sonine(d, P.th1, P.th1, P.c11)  # (E_s0, E_0s)
-    s12, t12 = _cooling_sonine(d, P.th1, P.th2, P.c12)
-    s21, t21 = _cooling_sonine(d, P.th2, P.th1, P.c21)
-    s22, t22 = _cooling_sonine(d, P.th2, P.th2, P.c22)
+    s11, t11 = ci.cooling_sonine(d, P.th1, P.th1, P.c11)  # (E_s0, E_0s)
+    s12, t12 = ci.cooling_sonine(d, P.th1, P.th2, P.c12)
+    s21, t21 = ci.cooling_sonine(d, P.th2, P.th1, P.c21)
+    s22, t22 = ci.cooling_sonine(d, P.th2, P.th2, P.c22)
     Z11 = 0.25 * pre1 * (a1 * (s11 + t11) + b1 * s12)
     Z12 = 0.25 * pre1 * b1 * t12
     Z22 = 0.25 * pre2 * (a2 * (s22 + t22) + b2 * s21)
@@ -136,10 +105,10 @@ def fourth_moments(P):
     Returns (Q_1^0, Q_2^0, Y_11, Y_12, Y_21, Y_22) with Q_i/n_i = Q_i^0 + sum_k Y_ik c_k.
     """
     d = P.dim
-    f11, s11, t11 = _fourth(d, P.th1, P.th1, P.c11)  # (F_00, F_s0, F_0s)
-    f12, s12, t12 = _fourth(d, P.th1, P.th2, P.c12)
-    f21, s21, t21 = _fourth(d, P.th2, P.th1, P.c21)
-    f22, s22, t22 = _fourth(d, P.th2, P.th2, P.c22)
+    f11, s11, t11 = ci.fourth(d, P.th1, P.th1, P.c11)  # (F_00, F_s0, F_0s)
+    f12, s12, t12 = ci.fourth(d, P.th1, P.th2, P.c12)
+    f21, s21, t21 = ci.fourth(d, P.th2, P.th1, P.c21)
+    f22, s22, t22 = ci.fourth(d, P.th2, P.th2, P.c22)
     a1, b1 = P.x1 * P.w11, P.x2
     a2, b2 = P.x2 * P.w22, P.x1
     return (a1 * f11 + b1 * f12, a2 * f22 + b2 * f21,
@@ -154,7 +123,7 @@ def nu_D(P):
     nu_D = (m_1/d) [<V|L_1 f_1M V>/(n_1 T_1) - <V|M_1 f_2M V>/(n_2 T_2)]; self collisions
     conserve momentum and drop out.
     """
-    v10, v01 = _momentum(P.dim, P.th1, P.th2, P.c12)  # (V_V0, V_0V)
+    v10, v01 = ci.momentum(P.dim, P.th1, P.th2, P.c12)  # (V_V0, V_0V)
     return (2.0 / P.dim) * (-P.th1 * P.x2 * v10 + P.th2 * (P.m1 / P.m2) * P.x1 * v01)
 
 
@@ -168,10 +137,10 @@ def tau_matrix(P):
     """
     d = P.dim
     norm = -4.0 / ((d - 1) * (d + 2))
-    r11, q11 = _viscosity(d, P.th1, P.th1, P.c11)  # (R_R0, R_0R)
-    r12, q12 = _viscosity(d, P.th1, P.th2, P.c12)
-    r21, q21 = _viscosity(d, P.th2, P.th1, P.c21)
-    r22, q22 = _viscosity(d, P.th2, P.th2, P.c22)
+    r11, q11 = ci.viscosity(d, P.th1, P.th1, P.c11)  # (R_R0, R_0R)
+    r12, q12 = ci.viscosity(d, P.th1, P.th2, P.c12)
+    r21, q21 = ci.viscosity(d, P.th2, P.th1, P.c21)
+    r22, q22 = ci.viscosity(d, P.th2, P.th2, P.c22)
     t11 = norm * P.th1**2 * (P.x1 * P.w11 * (r11 + q11) + P.x2 * r12)
     t22 = norm * P.th2**2 * (P.x2 * P.w22 * (r22 + q22) + P.x1 * r21)
     t12 = norm * P.th2**2 * (P.m1 / P.m2) * P.x1 * q12
@@ -190,10 +159,10 @@ def heat_matrices(P):
     W_ij = x_i Omega_ij/x_j: the matrices acting on x_j b_j and x_j a_j (finite as x_i -> 0).
     """
     d = P.dim
-    ss11, s011, sv11, s0v11 = _heat(d, P.th1, P.th1, P.c11)  # (S_S0, S_0S, S_V0, S_0V)
-    ss12, s012, sv12, s0v12 = _heat(d, P.th1, P.th2, P.c12)
-    ss21, s021, sv21, s0v21 = _heat(d, P.th2, P.th1, P.c21)
-    ss22, s022, sv22, s0v22 = _heat(d, P.th2, P.th2, P.c22)
+    ss11, s011, sv11, s0v11 = ci.heat(d, P.th1, P.th1, P.c11)  # (S_S0, S_0S, S_V0, S_0V)
+    ss12, s012, sv12, s0v12 = ci.heat(d, P.th1, P.th2, P.c12)
+    ss21, s021, sv21, s0v21 = ci.heat(d, P.th2, P.th1, P.c21)
+    ss22, s022, sv22, s0v22 = ci.heat(d, P.th2, P.th2, P.c22)
     p1 = -4.0 * P.th1 / (d * (d + 2))
     p2 = -4.0 * P.th2 / (d * (d + 2))
     a1, a2 = P.x1 * P.w11, P.x2 * P.w22

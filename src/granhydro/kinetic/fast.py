@@ -17,7 +17,6 @@ from __future__ import annotations
 import importlib.util
 import pathlib
 import sys
-import types
 
 import numpy as np
 
@@ -51,14 +50,8 @@ def _compile():
     import numba
     from numba import prange
 
-    from . import _collision_integrals as ci
-
     njit = numba.njit(cache=True, nogil=True)
-    integrals = types.ModuleType("granhydro.kinetic._jit_integrals")
-    sys.modules[integrals.__name__] = integrals
-    for name, fn in vars(ci).items():
-        if callable(fn) and (name.endswith("_d2") or name.endswith("_d3")):
-            setattr(integrals, name, njit(fn))
+    integrals = _load_copy("_collision_integrals", {"_JIT": {"njit": njit}})
     col = _load_copy("collision", {"_JIT": {"integrals": integrals, "njit": njit}})
     fs = _load_copy("first_sonine", {"_JIT": {"collision": col, "njit": njit}})
     state_functions = col.state_functions
