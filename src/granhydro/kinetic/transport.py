@@ -38,6 +38,7 @@ __all__ = ["TransportCoefficients", "TransportWarning", "transport_coefficients"
            "dimensional_coefficients"]
 
 HEAT_MARGIN_WARN = 0.2
+CUMULANT_LIMIT = 0.5  # one-component |c| < 0.4 for every alpha; larger values mean the O(c) theory fails
 
 
 class TransportWarning(RuntimeWarning):
@@ -160,6 +161,8 @@ def _finish(state: HomogeneousState, out, on_invalid: str) -> TransportCoefficie
             "viscosity frequency matrix minus its zeta* shift not positive": ~(vmin > 0),
             "non-finite coefficient": ~finite,
             "negative D*, eta*, lambda* or lambda* + L*": finite & ~((D > 0) & (eta > 0) & (lam > 0) & (lam + L > 0)),
+            f"cumulant |c_i| > {CUMULANT_LIMIT} (linearised Sonine reference state unreliable)":
+                (np.abs(state.c_1) > CUMULANT_LIMIT) | (np.abs(state.c_2) > CUMULANT_LIMIT),
         }
     valid = ~np.logical_or.reduce([np.asarray(v) for v in checks.values()])
     reasons = [k for k, v in checks.items() if np.any(v)]
