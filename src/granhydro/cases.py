@@ -24,9 +24,18 @@ class CaseError(ValueError):
 MIXTURE_KEYS = {"dim": int, "mass_ratio": float, "size_ratio": float, "alpha": (float, list), "x1": float}
 SCENES = {
     "transport": {"kind": str, "driving": str, "approximation": str},
+    # periodic 1D box around the HCS (granhydro.hydro.box1d); length in mean free paths, 0 = auto
+    "hcs_1d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
+               "k_over_kc": float, "transverse": bool},
 }
-TOP_SECTIONS = {"mixture", "scene", "output"}
-OUTPUT_KEYS = {"figures": bool}
+TOP_SECTIONS = {"mixture", "scene", "output", "initial", "run"}
+OUTPUT_KEYS = {"figures": bool, "snapshots": int}
+# [initial] and [run] of the hydrodynamic scenes (hcs_1d)
+INITIAL_KEYS = {"mode": str, "branch": int, "n": int, "amplitude": float, "seed": int}
+RUN_KEYS = {"t_end": float, "dt": float, "solver": str, "method": str, "rtol": float, "atol": float,
+            "fit_window": list, "n_samples": int, "cfl": float}
+INITIAL_MODES = ("transverse", "longitudinal", "noise")
+RUN_SOLVERS = ("granhydro-rk4", "runge-kutta", "scipy")
 
 
 @dataclass(frozen=True)
@@ -104,12 +113,60 @@ def validate(data: dict) -> dict:
     if scene["approximation"] not in APPROXIMATIONS:
         raise CaseError(f"scene.approximation must be one of {', '.join(APPROXIMATIONS)}, "
                         f"got {scene['approximation']!r}")
+    if kind == "hcs_1d":
+        _validate_hydro(data)
+    elif "initial" in data or "run" in data:
+        raise CaseError(f"sections [initial] and [run] need a hydrodynamic scene (scene.kind = 'hcs_1d'), "
+                        f"not {kind!r}")
     out = data.setdefault("output", {})
     for key, value in out.items():
         if key not in OUTPUT_KEYS:
             raise CaseError(f"unknown key output.{key}{_suggest(key, OUTPUT_KEYS)}")
         out[key] = _check_type(f"output.{key}", value, OUTPUT_KEYS[key])
     return data
+
+
+def _section(data: dict, name: str, keys: dict) -> dict:
+    sec = data.setdefault(name, {})
+    for key, value in sec.items():
+        if key not in keys:
+            raise CaseError(f"unknown key {name}.{key}{_suggest(key, keys)}")
+        sec[key] = _check_type(f"{name}.{key}", value, keys[key])
+    return sec
+
+
+def _require(cond: bool, message: str) -> None:
+    if not cond:
+        raise CaseError(message)
+
+
+def _validate_hydro(data: dict) -> None:
+    """Ranges of the hcs_1d keys (defaults are filled in by granhydro.hydro.box1d)."""
+    sc = data["scene"]
+    _require(sc["driving"] == "free", f"scene.driving must be 'free' for the HCS (Sec. 8), got {sc['driving']!r}")
+    _require(sc.get("n_cells", 128) >= 8, f"scene.n_cells must be >= 8, got {sc.get('n_cells')}")
+    _require(sc.get("length", 0.0) >= 0, f"scene.length must be >= 0 (0 = auto), got {sc.get('length')}")
+    _require(sc.get("k_over_kc", 0.5) > 0, f"scene.k_over_kc must be > 0, got {sc.get('k_over_kc')}")
+    ini = _section(data, "initial", INITIAL_KEYS)
+    mode = ini.get("mode", "transverse")
+    _require(mode in INITIAL_MODES, f"initial.mode must be one of {', '.join(INITIAL_MODES)}, got {mode!r}")
+    _require(ini.get("branch", 0) in range(4), f"initial.branch must be 0, 1, 2 or 3, got {ini.get('branch')}")
+    _require(ini.get("n", 1) >= 1, f"initial.n must be >= 1, got {ini.get('n')}")
+    _require(ini.get("amplitude", 1e-4) > 0, f"initial.amplitude must be > 0, got {ini.get('amplitude')}")
+    _require(not (mode == "transverse" and sc.get("transverse") is False),
+             "initial.mode = 'transverse' needs scene.transverse = true")
+    n_cells = sc.get("n_cells", 128)
+    _require(2 * ini.get("n", 1) < n_cells, f"initial.n must be < n_cells/2 = {n_cells / 2:g}, got {ini.get('n')}")
+    run = _section(data, "run", RUN_KEYS)
+    _require(run.get("t_end", 20.0) > 0, f"run.t_end must be > 0, got {run.get('t_end')}")
+    _require(run.get("dt", 0.0) >= 0, f"run.dt must be >= 0 (0 = from the RK4 stability limit), got {run.get('dt')}")
+    _require(run.get("solver", "granhydro-rk4") in RUN_SOLVERS,
+             f"run.solver must be one of {', '.join(RUN_SOLVERS)}, got {run.get('solver')!r}")
+    _require(run.get("n_samples", 200) >= 10, f"run.n_samples must be >= 10, got {run.get('n_samples')}")
+    _require(0 < run.get("cfl", 0.5) <= 1, f"run.cfl must lie in (0, 1], got {run.get('cfl')}")
+    w = run.get("fit_window", [0.25, 1.0])
+    _require(len(w) == 2 and all(isinstance(v, (int, float)) for v in w) and 0 <= w[0] < w[1] <= 1,
+             f"run.fit_window must be [start, stop] fractions of t_end with 0 <= start < stop <= 1, got {w!r}")
 
 
 def parse_override(text: str) -> tuple[str, str, object]:

@@ -268,7 +268,32 @@ def cmd_run(a) -> int:
         (out / "transport.txt").write_text(table + "\n")
         print(table)
         print(f"\nwrote {out / 'summary.json'} and {out / 'transport.txt'}")
+    elif scene["kind"] == "hcs_1d":
+        _run_hcs_1d(case, out)
     return 0
+
+
+def _run_hcs_1d(case, out: pathlib.Path) -> None:
+    """Scene hcs_1d (needs py-pde and numba; imported here so the rest of the CLI stays light)."""
+    try:
+        from .hydro.box1d import run_box_1d
+    except ImportError as exc:
+        _fail(f"scene hcs_1d needs the optional dependencies py-pde and numba ({exc})")
+    try:
+        res = run_box_1d(case.data, out)
+    except (ValueError, RootError, ArithmeticError) as exc:
+        _fail(str(exc))
+    s = res.summary
+    print(f"granhydro run {case.path}: hcs_1d, mode={s['mode']}, L={s['grid']['length']:.6g}, "
+          f"N={s['grid']['n_cells']}, k dx={s['grid']['k_dx']:.3g}")
+    for g in s["growth"]:
+        print(f"  branch {g['branch']}  k={g['k']:.6g}  simulated={g['simulated']:.10g}  theory={g['theory']:.10g}  "
+              f"relative_error={g['relative_error']:.3e}  (grid theory {g['relative_error_grid']:.3e})")
+    c = s["conservation"]
+    print(f"  conservation: n1 {c['n1_max_relative_drift']:.1e}, n2 {c['n2_max_relative_drift']:.1e}, "
+          f"momentum {c['momentum_max_drift_relative_to_L1']:.1e}")
+    print(f"  compile {s['compile_time_s']:.2f} s, stepping {s['stepping_time_s']:.2f} s")
+    print(f"wrote {out / 'summary.json'} and {out / 'fields.h5'}")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -18,7 +18,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["rhs_hcs_1d"]
+__all__ = ["rhs_hcs_1d", "rk4_steps"]
 
 # row order of the coefficient table (granhydro.hydro.tables.COEFFICIENTS)
 _ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)
@@ -123,3 +123,15 @@ def rhs_hcs_1d(y, params, coefs):  # pragma: no cover - compiled
         rate += zH * T - n[i] * math.sqrt(T) * zeta * T
         out[iT, i] = rate
     return out
+
+
+@nb.njit(cache=True)
+def rk4_steps(y, params, coefs, dt, n_steps):  # pragma: no cover - compiled
+    """Advance y in place by n_steps classical RK4 steps of size dt (autonomous RHS)."""
+    for _ in range(n_steps):
+        k1 = rhs_hcs_1d(y, params, coefs)
+        k2 = rhs_hcs_1d(y + 0.5 * dt * k1, params, coefs)
+        k3 = rhs_hcs_1d(y + 0.5 * dt * k2, params, coefs)
+        k4 = rhs_hcs_1d(y + dt * k3, params, coefs)
+        y += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return y

@@ -1,18 +1,23 @@
 """Every py-pde call that depends on its version lives here (pinned: py-pde 0.59.0).
 
-py-pde 0.59 quirks handled here:
-* the compiled-RHS hook is ``PDEBase.make_evolution_rate(self, state, backend)``; the older
+py-pde 0.59 facts this module relies on (checked against pde/pdes/base.py, pde/backends/numba):
+* The compiled-RHS hook is ``PDEBase.make_evolution_rate(self, state, backend)``.  The older
   ``_make_pde_rhs_numba(self, state)`` still exists but is deprecated (DeprecationWarning) and
-  merely forwards to it; ``make_pde_rhs_numba`` on the PDE is also deprecated.
-* the numba backend wraps whatever the hook returns in ``numba.jit`` unless it is already a
-  numba dispatcher (``is_jitted``); a wrapper that *closes over* arrays would freeze them as
-  compile-time constants, so the hook returns a dispatcher whose body calls the shared,
-  disk-cached kernel (see :func:`bind_kernel`).
-* the explicit fixed-step solvers compile their own stepper around the RHS for every solve (a
-  py-pde cost independent of our kernel); the ``scipy`` solver calls the RHS from Python and
-  forwards keyword arguments (``method``, ``rtol``, ``atol``, ``jac_sparsity``) to solve_ivp.
-* ``FileStorage(..., keep_opened=False)`` closes the HDF5 file after every write, so a killed
-  run leaves a readable file.
+  just forwards to it; a ``make_pde_rhs_numba`` method on the PDE is deprecated too.
+* The numba backend passes whatever the hook returns through ``numba.jit`` unless it already is a
+  dispatcher; a python closure over arrays is compiled with those arrays frozen as constants,
+  i.e. recompiled for every mixture.  So the hook returns a two-line trampoline (compiled per
+  mixture, ~0.2 s) around the shared kernel -- see :func:`trampoline`.
+* py-pde's explicit solvers ("euler", "runge-kutta") compile their own stepper around the RHS at
+  every solve; "scipy" calls the RHS from Python and forwards keyword arguments (``method``,
+  ``rtol``, ``atol``, ``jac_sparsity``, ``first_step``) to scipy.integrate.solve_ivp.
+* :class:`SharedKernelRK4` (registered as solver "granhydro-rk4") is a SolverBase whose stepper
+  calls the module-level, disk-cached RK4 loop with parameters as arguments: nothing is compiled
+  per mixture or per run.  It runs under py-pde's Controller, so trackers and storage work.
+* ``FileStorage(..., keep_opened=False)`` closes the HDF5 file after every write, so a killed run
+  leaves a readable file; ``info`` must be JSON-serialisable (stored as attributes).  Its
+  ``end_writing`` then fails on the closed file (AttributeError) -- patched in
+  :class:`_ClosingFileStorage`.
 """
 
 from __future__ import annotations
@@ -20,13 +25,15 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 import pde
+from pde.solvers.base import SolverBase
 
-__all__ = ["PDEBase", "periodic_grid_1d", "state_collection", "file_storage", "callback_tracker", "solve",
-           "bind_kernel", "PDE_VERSION", "EVOLUTION_RATE_HOOK"]
+from ._kernels import rhs_hcs_1d, rk4_steps
+
+__all__ = ["PDEBase", "PDE_VERSION", "SharedKernelRK4", "periodic_grid_1d", "state_collection", "file_storage",
+           "callback_tracker", "solve", "trampoline"]
 
 PDEBase = pde.PDEBase
 PDE_VERSION = pde.__version__
-EVOLUTION_RATE_HOOK = "make_evolution_rate"  # py-pde 0.59; older releases: _make_pde_rhs_numba(state)
 
 
 def periodic_grid_1d(length: float, n_cells: int) -> pde.CartesianGrid:
@@ -39,36 +46,65 @@ def state_collection(grid, data: np.ndarray, labels) -> pde.FieldCollection:
     return pde.FieldCollection(fields)
 
 
+class _ClosingFileStorage(pde.FileStorage):
+    """FileStorage(keep_opened=False) whose end_writing works in py-pde 0.59.
+
+    0.59's ``end_writing`` writes the info attributes to ``self._file`` even though
+    keep_opened=False has already closed it (AttributeError: 'NoneType' has no 'attrs'); reopen
+    the file first.
+    """
+
+    def end_writing(self) -> None:
+        if self._is_writing and not self.keep_opened and self._file is None:
+            self._open("appending")
+        super().end_writing()
+
+
 def file_storage(path, info: dict) -> pde.FileStorage:
-    return pde.FileStorage(str(path), info=info, write_mode="truncate", keep_opened=False)
+    return _ClosingFileStorage(str(path), info=info, write_mode="truncate", keep_opened=False)
+
+
+def read_storage(path):
+    return pde.FileStorage(str(path), write_mode="readonly")
 
 
 def callback_tracker(func, interval: float):
     return pde.CallbackTracker(func, interrupts=float(interval))
 
 
-def solve(eq, state, t_end: float, *, solver: str, dt: float | None, trackers: list, **kwargs):
-    """eq.solve over (0, t_end) with the numba backend; returns (final_state, info)."""
-    return eq.solve(state, t_range=(0.0, float(t_end)), dt=dt, tracker=trackers, backend="numba",
-                    solver=solver, ret_info=True, **kwargs)
-
-
-def bind_kernel(kernel, params: np.ndarray, coefs: np.ndarray):
-    """A numba dispatcher rhs(state_data, t) = kernel(state_data, params, coefs).
-
-    ``params`` and ``coefs`` are reached through a tiny jitted *getter* created per binding,
-    returning the arrays it was given as arguments of an outer call -- numba would otherwise
-    freeze closure arrays as constants.  Here we use the documented idiom of passing them as
-    default-free arguments via ``functools.partial``-like closure over a *tuple held in a numba
-    typed container*: the per-mixture cost is compiling this two-line trampoline only.
-    """
-    box = nb.typed.List()
-    box.append(params)
-    box.append(coefs.reshape(-1))
-    shape = coefs.shape
+def trampoline(params: np.ndarray, coefs: np.ndarray):
+    """numba dispatcher rhs(state_data, t) -> rhs_hcs_1d(state_data, params, coefs) for py-pde solvers."""
 
     @nb.njit
     def rhs(state_data, t):  # pragma: no cover - compiled
-        return kernel(state_data, box[0], box[1].reshape(shape))
+        return rhs_hcs_1d(state_data, params, coefs)
 
     return rhs
+
+
+class SharedKernelRK4(SolverBase):
+    """Fixed-step classical RK4 with the shared compiled kernel (no per-run compilation)."""
+
+    name = "granhydro-rk4"
+
+    def make_stepper(self, state, dt=None):
+        if dt is None:
+            raise ValueError("solver granhydro-rk4 needs a time step dt")
+        self._select_backend(state)
+        self.info.update(dt=float(dt), steps=0, dt_adaptive=False, stochastic=False)
+        params, coefs = self.pde.params, self.pde.coefs
+
+        def stepper(st, t_start: float, t_end: float) -> float:
+            steps = max(1, round((t_end - t_start) / dt))
+            rk4_steps(st.data, params, coefs, float(dt), steps)
+            self.info["steps"] += steps
+            return t_start + steps * dt
+
+        return stepper
+
+
+def solve(eq, state, t_end: float, *, solver: str, dt: float | None, trackers: list, **kwargs):
+    """eq.solve over (0, t_end) with the numba backend; returns (final_state, info)."""
+    solver_obj = SharedKernelRK4 if solver == SharedKernelRK4.name else solver
+    return eq.solve(state, t_range=(0.0, float(t_end)), dt=dt, tracker=trackers, backend="numba",
+                    solver=solver_obj, ret_info=True, **kwargs)

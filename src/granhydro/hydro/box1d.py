@@ -1,0 +1,265 @@
+"""Scene ``hcs_1d``: a periodic 1D box around the HCS; single-mode growth against Sec. 8 theory.
+
+Units: s in HCS mean free paths l = v0H/nu0H, tau in HCS collision times (Eq. 8.13), fields scaled
+as in :mod:`.equations`.  Perturbations go as exp(i k s + s tau), growth rate = Re s.
+
+Initial conditions ([initial].mode):
+* "transverse": w_y = amplitude cos(k s) (the shear mode, Eq. 8.17), k = 2 pi n/L.
+* "longitudinal": (rho, theta, Pi, w_x) = Re[amplitude v exp(i k s)] with v the eigenvector of
+  branch ``branch`` (0 = largest Re s, as in :func:`granhydro.linear.longitudinal_modes`) of the
+  *semi-discrete* matrix M_h(k) (equations.discrete_matrices), which differs from the eigenvector
+  of M(k) (Eq. 8.28) by O((k dx)^2); seeding the operator's own eigenvector keeps the run a pure
+  mode.  Mapped to the state by x_1 = x_1H (1 + rho), T~ = 1 + theta, n~ = (1 + Pi)/(1 + theta).
+* "noise": every field perturbed by amplitude * N(0, 1) per cell (explicit numpy Generator, seed).
+
+Growth measurement.  Every output interval the tracker records the Fourier amplitude at k,
+z_k = (1/N) sum_j z(s_j) exp(-i k s_j), projected on the branch's left eigenvector of M_h(k)
+(transverse: w_y,k itself).  The simulated rate is the least-squares slope of log|a(tau)| over the
+stated window ``run.fit_window`` (fractions of t_end, default the last 3/4 of the run).
+
+Finite-difference contribution (modified wavenumber, see :mod:`.equations`): the semi-discrete
+rate is the eigenvalue of M_h(k) with k_1 = sin(k dx)/dx (first derivatives) and
+k_2 = 2 sin(k dx/2)/dx (fluxes); e.g. s_perp,h - s_perp = eta* (k^2 - k_2^2) ~ eta* k^4 dx^2/12.
+summary.json reports both ``theory`` (Eq. 8.20 / 8.28 at k) and ``theory_grid`` (at the modified
+wavenumbers), with ``relative_error`` against the former and ``relative_error_grid`` against
+the latter (the remaining time-stepping, nonlinear and fit error).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import pathlib
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..kinetic import Mixture, TransportWarning, transport_coefficients
+from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
+from . import _pde_compat as compat
+from .equations import box_parameters, discrete_matrices, discrete_wavenumbers, field_names
+from .pde_1d import HCSBox1D
+
+__all__ = ["BoxResult", "run_box_1d", "linear_variables", "fit_growth"]
+
+log = logging.getLogger(__name__)
+
+RK4_RADIUS = 2.78  # RK4 stability limit on the negative real axis (|lambda dt|)
+
+
+@dataclass
+class BoxResult:
+    """Outcome of :func:`run_box_1d` (``summary`` is what summary.json holds)."""
+
+    summary: dict
+    times: np.ndarray
+    amplitudes: np.ndarray
+    final_state: np.ndarray = field(repr=False)
+
+
+def linear_variables(y: np.ndarray, m1: float, m2: float, x_1H: float) -> np.ndarray:
+    """(rho, theta, Pi, w_x[, w_y]) of Eq. (8.15) from a state y = (n1, n2, gx[, gy], T)."""
+    n = y[0] + y[1]
+    rho_m = m1 * y[0] + m2 * y[1]
+    out = [y[0] / n / x_1H - 1.0, y[-1] - 1.0, n * y[-1] - 1.0, y[2] / rho_m]
+    if y.shape[0] == 5:
+        out.append(y[3] / rho_m)
+    return np.array(out)
+
+
+def fit_growth(times, amplitudes, window) -> float:
+    """Least-squares slope of log|a| against tau over times in [window[0], window[1]]."""
+    t, a = np.asarray(times), np.abs(np.asarray(amplitudes))
+    sel = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12) & (a > 0)
+    if sel.sum() < 3:
+        raise ValueError(f"fit window {window} holds fewer than 3 samples")
+    return float(np.polyfit(t[sel], np.log(a[sel]), 1)[0])
+
+
+def _mixture(case: dict) -> Mixture:
+    from ..cases import mixture_from_section
+    return mixture_from_section(case["mixture"])
+
+
+def _setup(case: dict):
+    scene, init, run = case["scene"], case.get("initial", {}), case.get("run", {})
+    mix = _mixture(case)
+    approximation = scene.get("approximation", "maxwellian")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TransportWarning)
+        tc = transport_coefficients(mix, "free", approximation)
+    mode = init.get("mode", "transverse")
+    n_mode = int(init.get("n", 1))
+    N = int(scene.get("n_cells", 128))
+    transverse = bool(scene.get("transverse", mode in ("transverse", "noise")))
+    if mode == "transverse" and not transverse:
+        raise ValueError("initial.mode = 'transverse' needs scene.transverse = true")
+    L = float(scene.get("length", 0.0))
+    if L <= 0.0:  # size the box so that mode n sits at k = k_over_kc * k_c of the seeded branch
+        kc = critical_wavenumbers(tc)
+        k_c = float(kc.longitudinal if mode == "longitudinal" else kc.transverse)
+        if not (np.isfinite(k_c) and k_c > 0):
+            k_c = float(kc.transverse)
+        L = 2.0 * math.pi * n_mode / (float(scene.get("k_over_kc", 0.5)) * k_c)
+    dx = L / N
+    return mix, tc, approximation, mode, n_mode, N, transverse, L, dx, [str(w.message) for w in caught], init, run
+
+
+def _initial_state(mode, init, bp, s, k, vec, transverse, rng):
+    N = s.size
+    x1H, (m1, m2) = bp.x_1H, bp.params[2:4]
+    amp = float(init.get("amplitude", 1e-4))
+    rho = theta = Pi = wx = wy = np.zeros(N)
+    if mode == "transverse":
+        wy = amp * np.cos(k * s)
+    elif mode == "longitudinal":
+        rho, theta, Pi, wx = (np.real(amp * v * np.exp(1j * k * s)) for v in vec)
+    else:
+        rho, theta, Pi, wx, wy = (amp * rng.standard_normal(N) for _ in range(5))
+    x1, T = x1H * (1.0 + rho), 1.0 + theta
+    n = (1.0 + Pi) / T
+    n1, n2 = x1 * n, (1.0 - x1) * n
+    r = m1 * n1 + m2 * n2
+    rows = [n1, n2, r * wx] + ([r * wy] if transverse else []) + [T]
+    return np.array(rows)
+
+
+def _stable_dt(mats, L: float, N: int, dx: float, eta: float, cfl: float) -> float:
+    km = 2.0 * math.pi * np.arange(1, N // 2 + 1) / L
+    lam = max(float(np.max(np.abs(np.linalg.eigvals(discrete_matrices(mats, kk, dx))))) for kk in km)
+    k2 = discrete_wavenumbers(km[-1], dx)[1]
+    lam = max(lam, eta * k2**2)
+    return cfl * RK4_RADIUS / lam
+
+
+def run_box_1d(case: dict, out_dir=None) -> BoxResult:
+    """Run scene ``hcs_1d`` for a validated case dict; write fields.h5 and summary.json to out_dir."""
+    (mix, tc, approximation, mode, n_mode, N, transverse, L, dx, kin_warnings, init, run) = _setup(case)
+    bp = box_parameters(mix, dx, approximation=approximation)
+    eq = HCSBox1D(bp, transverse=transverse)
+    grid = compat.periodic_grid_1d(L, N)
+    s = (np.arange(N) + 0.5) * dx
+    k = 2.0 * math.pi * n_mode / L
+    mats = dispersion_matrices(tc)
+    eig_nyq = np.linalg.eigvals(discrete_matrices(mats, math.pi / dx, dx))
+    s_nyq = float(np.max(eig_nyq.real))
+    if s_nyq > 1e-9 * float(np.max(np.abs(eig_nyq))):
+        raise ValueError(f"the linearised equations are ill-posed for this mixture: max Re s_n = {s_nyq:.3g} > 0 "
+                         f"at the grid Nyquist wavenumber (first Sonine coefficients out of range; "
+                         f"{'; '.join(kin_warnings) or 'see granhydro transport'})")
+    branch = int(init.get("branch", 0))
+    vec, left, records = None, None, []
+    if mode == "longitudinal":
+        w_h, V = np.linalg.eig(discrete_matrices(mats, k, dx))
+        s_exact = complex(longitudinal_modes(tc, k).eigenvalues[branch])
+        j = int(np.argmin(np.abs(w_h - s_exact)))  # the grid branch continuing branch `branch`
+        vec = V[:, j] / V[np.argmax(np.abs(V[:, j])), j]
+        vec = vec / np.linalg.norm(vec)
+        left = np.linalg.inv(V)[j]  # row: left eigenvector, left @ V[:, j] = 1
+        theory, theory_grid = s_exact.real, float(w_h[j].real)
+    elif mode == "transverse":
+        theory = float(transverse_mode(tc, k))
+        theory_grid = float(0.5 * bp.zeta_H - tc.eta_star * discrete_wavenumbers(k, dx)[1] ** 2)
+        branch = "transverse"
+    rng = np.random.default_rng(int(init.get("seed", 0)))
+    y0 = _initial_state(mode, init, bp, s, k, vec, transverse, rng)
+    state = compat.state_collection(grid, y0, eq.labels)
+
+    t_end = float(run.get("t_end", 20.0))
+    n_samples = int(run.get("n_samples", 200))
+    interval = t_end / n_samples
+    solver = str(run.get("solver", "granhydro-rk4"))
+    dt = float(run.get("dt", 0.0))
+    if dt <= 0.0:
+        dt = _stable_dt(mats, L, N, dx, float(tc.eta_star), float(run.get("cfl", 0.5)))
+    dt = interval / math.ceil(interval / dt - 1e-9)  # whole number of steps per output interval
+    m1, m2 = bp.params[2], bp.params[3]
+    phase = np.exp(-1j * k * s) / N
+    times, amps, mass, mom, mom_abs = [], [], [], [], []
+
+    def record(st, t):
+        y = np.asarray(st.data)
+        z = linear_variables(y, m1, m2, bp.x_1H) @ phase
+        amps.append(z[-1] if mode == "transverse" else (left @ z[:4] if mode == "longitudinal" else z[-1]))
+        times.append(t)
+        mass.append([y[0].sum() * dx, y[1].sum() * dx])
+        g = y[2:4] if transverse else y[2:3]
+        mom.append(g.sum(axis=1) * dx * math.exp(-0.5 * bp.zeta_H * t))
+        mom_abs.append(np.abs(g).sum() * dx * math.exp(-0.5 * bp.zeta_H * t))
+
+    trackers = [compat.callback_tracker(record, interval)]
+    info_meta = {"case": json.dumps(case), "parameters": json.dumps({
+        "length": L, "n_cells": N, "dx": dx, "dt": dt, "solver": solver, "k": k, "zeta_H": bp.zeta_H,
+        "x_1H": bp.x_1H, "fields": list(eq.labels), "py_pde": compat.PDE_VERSION,
+        "units": "s in l = v0H/nu0H, tau in 1/nu0H; n_i/n_H, g = rho w/(n_H (m1+m2) v0H), T/T_H"})}
+    if out_dir is not None:
+        out = pathlib.Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        storage = compat.file_storage(out / "fields.h5", info_meta)
+        n_frames = int(case.get("output", {}).get("snapshots", 20))
+        trackers.append(storage.tracker(t_end / max(n_frames, 1)))
+
+    # compile (or load from the disk cache) outside the timed stepping
+    t0 = time.perf_counter()
+    kwargs = {}
+    if solver == "scipy":
+        kwargs = dict(method=str(run.get("method", "BDF")), rtol=float(run.get("rtol", 1e-9)),
+                      atol=float(run.get("atol", 1e-13)))
+        if kwargs["method"] in ("BDF", "Radau", "LSODA"):
+            kwargs["jac_sparsity"] = jacobian_sparsity(len(eq.labels), N)
+        compat.trampoline(eq.params, eq.coefs)(y0, 0.0)
+    else:
+        from ._kernels import rk4_steps
+        rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
+    compile_s = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    final, info = compat.solve(eq, state, t_end, solver=solver, dt=dt if solver != "scipy" else None,
+                               trackers=trackers, **kwargs)
+    stepping_s = time.perf_counter() - t1
+
+    times_a, amps_a = np.array(times), np.array(amps)
+    mass_a, mom_a = np.array(mass), np.array(mom)
+    window_frac = run.get("fit_window", [0.25, 1.0])
+    window = [float(window_frac[0]) * t_end, float(window_frac[1]) * t_end]
+    if mode in ("transverse", "longitudinal"):
+        sim = fit_growth(times_a, amps_a, window)
+        records.append({"branch": branch, "k": k, "n": n_mode, "simulated": sim, "theory": theory,
+                        "relative_error": abs(sim - theory) / abs(theory), "theory_grid": theory_grid,
+                        "relative_error_grid": abs(sim - theory_grid) / abs(theory_grid)})
+    summary = {
+        "scene": "hcs_1d", "mode": mode, "mixture": mix.as_dict(), "approximation": approximation,
+        "grid": {"length": L, "n_cells": N, "dx": dx, "k_dx": k * dx},
+        "run": {"solver": solver, "dt": dt if solver != "scipy" else None, "t_end": t_end,
+                "steps": int(info.get("solver", {}).get("steps", 0))},
+        "fit_window": window, "growth": records,
+        "compile_time_s": compile_s, "stepping_time_s": stepping_s,
+        "conservation": {
+            "n1_max_relative_drift": float(np.max(np.abs(mass_a[:, 0] / mass_a[0, 0] - 1.0))),
+            "n2_max_relative_drift": float(np.max(np.abs(mass_a[:, 1] / mass_a[0, 1] - 1.0))),
+            "momentum_max_drift": float(np.max(np.abs(mom_a - mom_a[0]))),
+            "momentum_max_drift_relative_to_L1": float(np.max(np.abs(mom_a - mom_a[0])) / max(max(mom_abs), 1e-300)),
+            "note": "momentum as int g ds * exp(-zeta_H tau/2), Eq. (2.10) scaled; relative to max int |g| ds",
+        },
+        "zeta_star_H": bp.zeta_H, "warnings": kin_warnings,
+        "units": "k in 1/l (l = v0H/nu0H), rates in nu0H; perturbations ~ exp(i k s + s tau)",
+    }
+    if out_dir is not None:
+        (pathlib.Path(out_dir) / "summary.json").write_text(json.dumps(summary, indent=2))
+    return BoxResult(summary=summary, times=times_a, amplitudes=amps_a, final_state=np.array(final.data))
+
+
+def jacobian_sparsity(n_fields: int, n_cells: int):
+    """Sparsity of d(rhs)/d(y) for the 3-point flux stencil: every field couples to every field
+    in cells i-1, i, i+1 (periodic); flattened in py-pde's (field, cell) order."""
+    from scipy.sparse import lil_matrix
+
+    S = lil_matrix((n_fields * n_cells, n_fields * n_cells), dtype=np.int8)
+    for a in range(n_fields):
+        for b in range(n_fields):
+            for i in range(n_cells):
+                for o in (-1, 0, 1):
+                    S[a * n_cells + i, b * n_cells + (i + o) % n_cells] = 1
+    return S.tocsr()
