@@ -1,0 +1,16 @@
+"""granhydro.column: the steady vertical column under gravity (review Sec. 9).
+
+An independent steady-state route (scipy's solve_bvp; :mod:`.steady`) and the segregation
+verdict (BNE/RBNE versus the thermal diffusion factor, Eqs. 9.4-9.10; :mod:`.verdict`) that
+also judges profiles coming from the time-dependent simulation.  Depends only on
+granhydro.kinetic, numpy and scipy.
+"""
+
+from .steady import (CoefficientTable, ColumnDiagnostics, ColumnError, ColumnSetup, ColumnSolution,
+                     coefficient_table, solve_column)
+from .verdict import SegregationVerdict, segregation_verdict
+
+__all__ = [
+    "CoefficientTable", "ColumnDiagnostics", "ColumnError", "ColumnSetup", "ColumnSolution", "SegregationVerdict",
+    "coefficient_table", "segregation_verdict", "solve_column",
+]
