@@ -38,6 +38,7 @@ __all__ = ["TransportCoefficients", "TransportWarning", "transport_coefficients"
            "dimensional_coefficients"]
 
 HEAT_MARGIN_WARN = 0.2
+PURE_X = 1e-12
 CUMULANT_LIMIT = 0.5  # one-component |c| < 0.4 for every alpha; larger values mean the O(c) theory fails
 
 
@@ -147,9 +148,10 @@ def _finish(state: HomogeneousState, out, on_invalid: str) -> TransportCoefficie
     mix = state.mixture
     D, D_p, D_prime, eta, D_dprime, L, lam, nu, margin, vmin, mass = out
     zeta = state.zeta_star
-    # D_p and D' (and the a-terms of the heat flux) vanish identically for a pure species, so
-    # there only D's own denominator nu_D - c_zeta/2 - t_V must stay positive.
-    pure = (mix.x_1 == 0.0) | (mix.x_1 == 1.0)
+    # D_p and D' (and the a-terms of the heat flux) vanish identically for a pure species (and are
+    # O(x_i) in the tracer limit), so there only D's own denominator nu_D - c_zeta/2 - t_V must
+    # stay positive.  "Pure" means min(x_1, x_2) < PURE_X (symmetric under relabelling).
+    pure = np.minimum(mix.x_1, mix.x_2) < PURE_X
     d_only = nu - (0.5 * zeta if state.driving in ("free", "gaussian") else 0.0 * zeta)
     mass_ok = np.where(pure, d_only > 0, mass > 0)
     with np.errstate(invalid="ignore"):
