@@ -27,6 +27,9 @@ SCENES = {
     # periodic 1D box around the HCS (granhydro.hydro.box1d); length in mean free paths, 0 = auto
     "hcs_1d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
                "k_over_kc": float, "transverse": bool},
+    # fully periodic square 2D box around the HCS (granhydro.hydro.box2d); length 0 = boxes * 2 pi/min(k_c)
+    "hcs_2d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
+               "boxes": float, "efolds": float, "max_mach": float},
 }
 TOP_SECTIONS = {"mixture", "scene", "output", "initial", "run"}
 OUTPUT_KEYS = {"figures": bool, "snapshots": int}
@@ -35,7 +38,7 @@ INITIAL_KEYS = {"mode": str, "branch": int, "n": int, "amplitude": float, "seed"
 RUN_KEYS = {"t_end": float, "dt": float, "solver": str, "method": str, "rtol": float, "atol": float,
             "fit_window": list, "n_samples": int, "cfl": float}
 INITIAL_MODES = ("transverse", "longitudinal", "noise")
-RUN_SOLVERS = ("granhydro-rk4", "runge-kutta", "scipy")
+RUN_SOLVERS = ("granhydro-rk4", "runge-kutta", "scipy", "granhydro-imex")
 
 
 @dataclass(frozen=True)
@@ -113,7 +116,7 @@ def validate(data: dict) -> dict:
     if scene["approximation"] not in APPROXIMATIONS:
         raise CaseError(f"scene.approximation must be one of {', '.join(APPROXIMATIONS)}, "
                         f"got {scene['approximation']!r}")
-    if kind == "hcs_1d":
+    if kind in ("hcs_1d", "hcs_2d"):
         _validate_hydro(data)
     elif "initial" in data or "run" in data:
         raise CaseError(f"sections [initial] and [run] need a hydrodynamic scene (scene.kind = 'hcs_1d'), "
@@ -147,6 +150,9 @@ def _validate_hydro(data: dict) -> None:
     _require(sc.get("n_cells", 128) >= 8, f"scene.n_cells must be >= 8, got {sc.get('n_cells')}")
     _require(sc.get("length", 0.0) >= 0, f"scene.length must be >= 0 (0 = auto), got {sc.get('length')}")
     _require(sc.get("k_over_kc", 0.5) > 0, f"scene.k_over_kc must be > 0, got {sc.get('k_over_kc')}")
+    _require(sc.get("boxes", 4.0) > 0, f"scene.boxes must be > 0, got {sc.get('boxes')}")
+    _require(sc.get("efolds", 12.0) > 0, f"scene.efolds must be > 0, got {sc.get('efolds')}")
+    _require(sc.get("max_mach", 2.0) > 0, f"scene.max_mach must be > 0, got {sc.get('max_mach')}")
     ini = _section(data, "initial", INITIAL_KEYS)
     mode = ini.get("mode", "transverse")
     _require(mode in INITIAL_MODES, f"initial.mode must be one of {', '.join(INITIAL_MODES)}, got {mode!r}")
@@ -158,7 +164,15 @@ def _validate_hydro(data: dict) -> None:
     n_cells = sc.get("n_cells", 128)
     _require(2 * ini.get("n", 1) < n_cells, f"initial.n must be < n_cells/2 = {n_cells / 2:g}, got {ini.get('n')}")
     run = _section(data, "run", RUN_KEYS)
-    _require(run.get("t_end", 20.0) > 0, f"run.t_end must be > 0, got {run.get('t_end')}")
+    if sc["kind"] == "hcs_2d":
+        _require(mode in ("noise", "transverse"), f"initial.mode must be 'noise' or 'transverse' for scene hcs_2d, "
+                 f"got {mode!r}")
+        _require(run.get("solver", "granhydro-imex") != "runge-kutta",
+                 "run.solver must be granhydro-imex, granhydro-rk4 or scipy for scene hcs_2d, got 'runge-kutta'")
+        _require(run.get("t_end", 0.0) >= 0, f"run.t_end must be >= 0 (0 = scene.efolds * 2/zeta*), "
+                 f"got {run.get('t_end')}")
+    else:
+        _require(run.get("t_end", 20.0) > 0, f"run.t_end must be > 0, got {run.get('t_end')}")
     _require(run.get("dt", 0.0) >= 0, f"run.dt must be >= 0 (0 = from the RK4 stability limit), got {run.get('dt')}")
     _require(run.get("solver", "granhydro-rk4") in RUN_SOLVERS,
              f"run.solver must be one of {', '.join(RUN_SOLVERS)}, got {run.get('solver')!r}")

@@ -1,4 +1,4 @@
-"""Command line: ``granhydro transport``, ``granhydro dispersion`` and ``granhydro run CASE``.
+"""Command line: ``granhydro transport``, ``dispersion``, ``run CASE``, ``growth CASE``, ``convergence CASE``.
 
 Bad input gives a one-line ``granhydro: error: ...`` on stderr and exit code 2.
 """
@@ -270,6 +270,8 @@ def cmd_run(a) -> int:
         print(f"\nwrote {out / 'summary.json'} and {out / 'transport.txt'}")
     elif scene["kind"] == "hcs_1d":
         _run_hcs_1d(case, out)
+    elif scene["kind"] == "hcs_2d":
+        _run_hcs_2d(case, out)
     return 0
 
 
@@ -296,6 +298,96 @@ def _run_hcs_1d(case, out: pathlib.Path) -> None:
     print(f"wrote {out / 'summary.json'} and {out / 'fields.h5'}")
 
 
+def _int_list(flag: str, text: str) -> list[int]:
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        _fail(f"{flag} must be a comma-separated list of integers, e.g. 1,2,3; got {text!r}")
+
+
+def _float_list(flag: str, text: str | None) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        _fail(f"{flag} must be a comma-separated list of numbers, e.g. 0.5,0.25; got {text!r}")
+
+
+def cmd_growth(a) -> int:
+    """granhydro growth: one branch over several wavenumbers (granhydro.analysis.growth)."""
+    try:
+        case = load_case(a.case, a.set)
+        from .analysis import growth
+        growth.check_sweep(case, _int_list("--k-indices", a.k_indices), a.branch)
+    except CaseError as exc:
+        _fail(str(exc))
+    out = _prepare_out(a.out, a.overwrite)
+
+    def show(g):
+        rel, rel_g = ("-" if g[key] is None else f"{g[key]:.3e}" for key in ("relative_error", "relative_error_grid"))
+        print(f"  n={g['n']:<3d} k={g['k']:<10.6g} simulated={g['simulated']:<+16.10g} theory={g['theory']:<+16.10g} "
+              f"relative_error={rel}  (grid theory {rel_g})", flush=True)
+
+    print(f"granhydro growth {case.path}: branch {a.branch or 'from the case'}")
+    try:
+        res = growth.sweep(case, _int_list("--k-indices", a.k_indices), a.branch, progress=show)
+    except (CaseError, ValueError, RootError, ArithmeticError) as exc:
+        _fail(str(exc))
+    paths = growth.write_sweep(res, out)
+    print(f"  L={res.length:.6g}, N={res.n_cells}, k_c={res.k_critical}")
+    print(f"wrote {paths['json']}, {paths['csv']} and {paths['png']}")
+    return 0
+
+
+def cmd_convergence(a) -> int:
+    """granhydro convergence: grid x tolerance ladder (granhydro.analysis.convergence)."""
+    try:
+        case = load_case(a.case, a.set)
+        from .analysis import convergence as conv
+        grids, tols = _int_list("--grids", a.grids), _float_list("--tolerances", a.tolerances)
+        conv.check_ladder(case, grids, tols)
+    except CaseError as exc:
+        _fail(str(exc))
+    out = _prepare_out(a.out, a.overwrite)
+    try:
+        study = conv.convergence(case, grids, tols)
+    except (CaseError, ValueError, RootError, ArithmeticError) as exc:
+        _fail(str(exc))
+    paths = conv.write_study(study, out)
+    print(f"granhydro convergence {case.path}: scene {study.scene}")
+    print(conv.table_text(study))
+    print(f"wrote {paths['json']}, {paths['csv']} and {paths['png']}")
+    return 0
+
+
+def _run_hcs_2d(case, out: pathlib.Path) -> None:
+    """Scene hcs_2d (granhydro.hydro.box2d); a blow-up exits 1 with a one-line message."""
+    try:
+        from .hydro.box2d import BlowUp, run_box_2d
+    except ImportError as exc:
+        _fail(f"scene hcs_2d needs the optional dependencies py-pde and numba ({exc})")
+    try:
+        res = run_box_2d(case.data, out, progress=sys.stderr.isatty())
+    except BlowUp as exc:
+        sys.stderr.write(f"granhydro: {exc} (frames so far kept in {out / 'fields.h5'})\n")
+        raise SystemExit(1)
+    except (ValueError, RootError, ArithmeticError) as exc:
+        _fail(str(exc))
+    s = res.summary
+    h, c = s["history"], s["conservation"]
+    print(f"granhydro run {case.path}: hcs_2d, L={s['grid']['length']:.6g}, N={s['grid']['n_cells'][0]}^2, "
+          f"t_end={s['run']['t_end']:.4g}, solver={s['run']['solver']}, steps={s['run']['steps']}")
+    if s["status"] != "ok":
+        print(f"  {s['message']}")
+    print(f"  final: max n/<n> = {h['density_contrast_max'][-1]:.3g}, E_perp = {h['kinetic_energy_transverse'][-1]:.3g},"
+          f" E_par = {h['kinetic_energy_longitudinal'][-1]:.3g}, rms vorticity = {h['vorticity_rms'][-1]:.3g}")
+    print(f"  conservation: n1 {c['n1_max_relative_drift']:.1e}, n2 {c['n2_max_relative_drift']:.1e}, "
+          f"momentum {c['momentum_max_drift_relative_to_L1']:.1e}")
+    print(f"  compile {s['compile_time_s']:.2f} s, stepping {s['stepping_time_s']:.2f} s")
+    print(f"wrote {out / 'summary.json'}, {out / 'fields.h5'}, {out / 'snapshots.png'}, {out / 'history.png'}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="granhydro", description="Navier-Stokes hydrodynamics of dilute binary granular mixtures")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -318,6 +410,26 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a case key (value parsed as TOML)")
     r.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
     r.set_defaults(func=cmd_run)
+    g = sub.add_parser("growth", help="simulated growth rates of one HCS branch vs the dispersion relation")
+    g.add_argument("case", help="path to a TOML case file (scene hcs_1d, mode initial condition)")
+    g.add_argument("--k-indices", default="1,2,3,4", metavar="N1,N2,...",
+                   help="wavenumber indices n, k = 2 pi n/L (n <= n_cells/8)")
+    g.add_argument("--branch", default=None, help="'transverse' or a longitudinal branch 0-3 (default: the case's)")
+    g.add_argument("--out", default="out", help="output directory")
+    g.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override a case key (value parsed as TOML)")
+    g.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+    g.set_defaults(func=cmd_growth)
+    c = sub.add_parser("convergence", help="error vs run time and grid spacing over a grid x tolerance ladder")
+    c.add_argument("case", help="path to a TOML case file")
+    c.add_argument("--grids", default="32,64,128,256", metavar="N1,N2,...", help="cells per side")
+    c.add_argument("--tolerances", default=None, metavar="T1,T2,...",
+                   help="CFL fractions (fixed-step RK4 solvers) or rtol (scipy); default: case cfl and cfl/4")
+    c.add_argument("--out", default="out", help="output directory")
+    c.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override a case key (value parsed as TOML)")
+    c.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+    c.set_defaults(func=cmd_convergence)
     return p
 
 

@@ -13,7 +13,8 @@ py-pde 0.59 facts this module relies on (checked against pde/pdes/base.py, pde/b
   ``rtol``, ``atol``, ``jac_sparsity``, ``first_step``) to scipy.integrate.solve_ivp.
 * :class:`SharedKernelRK4` (registered as solver "granhydro-rk4") is a SolverBase whose stepper
   calls the module-level, disk-cached RK4 loop with parameters as arguments: nothing is compiled
-  per mixture or per run.  It runs under py-pde's Controller, so trackers and storage work.
+  per mixture or per run.  It runs under py-pde's Controller, so trackers and storage work.  A PDE
+  with an ``rk4_steps`` attribute (the 2D box) supplies its own compiled RK4 loop.
 * ``FileStorage(..., keep_opened=False)`` closes the HDF5 file after every write, so a killed run
   leaves a readable file; ``info`` must be JSON-serialisable (stored as attributes).  Its
   ``end_writing`` then fails on the closed file (AttributeError) -- patched in
@@ -26,11 +27,13 @@ import numba as nb
 import numpy as np
 import pde
 from pde.solvers.base import SolverBase
+from pde.trackers.base import FinishedSimulation  # raised by a tracker: stop the run, successfully
 
 from ._kernels import rhs_hcs_1d, rk4_steps
 
-__all__ = ["PDEBase", "PDE_VERSION", "SharedKernelRK4", "periodic_grid_1d", "state_collection", "file_storage",
-           "callback_tracker", "solve", "trampoline"]
+__all__ = ["PDEBase", "PDE_VERSION", "FinishedSimulation", "SolverBase", "SharedKernelRK4", "periodic_grid_1d", "periodic_grid_2d", "bounded_grid_1d",
+           "state_collection", "file_storage", "callback_tracker", "progress_tracker", "solve", "trampoline",
+           "trampoline_2d", "trampoline_kernel"]
 
 PDEBase = pde.PDEBase
 PDE_VERSION = pde.__version__
@@ -39,6 +42,22 @@ PDE_VERSION = pde.__version__
 def periodic_grid_1d(length: float, n_cells: int) -> pde.CartesianGrid:
     """Uniform periodic grid on [0, length) with cell centres (i + 1/2) dx."""
     return pde.CartesianGrid([(0.0, float(length))], [int(n_cells)], periodic=True)
+
+
+def bounded_grid_1d(length: float, n_cells: int) -> pde.CartesianGrid:
+    """Uniform non-periodic grid on [0, length] (the column; walls are handled by the kernel's fluxes)."""
+    return pde.CartesianGrid([(0.0, float(length))], [int(n_cells)], periodic=False)
+
+
+def periodic_grid_2d(lengths, n_cells) -> pde.CartesianGrid:
+    """Uniform fully periodic 2D grid [0, Lx) x [0, Ly); data axes (x, y)."""
+    return pde.CartesianGrid([(0.0, float(lengths[0])), (0.0, float(lengths[1]))],
+                             [int(n_cells[0]), int(n_cells[1])], periodic=[True, True])
+
+
+def progress_tracker(interval: float):
+    """py-pde's tqdm progress bar (to stderr), updated every ``interval`` of simulated time."""
+    return pde.trackers.ProgressTracker(interrupts=float(interval))
 
 
 def state_collection(grid, data: np.ndarray, labels) -> pde.FieldCollection:
@@ -82,6 +101,27 @@ def trampoline(params: np.ndarray, coefs: np.ndarray):
     return rhs
 
 
+def trampoline_2d(params: np.ndarray, coefs: np.ndarray):
+    """Like :func:`trampoline` for the 2D kernel (granhydro.hydro._kernels_2d.rhs_hcs_2d)."""
+    from ._kernels_2d import rhs_hcs_2d
+
+    @nb.njit
+    def rhs(state_data, t):  # pragma: no cover - compiled
+        return rhs_hcs_2d(state_data, params, coefs)
+
+    return rhs
+
+
+def trampoline_kernel(kernel, params: np.ndarray, coefs: np.ndarray):
+    """numba dispatcher rhs(state_data, t) -> kernel(state_data, params, coefs) for any shared kernel."""
+
+    @nb.njit
+    def rhs(state_data, t):  # pragma: no cover - compiled
+        return kernel(state_data, params, coefs)
+
+    return rhs
+
+
 class SharedKernelRK4(SolverBase):
     """Fixed-step classical RK4 with the shared compiled kernel (no per-run compilation)."""
 
@@ -93,10 +133,11 @@ class SharedKernelRK4(SolverBase):
         self._select_backend(state)
         self.info.update(dt=float(dt), steps=0, dt_adaptive=False, stochastic=False)
         params, coefs = self.pde.params, self.pde.coefs
+        steps_fn = getattr(self.pde, "rk4_steps", rk4_steps)
 
         def stepper(st, t_start: float, t_end: float) -> float:
             steps = max(1, round((t_end - t_start) / dt))
-            rk4_steps(st.data, params, coefs, float(dt), steps)
+            steps_fn(st.data, params, coefs, float(dt), steps)
             self.info["steps"] += steps
             return t_start + steps * dt
 

@@ -79,6 +79,11 @@ def fit_growth(times, amplitudes, window) -> float:
     return float(np.polyfit(t[sel], np.log(a[sel]), 1)[0])
 
 
+def _relative(value: float, reference: float) -> float:
+    """|value - reference|/|reference|; inf at reference = 0 (a mode exactly at k_c)."""
+    return abs(value - reference) / abs(reference) if reference != 0 else math.inf
+
+
 def _mixture(case: dict) -> Mixture:
     from ..cases import mixture_from_section
     return mixture_from_section(case["mixture"])
@@ -108,7 +113,7 @@ def _setup(case: dict):
     return mix, tc, approximation, mode, n_mode, N, transverse, L, dx, [str(w.message) for w in caught], init, run
 
 
-def _initial_state(mode, init, bp, s, k, vec, transverse, rng):
+def _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation=None):
     N = s.size
     x1H, (m1, m2) = bp.x_1H, bp.params[2:4]
     amp = float(init.get("amplitude", 1e-4))
@@ -117,6 +122,8 @@ def _initial_state(mode, init, bp, s, k, vec, transverse, rng):
         wy = amp * np.cos(k * s)
     elif mode == "longitudinal":
         rho, theta, Pi, wx = (np.real(amp * v * np.exp(1j * k * s)) for v in vec)
+    elif perturbation is not None:  # caller-given (rho, theta, Pi, w_x, w_y)(s), e.g. grid-independent noise
+        rho, theta, Pi, wx, wy = np.asarray(perturbation(s), dtype=float)
     else:
         rho, theta, Pi, wx, wy = (amp * rng.standard_normal(N) for _ in range(5))
     x1, T = x1H * (1.0 + rho), 1.0 + theta
@@ -135,8 +142,12 @@ def _stable_dt(mats, L: float, N: int, dx: float, eta: float, cfl: float) -> flo
     return cfl * RK4_RADIUS / lam
 
 
-def run_box_1d(case: dict, out_dir=None) -> BoxResult:
-    """Run scene ``hcs_1d`` for a validated case dict; write fields.h5 and summary.json to out_dir."""
+def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
+    """Run scene ``hcs_1d`` for a validated case dict; write fields.h5 and summary.json to out_dir.
+
+    ``perturbation`` (noise mode only): callable s -> (5, N) array of (rho, theta, Pi, w_x, w_y)
+    replacing the per-cell white noise (granhydro.analysis.convergence uses grid-independent noise).
+    """
     (mix, tc, approximation, mode, n_mode, N, transverse, L, dx, kin_warnings, init, run) = _setup(case)
     bp = box_parameters(mix, dx, approximation=approximation)
     eq = HCSBox1D(bp, transverse=transverse)
@@ -165,7 +176,7 @@ def run_box_1d(case: dict, out_dir=None) -> BoxResult:
         theory_grid = float(0.5 * bp.zeta_H - tc.eta_star * discrete_wavenumbers(k, dx)[1] ** 2)
         branch = "transverse"
     rng = np.random.default_rng(int(init.get("seed", 0)))
-    y0 = _initial_state(mode, init, bp, s, k, vec, transverse, rng)
+    y0 = _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation)
     state = compat.state_collection(grid, y0, eq.labels)
 
     t_end = float(run.get("t_end", 20.0))
@@ -227,8 +238,8 @@ def run_box_1d(case: dict, out_dir=None) -> BoxResult:
     if mode in ("transverse", "longitudinal"):
         sim = fit_growth(times_a, amps_a, window)
         records.append({"branch": branch, "k": k, "n": n_mode, "simulated": sim, "theory": theory,
-                        "relative_error": abs(sim - theory) / abs(theory), "theory_grid": theory_grid,
-                        "relative_error_grid": abs(sim - theory_grid) / abs(theory_grid)})
+                        "relative_error": _relative(sim, theory), "theory_grid": theory_grid,
+                        "relative_error_grid": _relative(sim, theory_grid)})
     summary = {
         "scene": "hcs_1d", "mode": mode, "mixture": mix.as_dict(), "approximation": approximation,
         "grid": {"length": L, "n_cells": N, "dx": dx, "k_dx": k * dx},

@@ -1,0 +1,115 @@
+"""Benchmark: wall time to reach relative growth-rate errors 1e-3, 1e-4, 1e-5 against the eigenvalue.
+
+Problem: the bundled 1D mode cases (cases/hcs_1d_transverse.toml: shear mode, Eq. 8.20;
+cases/hcs_1d_longitudinal.toml: longitudinal branch 0, Eq. 8.28) for the review's Fig. 7 mixture
+(d = 3, m1/m2 = 4, sigma1/sigma2 = 1, alpha = 0.9, x1 = 0.2), mode n = 1 at k = k_c/2, t_end = 20
+collision times, fixed-step RK4 with the shared compiled kernel (solver granhydro-rk4).
+
+Error = |s_sim - Re s|/|Re s| against the continuum eigenvalue.  It is the modified-wavenumber
+error O((k dx)^2) of the central scheme plus a ~1e-8 floor (nonlinear, amplitude 1e-4), so
+for each target the cheapest grid is predicted from the grid theory (within 90 %) (eigenvalue of M_h(k), no
+run needed), then confirmed by running: candidates N (ascending) x cfl (0.9, then 0.5: dt is
+the RK4 stability limit times cfl, and the output interval t_end/n_samples caps it on coarse
+grids); the first run meeting the target is timed --repeats times (median).
+
+Wall time = the whole run_box_1d call (coefficient table, setup, kernel load from the disk cache,
+stepping); stepping and compile (cache load) are reported beside it.  Writes
+benchmarks/growth_1d.json; prints a summary.  Not a timed test; ~30 s on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import platform
+import statistics
+import time
+
+import numpy as np
+
+from granhydro.analysis.growth import _theory, theory_grid_curve
+from granhydro.cases import load_case
+from granhydro.hydro.box1d import _setup, run_box_1d
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+TARGETS = (1e-3, 1e-4, 1e-5)
+CANDIDATE_N = (16, 24, 32, 40, 48, 64, 80, 96, 112, 128, 160, 192, 224, 256, 320, 384, 448, 512, 640, 768, 1024)
+CFLS = (0.9, 0.5)
+
+
+def predicted_error(case: dict, N: int) -> float:
+    data = json.loads(json.dumps(case))
+    data["scene"]["n_cells"] = N
+    mix, tc, _, mode, n_mode, _, _, L, dx, _, init, _ = _setup(data)
+    branch = "transverse" if mode == "transverse" else int(init.get("branch", 0))
+    k = 2.0 * math.pi * n_mode / L
+    exact = float(_theory(tc, branch, np.array(k)))
+    return abs(float(theory_grid_curve(tc, branch, np.array([k]), dx)[0]) - exact) / abs(exact)
+
+
+def run(case: dict, N: int, cfl: float) -> dict:
+    data = json.loads(json.dumps(case))
+    data["scene"]["n_cells"], data["run"]["cfl"], data["run"]["dt"] = N, cfl, 0.0
+    t0 = time.perf_counter()
+    res = run_box_1d(data, None)
+    wall = time.perf_counter() - t0
+    s = res.summary
+    return {"n_cells": N, "cfl": cfl, "dt": s["run"]["dt"], "steps": s["run"]["steps"], "wall_time_s": wall,
+            "stepping_time_s": s["stepping_time_s"], "compile_time_s": s["compile_time_s"],
+            "relative_error": s["growth"][0]["relative_error"],
+            "relative_error_grid": s["growth"][0]["relative_error_grid"]}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "growth_1d.json"))
+    a = ap.parse_args(argv)
+    out = {"targets": list(TARGETS), "cases": {}, "repeats": a.repeats,
+           "error": "relative error of the fitted growth rate against the continuum eigenvalue (Eq. 8.20 / 8.28)",
+           "timing": "median of repeats of the whole run_box_1d call (kernel loaded from numba's disk cache)",
+           "machine": {"python": platform.python_version(), "processor": platform.processor(),
+                       "cpus": __import__("os").cpu_count()}}
+    for name in ("hcs_1d_transverse", "hcs_1d_longitudinal"):
+        case = load_case(ROOT / "cases" / f"{name}.toml").data
+        run(case, 32, 0.5)  # warm-up: load the kernels from the disk cache
+        rows = []
+        for target in TARGETS:
+            chosen, tried = None, []
+            for N in CANDIDATE_N:
+                if predicted_error(case, N) > 0.9 * target:  # floor ~2e-8 << targets: a 10 % margin suffices
+                    continue
+                for cfl in CFLS:
+                    r = run(case, N, cfl)
+                    tried.append({k: r[k] for k in ("n_cells", "cfl", "relative_error", "wall_time_s")})
+                    if r["relative_error"] <= target:
+                        chosen = r
+                        break
+                if chosen:
+                    break
+            if chosen is None:
+                rows.append({"target": target, "reached": False, "tried": tried})
+                print(f"{name:22s} target {target:.0e}: not reached up to N = {CANDIDATE_N[-1]}")
+                continue
+            reps = [run(case, chosen["n_cells"], chosen["cfl"]) for _ in range(a.repeats)]
+            row = {"target": target, "reached": True, **{k: chosen[k] for k in ("n_cells", "cfl", "dt", "steps")},
+                   "relative_error": reps[-1]["relative_error"], "relative_error_grid": reps[-1]["relative_error_grid"],
+                   "predicted_error": predicted_error(case, chosen["n_cells"]),
+                   "wall_time_s": statistics.median(r["wall_time_s"] for r in reps),
+                   "stepping_time_s": statistics.median(r["stepping_time_s"] for r in reps),
+                   "compile_time_s": statistics.median(r["compile_time_s"] for r in reps),
+                   "wall_time_s_all": [r["wall_time_s"] for r in reps], "tried": tried}
+            rows.append(row)
+            print(f"{name:22s} target {target:.0e}: N = {row['n_cells']:4d}, cfl {row['cfl']}, {row['steps']:6d} steps, "
+                  f"error {row['relative_error']:.2e}  wall {row['wall_time_s']:.3f} s (stepping "
+                  f"{row['stepping_time_s']:.3f} s)", flush=True)
+        out["cases"][name] = rows
+    pathlib.Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+    pathlib.Path(a.out).write_text(json.dumps(out, indent=2))
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()

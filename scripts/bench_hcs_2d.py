@@ -1,0 +1,163 @@
+"""Benchmark of the 2D HCS box solvers: cost per cell per step vs N, and wall time at equal accuracy.
+
+    python scripts/bench_hcs_2d.py [--sizes 64,128,256,512] [--stiff-n 256] [--out benchmarks/hcs_2d.json]
+
+Part 1 (scaling): for each N (N^2 cells, the box of cases/hcs_2d_clusters.toml's mixture) the time of
+one step of "granhydro-rk4" (4 compiled RHS), "granhydro-imex" (SBDF2: 1 compiled RHS + one rfft2/irfft2
+pair of the 5 fields) and one RHS evaluation as py-pde's "scipy" solver sees it (the trampoline
+called from Python); per cell per step, and the exponent b of time/step ~ cells^b (least squares).
+
+Part 2 (equal accuracy, stiff): N = --stiff-n cells per side, dx = 0.1 mean free paths (a small, finely
+resolved box: the explicit diffusive limit dt ~ dx^2/(8 kappa) is ~30x below the acoustic one), smooth
+seeded noise (amplitude 0.02), run to tau = --t-end.  Reference: RK4 at half its stability-limited
+step.  Error = max |state - reference| over all fields and cells.  Rows: RK4 at its limit, SBDF2 at a
+ladder of dt, scipy RK45 at a few rtol (its adaptive steps are stability limited as well).
+Wall times exclude compilation (reported separately).  Serial, single thread, shared machine: the
+numbers carry ~20% noise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import platform
+import time
+
+import numpy as np
+
+from granhydro.hydro import _pde_compat as compat
+from granhydro.hydro.box2d import initial_state_2d, rk4_dt
+from granhydro.hydro.equations_2d import box_parameters_2d
+from granhydro.hydro.imex import SBDF2
+from granhydro.hydro.pde_2d import HCSBox2D
+from granhydro.kinetic import Mixture
+
+MIX = dict(dim=2, mass_ratio=4.0, size_ratio=1.0, alpha=0.8, x_1=0.2)
+
+
+def _setup(N, dx, seed=1, amplitude=0.02):
+    mix = Mixture.create(**MIX)
+    eq = HCSBox2D(box_parameters_2d(mix, dx, dx))
+    L = N * dx
+    y0 = initial_state_2d("noise", {"amplitude": amplitude}, eq.box, N, L, 2.0, np.random.default_rng(seed))
+    return eq, y0
+
+
+def _best(f, repeat=3):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def scaling(sizes):
+    rows = []
+    for N in sizes:
+        eq, y0 = _setup(N, 42.27 / N)
+        k = max(1, int(3e5 // N**2))  # steps per timing
+        eq.rk4_steps(y0.copy(), eq.params, eq.coefs, 1e-4, 1)
+        t_rk4 = _best(lambda: eq.rk4_steps(y0.copy(), eq.params, eq.coefs, 1e-4, k)) / k
+        core = SBDF2(eq.explicit_rate, eq.diffusivities, (N, N), eq.spacing)
+        u = core.step(y0, 1e-3)
+
+        def imex_steps():
+            v = u
+            for _ in range(k):
+                v = core.step(v, 1e-3)
+
+        t_imex = _best(imex_steps) / k
+        rhs = compat.trampoline_2d(eq.params, eq.coefs)
+        rhs(y0, 0.0)
+        t_rhs = _best(lambda: [rhs(y0, 0.0) for _ in range(k)]) / k
+        cells = N * N
+        rows.append({"N": N, "cells": cells, "rk4_step_s": t_rk4, "imex_step_s": t_imex, "scipy_rhs_eval_s": t_rhs,
+                     "rk4_ns_per_cell_step": 1e9 * t_rk4 / cells, "imex_ns_per_cell_step": 1e9 * t_imex / cells,
+                     "scipy_rhs_ns_per_cell_eval": 1e9 * t_rhs / cells})
+        print(f"N={N:4d}  rk4 {1e9 * t_rk4 / cells:7.1f} ns/cell/step  imex {1e9 * t_imex / cells:7.1f}  "
+              f"rhs {1e9 * t_rhs / cells:7.1f} ns/cell/eval", flush=True)
+    cells = np.array([r["cells"] for r in rows], float)
+    fit = {}
+    for key in ("rk4_step_s", "imex_step_s", "scipy_rhs_eval_s"):
+        fit[key] = float(np.polyfit(np.log(cells), np.log([r[key] for r in rows]), 1)[0]) if len(rows) > 1 else None
+    return rows, fit
+
+
+def equal_accuracy(N, t_end, imex_dts, rtols):
+    eq, y0 = _setup(N, 0.1)
+    grid = compat.periodic_grid_2d((N * 0.1, N * 0.1), (N, N))
+    dt_rk4 = rk4_dt(eq, y0, 1.0)
+    t0 = time.perf_counter()
+    eq.rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
+    compile_s = time.perf_counter() - t0
+
+    def rk4(dt):
+        steps = math.ceil(t_end / dt)
+        t0 = time.perf_counter()
+        y = eq.rk4_steps(y0.copy(), eq.params, eq.coefs, t_end / steps, steps)
+        return y, time.perf_counter() - t0, steps
+
+    ref, wall_ref, steps_ref = rk4(0.5 * dt_rk4)
+    rows = []
+    y, wall, steps = rk4(dt_rk4)
+    rows.append({"solver": "granhydro-rk4", "dt": t_end / steps, "steps": steps, "rhs_evaluations": 4 * steps,
+                 "wall_time_s": wall, "error": float(np.max(np.abs(y - ref)))})
+    print(f"rk4   dt={t_end / steps:.3g} steps={steps} wall={wall:.2f}s error={rows[-1]['error']:.2e}", flush=True)
+    for dt in imex_dts:
+        core = SBDF2(eq.explicit_rate, eq.diffusivities, (N, N), eq.spacing)
+        steps = math.ceil(t_end / dt - 1e-9)
+        t0 = time.perf_counter()
+        u = y0.copy()
+        core.update_kappa(u)
+        for _ in range(steps):
+            u = core.step(u, t_end / steps)
+        wall = time.perf_counter() - t0
+        rows.append({"solver": "granhydro-imex", "dt": t_end / steps, "steps": steps, "rhs_evaluations": core.n_rhs,
+                     "wall_time_s": wall, "error": float(np.max(np.abs(u - ref))) if np.all(np.isfinite(u)) else None})
+        print(f"imex  dt={t_end / steps:.3g} steps={steps} wall={wall:.2f}s error={rows[-1]['error']}", flush=True)
+    for rtol in rtols:
+        # RK45's error control alone lets trial steps leave the physical domain (NaN from sqrt(T < 0),
+        # which py-pde's scipy wrapper turns into an error); cap the step at 2x the RK4 stability limit
+        state = compat.state_collection(grid, y0, eq.labels)
+        t0 = time.perf_counter()
+        out, info = compat.solve(eq, state, t_end, solver="scipy", dt=None, trackers=[], method="RK45", rtol=rtol,
+                                 atol=rtol * 1e-2, first_step=0.5 * dt_rk4, max_step=2.0 * dt_rk4)
+        wall = time.perf_counter() - t0
+        s_info = info.get("solver", {})
+        rows.append({"solver": "scipy-RK45", "rtol": rtol, "steps": int(s_info.get("steps", 0)),
+                     "rhs_evaluations": int(s_info.get("stats", {}).get("nfev", 0)) or None,
+                     "wall_time_s": wall, "error": float(np.max(np.abs(np.array(out.data) - ref)))})
+        print(f"scipy rtol={rtol:g} wall={wall:.2f}s error={rows[-1]['error']:.2e}", flush=True)
+    return {"N": N, "dx": 0.1, "t_end": t_end, "rk4_stable_dt": dt_rk4, "acoustic_dt_cfl1": 0.1 / eq.max_signal_speed(y0),
+            "kappa": eq.diffusivities(y0).tolist(), "compile_time_s": compile_s,
+            "reference": {"solver": "granhydro-rk4", "dt": t_end / steps_ref, "wall_time_s": wall_ref}, "rows": rows}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="64,128,256,512")
+    ap.add_argument("--stiff-n", type=int, default=256)
+    ap.add_argument("--t-end", type=float, default=0.5)
+    ap.add_argument("--imex-dt", default="0.1,0.05,0.025,0.0125")
+    ap.add_argument("--rtol", default="1e-5")
+    ap.add_argument("--out", default="benchmarks/hcs_2d.json")
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    _setup(16, 1.0)[0].explicit_rate(_setup(16, 1.0)[1])
+    warm = time.perf_counter() - t0
+    rows, fit = scaling([int(s) for s in a.sizes.split(",") if s])
+    print("scaling exponents (time/step ~ cells^b):", fit, flush=True)
+    acc = equal_accuracy(a.stiff_n, a.t_end, [float(s) for s in a.imex_dt.split(",")],
+                         [float(s) for s in a.rtol.split(",") if s])
+    rec = {"mixture": MIX, "warmup_compile_or_cache_s": warm, "scaling": rows, "scaling_exponent": fit,
+           "equal_accuracy": acc, "machine": platform.platform(), "python": platform.python_version(),
+           "note": "serial numba kernels and scipy.fft(workers=1); wall times exclude compilation"}
+    pathlib.Path(a.out).write_text(json.dumps(rec, indent=2))
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()

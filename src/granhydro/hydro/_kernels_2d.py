@@ -1,0 +1,161 @@
+"""Compiled (numba) right-hand side of the scaled 2D HCS-box equations.
+
+The scheme of :func:`granhydro.hydro.equations_2d.rhs_numpy_2d` (equations, stencils and the
+split of the viscous heating are documented there) as explicit loops with periodic wrap.  As in
+:mod:`._kernels`, the mixture, the grid spacings and the coefficient splines enter as DATA
+(``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy], ``coefs``), so one disk-cached compilation
+serves every mixture and every grid size.  Serial loops (the machines this runs on are shared).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ._kernels import _locate, _spline
+
+__all__ = ["rhs_hcs_2d", "rk4_steps_2d"]
+
+_ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)
+
+
+@nb.njit(cache=True)
+def rhs_hcs_2d(y, params, coefs):  # pragma: no cover - compiled
+    """d y/d tau, y of shape (5, Nx, Ny) = (n1, n2, gx, gy, T); returns a new array."""
+    _, Nx, Ny = y.shape
+    dx, zH, m1, m2, d, h, dy = params[0], params[1], params[2], params[3], params[4], params[5], params[6]
+    n_int = coefs.shape[2]
+    theta_H = 0.5 * m1 * m2
+    cv = 2.0 * (d - 1.0) / d
+    n = np.empty((Nx, Ny))
+    x1 = np.empty((Nx, Ny))
+    wx = np.empty((Nx, Ny))
+    wy = np.empty((Nx, Ny))
+    p = np.empty((Nx, Ny))
+    for i in range(Nx):
+        for j in range(Ny):
+            n[i, j] = y[0, i, j] + y[1, i, j]
+            x1[i, j] = y[0, i, j] / n[i, j]
+            rho = m1 * y[0, i, j] + m2 * y[1, i, j]
+            wx[i, j] = y[2, i, j] / rho
+            wy[i, j] = y[3, i, j] / rho
+            p[i, j] = n[i, j] * y[4, i, j]
+    # cell-centred central differences of the velocity: a = dx wx, b = dx wy, c = dy wx, e = dy wy
+    ca = np.empty((Nx, Ny))
+    cb = np.empty((Nx, Ny))
+    cc = np.empty((Nx, Ny))
+    ce = np.empty((Nx, Ny))
+    for i in range(Nx):
+        ip = i + 1 if i + 1 < Nx else 0
+        im = i - 1 if i > 0 else Nx - 1
+        for j in range(Ny):
+            jp = j + 1 if j + 1 < Ny else 0
+            jm = j - 1 if j > 0 else Ny - 1
+            ca[i, j] = (wx[ip, j] - wx[im, j]) / (2.0 * dx)
+            cb[i, j] = (wy[ip, j] - wy[im, j]) / (2.0 * dx)
+            cc[i, j] = (wx[i, jp] - wx[i, jm]) / (2.0 * dy)
+            ce[i, j] = (wy[i, jp] - wy[i, jm]) / (2.0 * dy)
+    # face fluxes: [0] x-face (i+1/2, j), [1] y-face (i, j+1/2); rows n1, n2, gx, gy, J1, Q, phi
+    fx = np.empty((7, Nx, Ny))
+    fy = np.empty((7, Nx, Ny))
+    for ax in range(2):
+        hh = dx if ax == 0 else dy
+        for i in range(Nx):
+            for j in range(Ny):
+                if ax == 0:
+                    i2 = i + 1 if i + 1 < Nx else 0
+                    j2 = j
+                else:
+                    i2 = i
+                    j2 = j + 1 if j + 1 < Ny else 0
+                n1f = 0.5 * (y[0, i, j] + y[0, i2, j2])
+                n2f = 0.5 * (y[1, i, j] + y[1, i2, j2])
+                Tf = 0.5 * (y[4, i, j] + y[4, i2, j2])
+                nf = n1f + n2f
+                Xf = (m1 * n1f + m2 * n2f) / nf
+                sT = math.sqrt(Tf)
+                pf = nf * Tf
+                jj, t = _locate(n1f / nf, h, n_int)
+                D = _spline(coefs, _D, jj, t)
+                Dp = _spline(coefs, _DP, jj, t)
+                Dq = _spline(coefs, _DQ, jj, t)
+                eta = _spline(coefs, _ETA, jj, t) * Xf * sT
+                Dd = _spline(coefs, _DD, jj, t)
+                L = _spline(coefs, _L, jj, t)
+                lam = _spline(coefs, _LAM, jj, t)
+                gx1 = (x1[i2, j2] - x1[i, j]) / hh
+                glnp = (p[i2, j2] - p[i, j]) / (hh * pf)
+                gT = (y[4, i2, j2] - y[4, i, j]) / hh
+                j1 = -(m2 / Xf) * sT * (D * gx1 + Dp * glnp + Dq * gT / Tf)  # Eq. (4.3)
+                q = -(Dd * Tf * sT * gx1 + L * Tf * sT * glnp + lam * sT * gT)  # Eq. (4.5)
+                wxf = 0.5 * (wx[i, j] + wx[i2, j2])
+                wyf = 0.5 * (wy[i, j] + wy[i2, j2])
+                if ax == 0:
+                    wnf = wxf
+                    gnf = 0.5 * (y[2, i, j] + y[2, i2, j2])
+                    dn_wn = (wx[i2, j2] - wx[i, j]) / hh  # a
+                    dn_wt = (wy[i2, j2] - wy[i, j]) / hh  # b
+                    dt_wt = 0.5 * (ce[i, j] + ce[i2, j2])  # e
+                    dt_wn = 0.5 * (cc[i, j] + cc[i2, j2])  # c
+                else:
+                    wnf = wyf
+                    gnf = 0.5 * (y[3, i, j] + y[3, i2, j2])
+                    dn_wn = (wy[i2, j2] - wy[i, j]) / hh  # e
+                    dn_wt = (wx[i2, j2] - wx[i, j]) / hh  # c
+                    dt_wt = 0.5 * (ca[i, j] + ca[i2, j2])  # a
+                    dt_wn = 0.5 * (cb[i, j] + cb[i2, j2])  # b
+                pnn = theta_H * pf - eta * (2.0 * dn_wn - (2.0 / d) * (dn_wn + dt_wt))  # Eq. (4.4)
+                pnt = -eta * (dn_wt + dt_wn)
+                f = fx if ax == 0 else fy
+                f[0, i, j] = n1f * wnf + j1
+                f[1, i, j] = n2f * wnf - (m1 / m2) * j1
+                if ax == 0:
+                    f[2, i, j] = gnf * wxf + pnn
+                    f[3, i, j] = gnf * wyf + pnt
+                else:
+                    f[2, i, j] = gnf * wxf + pnt
+                    f[3, i, j] = gnf * wyf + pnn
+                f[4, i, j] = j1
+                f[5, i, j] = q
+                f[6, i, j] = eta * (cv * dn_wn * dn_wn + dn_wt * dn_wt)
+    out = np.empty_like(y)
+    for i in range(Nx):
+        im = i - 1 if i > 0 else Nx - 1
+        ip = i + 1 if i + 1 < Nx else 0
+        for j in range(Ny):
+            jm = j - 1 if j > 0 else Ny - 1
+            jp = j + 1 if j + 1 < Ny else 0
+            for r in range(4):
+                out[r, i, j] = -(fx[r, i, j] - fx[r, im, j]) / dx - (fy[r, i, j] - fy[r, i, jm]) / dy
+            out[2, i, j] += 0.5 * zH * y[2, i, j]  # Eq. (2.10)
+            out[3, i, j] += 0.5 * zH * y[3, i, j]
+            T = y[4, i, j]
+            nn = n[i, j]
+            jj, t = _locate(x1[i, j], h, n_int)
+            zeta = _spline(coefs, _ZETA, jj, t)
+            eta_c = _spline(coefs, _ETA, jj, t) * (m1 * y[0, i, j] + m2 * y[1, i, j]) / nn * math.sqrt(T)
+            divJ = (fx[4, i, j] - fx[4, im, j]) / dx + (fy[4, i, j] - fy[4, i, jm]) / dy
+            divQ = (fx[5, i, j] - fx[5, im, j]) / dx + (fy[5, i, j] - fy[5, i, jm]) / dy
+            phi = 0.5 * (fx[6, i, j] + fx[6, im, j]) + 0.5 * (fy[6, i, j] + fy[6, i, jm])
+            phi += eta_c * (2.0 * cb[i, j] * cc[i, j] - (4.0 / d) * ca[i, j] * ce[i, j])
+            rate = -(wx[i, j] * (y[4, ip, j] - y[4, im, j]) / (2.0 * dx)
+                     + wy[i, j] * (y[4, i, jp] - y[4, i, jm]) / (2.0 * dy))
+            rate += (T / nn) * (1.0 - m1 / m2) * divJ
+            rate -= 2.0 / (d * nn) * (divQ + p[i, j] * (ca[i, j] + ce[i, j]) - phi / theta_H)
+            rate += zH * T - nn * math.sqrt(T) * zeta * T  # Eq. (2.11)
+            out[4, i, j] = rate
+    return out
+
+
+@nb.njit(cache=True)
+def rk4_steps_2d(y, params, coefs, dt, n_steps):  # pragma: no cover - compiled
+    """Advance y in place by n_steps classical RK4 steps of size dt."""
+    for _ in range(n_steps):
+        k1 = rhs_hcs_2d(y, params, coefs)
+        k2 = rhs_hcs_2d(y + 0.5 * dt * k1, params, coefs)
+        k3 = rhs_hcs_2d(y + 0.5 * dt * k2, params, coefs)
+        k4 = rhs_hcs_2d(y + dt * k3, params, coefs)
+        y += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return y

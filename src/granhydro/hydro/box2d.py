@@ -1,0 +1,341 @@
+"""Scene ``hcs_2d``: the HCS in a fully periodic square 2D box (vortices, then density clusters).
+
+Units as in the 1D box (Eq. 8.13): s in HCS mean free paths, tau in HCS collision times, fields
+n~_i, g = rho~ w, T~ (:mod:`.equations_2d`).  Perturbations ~ exp(i k.s + s tau).
+
+Box.  ``scene.length`` > 0 is L; 0 (default) sizes it from the mixture:
+L = boxes * 2 pi / min(k_perp_c, k_par_c) (``granhydro.linear.critical_wavenumbers``; Eq. 8.21 and
+the longitudinal threshold), so that several unstable wavelengths of both kinds fit.
+
+Initial conditions ([initial].mode):
+* "noise": (rho, theta, Pi, w_x, w_y) are independent Gaussian random fields, band-limited to
+  |k| <= 2 max(k_perp_c, k_par_c) (the rest is damped at once anyway), each scaled to rms
+  ``amplitude``; drawn from ``numpy.random.default_rng(seed)``; the mean momentum is removed
+  (the k = 0 momentum mode grows at zeta*/2 too).
+* "transverse": w_y = amplitude cos(k s_x), k = 2 pi n/L (shear mode, Eq. 8.17, for tests).
+
+Run.  ``run.t_end`` > 0, or 0: t_end = scene.efolds * 2/zeta*_H (e-folding times of the fastest
+linear growth, s_perp(0) = zeta*/2).  Solver "granhydro-imex" (default; dt adaptive with
+``run.cfl`` unless ``run.dt`` > 0), "granhydro-rk4" (fixed dt from the RK4 diffusive/acoustic
+limit times cfl), or "scipy".  A blow-up (non-finite value, n_i < 0 or T~ <= 0) stops the run
+with :class:`BlowUp` naming time, field and location; frames written so far stay in fields.h5.
+The run also stops (normally, status "stopped") once the local Mach number |w|/(Theta T~/X)^(1/2)
+exceeds ``scene.max_mach`` (default 2): the free-cooling flow turns supersonic relative to the
+cold clusters, shocklets of mean-free-path width form, and neither Navier-Stokes hydrodynamics
+nor this central scheme (which then loses positivity within ~1 tau) is meaningful beyond.
+
+Diagnostics (every t_end/n_samples): species numbers, momentum * exp(-zeta_H tau/2), kinetic
+energy E = <rho w^2>/2 split into longitudinal and transverse parts by an FFT Helmholtz projection
+of sqrt(rho) w (so E_par + E_perp = E exactly), rms and max |vorticity| (d_x w_y - d_y w_x,
+central differences), density contrast max(n)/<n> and rms(n/<n> - 1), rms(x_1 - x_1H), min n, T.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import pathlib
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..kinetic import Mixture, TransportWarning, transport_coefficients
+from ..linear import critical_wavenumbers, dispersion_matrices
+from . import _pde_compat as compat
+from . import imex  # noqa: F401  (registers solver "granhydro-imex")
+from .equations import discrete_matrices
+from .equations_2d import FIELDS_2D, box_parameters_2d
+from .pde_2d import HCSBox2D
+
+__all__ = ["BlowUp", "Box2DResult", "run_box_2d", "diagnostics_2d", "initial_state_2d"]
+
+log = logging.getLogger(__name__)
+
+RK4_RADIUS = 2.78
+
+
+class BlowUp(ArithmeticError):
+    """The solution left the physical domain (message: one line with time, field, location)."""
+
+
+@dataclass
+class Box2DResult:
+    summary: dict
+    history: dict
+    final_state: np.ndarray = field(repr=False)
+
+
+def _mixture(case: dict) -> Mixture:
+    from ..cases import mixture_from_section
+    return mixture_from_section(case["mixture"])
+
+
+def diagnostics_2d(y: np.ndarray, m1: float, m2: float, x_1H: float, dx: float) -> dict:
+    """Scalar diagnostics of one state (module docstring); all [-] in the scaled units."""
+    n = y[0] + y[1]
+    rho = m1 * y[0] + m2 * y[1]
+    wx, wy = y[2] / rho, y[3] / rho
+    v = np.sqrt(rho) * np.array([wx, wy])
+    V = np.fft.fft2(v, axes=(-2, -1))
+    N1, N2 = n.shape
+    kx = np.fft.fftfreq(N1)[:, None]
+    ky = np.fft.fftfreq(N2)[None, :]
+    k2 = kx**2 + ky**2
+    k2[0, 0] = 1.0
+    proj = (kx * V[0] + ky * V[1]) / k2
+    Vpar = np.array([kx * proj, ky * proj])
+    norm = 0.5 / (N1 * N2) ** 2
+    e_par = float(norm * np.sum(np.abs(Vpar) ** 2))
+    e_tot = float(0.5 * np.mean(v[0] ** 2 + v[1] ** 2))
+    vort = (np.roll(wy, -1, 0) - np.roll(wy, 1, 0) - np.roll(wx, -1, 1) + np.roll(wx, 1, 1)) / (2.0 * dx)
+    nm = n.mean()
+    return {"kinetic_energy": e_tot, "kinetic_energy_longitudinal": e_par,
+            "kinetic_energy_transverse": e_tot - e_par,
+            "vorticity_rms": float(np.sqrt(np.mean(vort**2))), "vorticity_max": float(np.max(np.abs(vort))),
+            "density_contrast_max": float(n.max() / nm), "density_contrast_rms": float(np.std(n) / nm),
+            "x1_rms": float(np.sqrt(np.mean((y[0] / n - x_1H) ** 2))),
+            "n_min": float(n.min()), "T_min": float(y[4].min()), "T_max": float(y[4].max()),
+            "mach_max": float(np.max(np.hypot(wx, wy) / np.sqrt(np.maximum(y[4], 1e-300) * 0.5 * m1 * m2 * n / rho)))}
+
+
+def check_state(y: np.ndarray, t: float, dx: float) -> None:
+    """Raise :class:`BlowUp` at the first non-finite value, negative density or non-positive T~."""
+    for f, name in enumerate(FIELDS_2D):
+        bad = ~np.isfinite(y[f])
+        what = "is not finite"
+        if not bad.any() and name in ("n1", "n2"):
+            bad, what = y[f] < 0, "is negative"
+        if not bad.any() and name == "T":
+            bad, what = y[f] <= 0, "is not positive"
+        if bad.any():
+            i, j = np.argwhere(bad)[0]
+            raise BlowUp(f"blow-up at tau = {t:.6g}: {name} {what} at cell ({i}, {j}), "
+                         f"s = ({(i + 0.5) * dx:.4g}, {(j + 0.5) * dx:.4g}) ({int(bad.sum())} cells)")
+
+
+def initial_state_2d(mode: str, init: dict, bp, N: int, L: float, k_band: float, rng) -> np.ndarray:
+    """State (5, N, N) for [initial].mode "noise" or "transverse" (module docstring)."""
+    dx = L / N
+    x1H, (m1, m2) = bp.x_1H, bp.params[2:4]
+    amp = float(init.get("amplitude", 1e-2))
+    zero = np.zeros((N, N))
+    rho = theta = Pi = wx = wy = zero
+    if mode == "transverse":
+        s = (np.arange(N) + 0.5) * dx
+        k = 2.0 * math.pi * int(init.get("n", 1)) / L
+        wy = amp * np.cos(k * s)[:, None] * np.ones((1, N))
+    elif mode == "noise":
+        kk = 2.0 * math.pi * np.fft.fftfreq(N, d=dx)
+        mask = (kk[:, None] ** 2 + kk[None, :] ** 2) <= k_band**2
+        fields = []
+        for _ in range(5):
+            f = np.real(np.fft.ifft2(np.fft.fft2(rng.standard_normal((N, N))) * mask))
+            f -= f.mean()
+            fields.append(amp * f / max(float(np.std(f)), 1e-300))
+        rho, theta, Pi, wx, wy = fields
+    else:
+        raise ValueError(f"initial.mode must be 'noise' or 'transverse' for scene hcs_2d, got {mode!r}")
+    x1, T = x1H * (1.0 + rho), 1.0 + theta
+    n = (1.0 + Pi) / T
+    n1, n2 = x1 * n, (1.0 - x1) * n
+    r = m1 * n1 + m2 * n2
+    gx, gy = r * wx, r * wy
+    return np.array([n1, n2, gx - gx.mean(), gy - gy.mean(), T])
+
+
+def _setup(case: dict):
+    scene, init, run = case["scene"], case.get("initial", {}), case.get("run", {})
+    mix = _mixture(case)
+    approximation = scene.get("approximation", "maxwellian")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TransportWarning)
+        tc = transport_coefficients(mix, "free", approximation)
+    kc = critical_wavenumbers(tc)
+    k_perp, k_par = float(kc.transverse), float(kc.longitudinal)
+    ks = [k for k in (k_perp, k_par) if np.isfinite(k) and k > 0]
+    if not ks:
+        raise ValueError("the HCS of this mixture has no unstable band (zeta* <= 0?): nothing to simulate")
+    L = float(scene.get("length", 0.0))
+    if L <= 0.0:
+        L = float(scene.get("boxes", 4.0)) * 2.0 * math.pi / min(ks)
+    N = int(scene.get("n_cells", 128))
+    return mix, tc, approximation, k_perp, k_par, max(ks), L, N, [str(w.message) for w in caught], init, run
+
+
+def _check_well_posed(tc, dx: float, warnings_: list) -> None:
+    mats = dispersion_matrices(tc)
+    eig = np.linalg.eigvals(discrete_matrices(mats, math.pi / dx, dx))
+    s = float(np.max(eig.real))
+    if s > 1e-9 * float(np.max(np.abs(eig))):
+        raise ValueError(f"the linearised equations are ill-posed for this mixture: max Re s_n = {s:.3g} > 0 at the "
+                         f"grid Nyquist wavenumber ({'; '.join(warnings_) or 'see granhydro transport'})")
+
+
+def rk4_dt(eq: HCSBox2D, y: np.ndarray, cfl: float) -> float:
+    """cfl * 2.78 / (kappa_max (4/dx^2 + 4/dy^2) + c sqrt(1/dx^2 + 1/dy^2) + zeta-like O(1))."""
+    dx, dy = eq.spacing
+    lam = (float(np.max(eq.diffusivities(y))) * (4 / dx**2 + 4 / dy**2)
+           + eq.max_signal_speed(y) * math.hypot(1 / dx, 1 / dy) + 2.0 * float(eq.params[1]))
+    return cfl * RK4_RADIUS / lam
+
+
+def run_box_2d(case: dict, out_dir=None, progress: bool = False) -> Box2DResult:
+    """Run scene ``hcs_2d``; write fields.h5, summary.json and figures to out_dir (if given).
+
+    Raises :class:`BlowUp` after writing summary.json (status "blow_up") and the figures of the
+    frames stored so far.
+    """
+    (mix, tc, approximation, k_perp, k_par, k_max, L, N, kin_warnings, init, run) = _setup(case)
+    dx = L / N
+    _check_well_posed(tc, dx, kin_warnings)
+    if k_max > 10.0 * math.pi / dx:
+        raise ValueError(f"the linearised equations have growing modes up to beyond the grid scale for this mixture "
+                         f"(k_perp_c = {k_perp:.3g}, k_par_c = {k_par:.3g} > 10 pi/dx = {10 * math.pi / dx:.3g}); "
+                         f"{'; '.join(kin_warnings) or 'see granhydro dispersion'}")
+    if math.pi / dx < 2.0 * k_max:
+        raise ValueError(f"scene.n_cells = {N} is too small for this box: the grid Nyquist wavenumber pi/dx = "
+                         f"{math.pi / dx:.3g} must exceed 2 max(k_perp_c, k_par_c) = {2 * k_max:.3g} "
+                         f"(use n_cells >= {math.ceil(2 * k_max * L / math.pi)})")
+    bp = box_parameters_2d(mix, dx, dx, approximation=approximation)
+    eq = HCSBox2D(bp)
+    grid = compat.periodic_grid_2d((L, L), (N, N))
+    mode = init.get("mode", "noise")
+    rng = np.random.default_rng(int(init.get("seed", 0)))
+    y0 = initial_state_2d(mode, init, bp, N, L, 2.0 * k_max, rng)
+    state = compat.state_collection(grid, y0, eq.labels)
+    zH = bp.zeta_H
+    t_end = float(run.get("t_end", 0.0))
+    if t_end <= 0.0:
+        t_end = float(case["scene"].get("efolds", 12.0)) * 2.0 / zH
+    n_samples = int(run.get("n_samples", 200))
+    interval = t_end / n_samples
+    solver = str(run.get("solver", "granhydro-imex"))
+    cfl = float(run.get("cfl", 0.5))
+    dt = float(run.get("dt", 0.0))
+    solver_kwargs: dict = {}
+    with np.errstate(invalid="ignore", divide="ignore"):  # an unphysical y0 is reported at tau = 0
+        speed = eq.max_signal_speed(y0)
+    speed = speed if np.isfinite(speed) and speed > 0 else 1.0
+    if solver == "granhydro-imex":
+        if dt <= 0.0:
+            dt = min(cfl * dx / speed, 0.2 / zH)
+            solver_kwargs = dict(cfl=cfl, dt_max=0.2 / zH)
+    elif solver == "granhydro-rk4":
+        if dt <= 0.0:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                dt = rk4_dt(eq, y0, cfl)
+            dt = dt if np.isfinite(dt) and dt > 0 else interval
+        dt = interval / math.ceil(interval / dt - 1e-9)
+    elif solver == "scipy":
+        solver_kwargs = dict(method=str(run.get("method", "RK45")), rtol=float(run.get("rtol", 1e-6)),
+                             atol=float(run.get("atol", 1e-9)))
+        dt = None
+    else:
+        raise ValueError(f"run.solver must be granhydro-imex, granhydro-rk4 or scipy for scene hcs_2d, got {solver!r}")
+
+    m1, m2 = bp.params[2], bp.params[3]
+    hist: dict = {"tau": [], "n1": [], "n2": [], "gx": [], "gy": [], "g_abs": []}
+    max_mach = float(case["scene"].get("max_mach", 2.0))
+    stopped: list = []
+    last: list = []  # the latest checked state (for the figures after an early stop)
+
+    def record(st, t):
+        y = np.asarray(st.data)
+        check_state(y, t, dx)
+        hist["tau"].append(float(t))
+        last[:] = [y.copy()]
+        hist["n1"].append(float(y[0].sum() * dx * dx))
+        hist["n2"].append(float(y[1].sum() * dx * dx))
+        damp = math.exp(-0.5 * zH * t)
+        hist["gx"].append(float(y[2].sum() * dx * dx * damp))
+        hist["gy"].append(float(y[3].sum() * dx * dx * damp))
+        hist["g_abs"].append(float(np.abs(y[2:4]).sum() * dx * dx * damp))
+        diag = diagnostics_2d(y, m1, m2, bp.x_1H, dx)
+        for key, val in diag.items():
+            hist.setdefault(key, []).append(val)
+        if diag["mach_max"] > max_mach:
+            stopped.append(f"stopped at tau = {t:.6g}: local Mach number |w|/(Theta T/X)^(1/2) = "
+                           f"{diag['mach_max']:.3g} > scene.max_mach = {max_mach:g}")
+            raise compat.FinishedSimulation(stopped[0])
+
+    trackers = [compat.callback_tracker(record, interval)]
+    out = None
+    n_frames = int(case.get("output", {}).get("snapshots", 24))
+    if out_dir is not None:
+        out = pathlib.Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        meta = {"case": json.dumps(case), "parameters": json.dumps({
+            "length": L, "n_cells": N, "dx": dx, "solver": solver, "zeta_H": zH, "x_1H": bp.x_1H,
+            "k_perp_c": k_perp, "k_par_c": k_par, "fields": list(eq.labels), "py_pde": compat.PDE_VERSION,
+            "units": "s in l = v0H/nu0H, tau in 1/nu0H; n_i/n_H, g = rho w/(n_H (m1+m2) v0H), T/T_H"})}
+        # an old fields.h5 confuses py-pde 0.59's reopen-per-write (keep_opened=False): frames left unwritten
+        (out / "fields.h5").unlink(missing_ok=True)
+        trackers.append(compat.file_storage(out / "fields.h5", meta).tracker(t_end / max(n_frames, 1)))
+    if progress:
+        trackers.append(compat.progress_tracker(interval))
+
+    t0 = time.perf_counter()  # compile (or load from the disk cache) outside the timed stepping
+    eq.explicit_rate(y0)
+    if solver == "granhydro-rk4":
+        eq.rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
+    elif solver == "scipy":
+        compat.trampoline_2d(eq.params, eq.coefs)(y0, 0.0)
+    compile_s = time.perf_counter() - t0
+    status, message, info = "ok", "", {}
+    t1 = time.perf_counter()
+    try:
+        _, info = compat.solve(eq, state, t_end, solver=solver, dt=dt, trackers=trackers, **solver_kwargs)
+    except BlowUp as exc:
+        status, message = "blow_up", str(exc)
+        info = dict(getattr(eq, "diagnostics", {}))
+    stepping_s = time.perf_counter() - t1
+    if stopped:
+        status, message = "stopped", stopped[0]
+    final = np.array(state.data)
+    summary = _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compile_s, stepping_s,
+                       hist, zH, k_perp, k_par, kin_warnings, status, message)
+    if out is not None:
+        (out / "summary.json").write_text(json.dumps(summary, indent=2))
+        if case.get("output", {}).get("figures", True) and hist["tau"]:
+            from .figures_2d import plot_history, plot_snapshots
+            plot_snapshots(out / "fields.h5", out / "snapshots.png", m1, m2, dx,
+                           final=(hist["tau"][-1], last[0]) if last else None)
+            plot_history(hist, zH, out / "history.png")
+    if status == "blow_up":
+        raise BlowUp(message)
+    return Box2DResult(summary=summary, history=hist, final_state=final)
+
+
+def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compile_s, stepping_s, hist, zH,
+             k_perp, k_par, kin_warnings, status, message) -> dict:
+    n1, n2 = np.array(hist["n1"]), np.array(hist["n2"])
+    g = np.array([hist["gx"], hist["gy"]])
+    sinfo = info.get("solver", {}) if info else {}
+    steps = int(sinfo.get("steps", 0))
+    cons = {}
+    if n1.size:
+        gabs = max(max(hist["g_abs"]), 1e-300)
+        cons = {"n1_max_relative_drift": float(np.max(np.abs(n1 / n1[0] - 1.0))),
+                "n2_max_relative_drift": float(np.max(np.abs(n2 / n2[0] - 1.0))),
+                "momentum_max_drift": float(np.max(np.abs(g - g[:, :1]))),
+                "momentum_max_drift_relative_to_L1": float(np.max(np.abs(g - g[:, :1])) / gabs),
+                "note": "momentum as int g d^2s * exp(-zeta_H tau/2) (Eq. 2.10 scaled), relative to max int |g|"}
+    keys = ("kinetic_energy", "kinetic_energy_longitudinal", "kinetic_energy_transverse", "vorticity_rms",
+            "vorticity_max", "density_contrast_max", "density_contrast_rms", "x1_rms", "n_min", "T_min", "T_max", "mach_max")
+    return {
+        "scene": "hcs_2d", "status": status, "message": message, "mixture": mix.as_dict(),
+        "approximation": approximation,
+        "grid": {"length": L, "n_cells": [N, N], "dx": dx, "k_perp_c_L_over_2pi": k_perp * L / (2 * math.pi),
+                 "k_par_c_L_over_2pi": k_par * L / (2 * math.pi)},
+        "run": {"solver": solver, "dt": sinfo.get("dt", dt), "t_end": t_end, "steps": steps,
+                "dt_adaptive": bool(sinfo.get("dt_adaptive", False)), "kappa": sinfo.get("kappa")},
+        "compile_time_s": compile_s, "stepping_time_s": stepping_s,
+        "stepping_time_per_cell_step_s": stepping_s / max(steps * N * N, 1),
+        "conservation": cons,
+        "history": {"tau": hist["tau"], **{k: hist.get(k, []) for k in keys}},
+        "zeta_star_H": zH, "k_critical": {"transverse": k_perp, "longitudinal": k_par}, "warnings": kin_warnings,
+        "units": "s in l = v0H/nu0H, tau in 1/nu0H; energies per unit area in n_H (m1+m2) v0H^2",
+    }

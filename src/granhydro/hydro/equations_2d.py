@@ -1,0 +1,193 @@
+r"""Scaled Navier-Stokes equations of the binary mixture around the HCS in a fully periodic 2D box.
+
+Same scaling as the 1D box (review Eq. 8.13; see :mod:`granhydro.hydro.equations` for the
+reduction of every coefficient to its reduced value at the local x_1 times powers of n~ and T~):
+tau in HCS collision times, s = (s_x, s_y) in HCS mean free paths, n~_i = n_i/n_H,
+g = rho~ w (scaled momentum density), T~ = T/T_H(tau).  The mixture may have d = 2 (disks) or
+d = 3 (spheres, fields independent of z); d enters the (2/d) trace term and the 2/(d n) of Eq. (2.11).
+
+Navier-Stokes fluxes in 2D (Eqs. 4.3-4.5, scaled; a = d_x w_x, b = d_x w_y, c = d_y w_x, e = d_y w_y):
+
+    J_1   = -(m_2/X) T~^(1/2) [D* grad x_1 + D_p* grad ln p~ + D'* grad ln T~],  J_2 = -(m_1/m_2) J_1
+    P_ij  = Theta p~ delta_ij - eta~ (d_i w_j + d_j w_i - (2/d) delta_ij div w),  eta~ = eta* X T~^(1/2)
+    Q     = -D''* T~^(3/2) grad x_1 - L* T~^(3/2) grad ln p~ - lambda* T~^(1/2) grad T~
+
+Balance equations (2.9)-(2.11), no forces:
+
+    d_tau n~_i + div (n~_i w + J_i) = 0
+    d_tau g    + div (g w + P)      = (zeta*_H/2) g
+    d_tau T~ + w.grad T~ - (T~/n~)(1 - m_1/m_2) div J_1
+           + (2/(d n~)) [div Q + Theta^-1 (Theta p~ div w - Phi)] = zeta*_H T~ - zeta*(x_1) n~ T~^(3/2)
+
+with the viscous heating Phi = eta~ [2 a^2 + 2 e^2 + (b + c)^2 - (2/d)(a + e)^2]
+= eta~ [c_v a^2 + c_v e^2 + b^2 + c^2 + 2 b c - (4/d) a e] >= 0, c_v = 2(d-1)/d.
+
+Scheme (conservative finite volumes on a uniform periodic grid, cells (i, j) at ((i+1/2) dx, (j+1/2) dy)).
+At the x-face (i+1/2, j) field values are two-cell averages and the coefficients splines at the
+face x_1; normal derivatives (d_x) are compact, (a_{i+1,j} - a_{i,j})/dx; tangential ones (d_y,
+needed only in P_xx and P_xy) are the mean of the two cells' central differences.  y-faces alike.
+n~_i, g_x, g_y change by differences of face fluxes, so int n~_i is conserved to round-off and
+d/dtau int g = (zeta*_H/2) int g exactly.  T~ uses the non-conservative form: w.grad T~ and
+p div w by central differences; Phi is split so that its pure-x terms (c_v a^2 + b^2) are the mean
+of the two x-face values, the pure-y terms (c_v e^2 + c^2) the mean of the two y-face values, and
+the cross terms (2 b c - (4/d) a e) use cell-centred central differences.  For fields independent
+of s_y every y-face flux vanishes and the scheme is *identical* to the 1D one (tested).
+
+Linearised, the scheme's symbols are those of the 1D box along each axis (modified wavenumbers
+k_1 = sin(k dx)/dx, k_2 = 2 sin(k dx/2)/dx), so a shear mode w_y ~ cos(k s_x) grows at
+s_perp,h = zeta*/2 - eta* k_2^2 (Eq. 8.20 at the modified wavenumber).
+
+State layout: data[f, i, j] with f in ``FIELDS_2D`` = (n1, n2, gx, gy, T); axis 1 is x, axis 2 is y
+(py-pde's CartesianGrid order).  ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..kinetic import Mixture
+from .equations import BoxParameters, box_parameters
+from .tables import evaluate_table
+
+__all__ = ["FIELDS_2D", "Box2DParameters", "box_parameters_2d", "rhs_numpy_2d", "reference_diffusivities"]
+
+FIELDS_2D = ("n1", "n2", "gx", "gy", "T")
+
+
+@dataclass(frozen=True)
+class Box2DParameters:
+    """The 1D :class:`BoxParameters` plus dy: ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy]."""
+
+    box: BoxParameters
+    params: np.ndarray
+
+    @property
+    def zeta_H(self) -> float:
+        return self.box.zeta_H
+
+    @property
+    def table(self):
+        return self.box.table
+
+    @property
+    def x_1H(self) -> float:
+        return self.box.x_1H
+
+
+def box_parameters_2d(mix: Mixture, dx: float, dy: float | None = None, approximation: str = "maxwellian",
+                      table=None) -> Box2DParameters:
+    bp = box_parameters(mix, dx, table=table, approximation=approximation)
+    params = np.append(bp.params, float(dx if dy is None else dy))
+    return Box2DParameters(box=bp, params=np.ascontiguousarray(params))
+
+
+def _sh(a, shift, axis):
+    """a at index + shift along axis (periodic): _sh(a, 1, 0)[i] = a[i + 1]."""
+    return np.roll(a, -shift, axis=axis)
+
+
+def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
+    """Readable numpy d y/d tau of the scaled 2D equations (module docstring); y has shape (5, Nx, Ny)."""
+    dx, zH, m1, m2, d, _, dy = bp.params
+    theta_H, cv = 0.5 * m1 * m2, 2.0 * (d - 1.0) / d
+    n1, n2, gx, gy, T = y
+    n = n1 + n2
+    rho = m1 * n1 + m2 * n2
+    x1, wx, wy, p = n1 / n, gx / rho, gy / rho, n * T
+    h = (dx, dy)
+
+    def cdiff(a, ax):  # central difference at cells
+        return (_sh(a, 1, ax) - _sh(a, -1, ax)) / (2.0 * h[ax])
+
+    out = np.empty_like(y)
+    div = [np.zeros_like(n) for _ in range(4)]  # divergences of the n1, n2, gx, gy fluxes
+    divJ, divQ, phi = np.zeros_like(n), np.zeros_like(n), np.zeros_like(n)
+    for ax in (0, 1):  # faces normal to axis ax (0: x-faces, 1: y-faces)
+        tr = 1 - ax
+
+        def face(a):
+            return 0.5 * (a + _sh(a, 1, ax))
+
+        def dnorm(a):
+            return (_sh(a, 1, ax) - a) / h[ax]
+
+        def dtan(a):
+            c = cdiff(a, tr)
+            return 0.5 * (c + _sh(c, 1, ax))
+
+        n1f, n2f, Tf = face(n1), face(n2), face(T)
+        nf = n1f + n2f
+        Xf, sT, pf = (m1 * n1f + m2 * n2f) / nf, np.sqrt(Tf), nf * Tf
+        _, D, Dp, Dq, eta_s, Dd, L, lam = evaluate_table(bp.table, n1f / nf)
+        eta = eta_s * Xf * sT
+        gx1, gT = dnorm(x1), dnorm(T)
+        glnp = dnorm(p) / pf
+        J1 = -(m2 / Xf) * sT * (D * gx1 + Dp * glnp + Dq * gT / Tf)  # Eq. (4.3)
+        Q = -(Dd * Tf * sT * gx1 + L * Tf * sT * glnp + lam * sT * gT)  # Eq. (4.5)
+        wn, wt = (wx, wy) if ax == 0 else (wy, wx)  # normal and tangential velocity
+        dn_wn, dn_wt = dnorm(wn), dnorm(wt)  # compact: a, b on x-faces (e, c on y-faces)
+        dt_wt, dt_wn = dtan(wt), dtan(wn)  # averaged: e, c on x-faces (a, b on y-faces)
+        Pnn = theta_H * pf - eta * (2.0 * dn_wn - (2.0 / d) * (dn_wn + dt_wt))  # Eq. (4.4)
+        Pnt = -eta * (dn_wt + dt_wn)
+        gnf = face(gx if ax == 0 else gy)
+        wnf = face(wn)
+        Pgx, Pgy = (Pnn, Pnt) if ax == 0 else (Pnt, Pnn)
+        fluxes = (n1f * wnf + J1, n2f * wnf - (m1 / m2) * J1, gnf * face(wx) + Pgx, gnf * face(wy) + Pgy)
+
+        def back(f):  # (f_{+1/2} - f_{-1/2}) / h
+            return (f - _sh(f, -1, ax)) / h[ax]
+
+        for r in range(4):
+            div[r] += back(fluxes[r])
+        divJ += back(J1)
+        divQ += back(Q)
+        ph = eta * (cv * dn_wn**2 + dn_wt**2)
+        phi += 0.5 * (ph + _sh(ph, -1, ax))
+    a, b, c, e = cdiff(wx, 0), cdiff(wy, 0), cdiff(wx, 1), cdiff(wy, 1)
+    coef = evaluate_table(bp.table, x1)
+    eta_c = coef[4] * (rho / n) * np.sqrt(T)
+    phi += eta_c * (2.0 * b * c - (4.0 / d) * a * e)
+    out[0], out[1] = -div[0], -div[1]  # Eq. (2.9)
+    out[2] = -div[2] + 0.5 * zH * gx  # Eq. (2.10)
+    out[3] = -div[3] + 0.5 * zH * gy
+    heat = divQ + p * (a + e) - phi / theta_H
+    out[4] = (-(wx * cdiff(T, 0) + wy * cdiff(T, 1)) + (T / n) * (1.0 - m1 / m2) * divJ - 2.0 / (d * n) * heat
+              + zH * T - n * np.sqrt(T) * coef[0] * T)  # Eq. (2.11)
+    return out
+
+
+@dataclass(frozen=True)
+class Diffusivities:
+    """Bounds on the diagonal diffusivities [-] of the scaled equations, per row of the state.
+
+    Linearised at a state (n~, x_1, T~), the coefficient of the 5-point Laplacian in the row of
+    n_1 is (m_2/X)(D* x_2 + D_p*), its (n_1, n_2) block has eigenvalues 0 and D* (mass density
+    does not diffuse); the g rows carry eta* (transverse) and c_v eta* (longitudinal); the T row
+    (2/d)(lambda* + L*) - ((m_2 - m_1)/X)(D_p* + D'*) (Eqs. 8.18, 8.26, 8.27), all times T~^(1/2)/n~.
+    The bounds take absolute values term by term: n: (|D*| + |D_p*|) max(m_1, m_2)/X,
+    g: c_v eta*, T: (2/d)(lambda* + |L*|) + (|m_2 - m_1|/X)(|D_p*| + |D'*|).
+    """
+
+    n: float
+    g: float
+    T: float
+
+    def per_field(self) -> np.ndarray:
+        return np.array([self.n, self.n, self.g, self.g, self.T])
+
+
+def reference_diffusivities(y: np.ndarray, bp: Box2DParameters) -> Diffusivities:
+    """Max over the cells of the diffusivity bounds of :class:`Diffusivities` (at the HCS reference
+    n~ = T~ = 1, x_1 = x_1H when y is the HCS)."""
+    _, _, m1, m2, d = bp.params[:5]
+    n = y[0] + y[1]
+    x1 = y[0] / n
+    X = x1 * m1 + (1.0 - x1) * m2
+    c = np.abs(evaluate_table(bp.table, x1))
+    w = np.sqrt(np.maximum(y[4], 0.0)) / n
+    cv = 2.0 * (d - 1.0) / d
+    return Diffusivities(n=float(np.max((c[1] + c[2]) * max(m1, m2) / X * w)),
+                         g=float(np.max(cv * c[4] * w)),
+                         T=float(np.max((2.0 / d * (c[7] + c[6]) + abs(m2 - m1) / X * (c[2] + c[3])) * w)))
