@@ -13,7 +13,7 @@ import warnings
 
 import numpy as np
 
-from .cases import CaseError, load_case
+from .cases import Case, CaseError, load_case, validate
 from .kinetic import (APPROXIMATIONS, DRIVINGS, Mixture, ParameterError, RootError, TransportWarning,
                       transport_coefficients)
 from .linear import critical_wavenumbers, longitudinal_modes, transverse_mode
@@ -250,7 +250,36 @@ def _prepare_out(out: str, overwrite: bool) -> pathlib.Path:
     return d
 
 
+def _resume_point(a):
+    """(case, ResumePoint) for ``granhydro run --resume DIR``; one-line errors."""
+    try:
+        from .hydro import runs
+        case_data, point = runs.load_resume(a.resume)
+    except ImportError as exc:
+        _fail(f"--resume needs py-pde ({exc})")
+    except (FileNotFoundError, ValueError, KeyError, OSError) as exc:
+        _fail(f"cannot resume {a.resume}: {exc}")
+    try:
+        case = Case(str(pathlib.Path(a.resume) / "run.json"), validate(case_data))
+    except CaseError as exc:
+        _fail(f"cannot resume {a.resume}: {exc}")
+    return case, point
+
+
 def cmd_run(a) -> int:
+    resume = None
+    if a.resume:
+        if a.case or a.set:
+            _fail("--resume DIR takes no case file and no --set: the case is read from DIR/run.json")
+        case, resume = _resume_point(a)
+        out = pathlib.Path(a.resume)
+        if case.scene["kind"] not in ("hcs_1d",):
+            _fail(f"--resume is not supported for scene kind {case.scene['kind']!r} yet")
+        print(f"resuming {out} from tau = {resume.t:.6g}")
+        _run_hcs_1d(case, out, resume)
+        return 0
+    if not a.case:
+        _fail("give a case file (or --resume DIR)")
     try:
         case = load_case(a.case, a.set)
     except CaseError as exc:
@@ -275,14 +304,21 @@ def cmd_run(a) -> int:
     return 0
 
 
-def _run_hcs_1d(case, out: pathlib.Path) -> None:
+def _run_hcs_1d(case, out: pathlib.Path, resume=None) -> None:
     """Scene hcs_1d (needs py-pde and numba; imported here so the rest of the CLI stays light)."""
     try:
+        from .hydro import runs
         from .hydro.box1d import run_box_1d
     except ImportError as exc:
         _fail(f"scene hcs_1d needs the optional dependencies py-pde and numba ({exc})")
     try:
-        res = run_box_1d(case.data, out)
+        res = run_box_1d(case.data, out, resume=resume)
+    except runs.Interrupted as exc:
+        sys.stderr.write(f"granhydro: {exc}\n")
+        raise SystemExit(130)
+    except runs.BlowUp as exc:
+        sys.stderr.write(f"granhydro: {exc} (frames so far kept in {out / 'fields.h5'})\n")
+        raise SystemExit(1)
     except (ValueError, RootError, ArithmeticError) as exc:
         _fail(str(exc))
     s = res.summary
@@ -404,7 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
     ds.add_argument("--compact", action="store_true", help="with --json: one line")
     ds.set_defaults(func=cmd_dispersion)
     r = sub.add_parser("run", help="run a case file")
-    r.add_argument("case", help="path to a TOML case file")
+    r.add_argument("case", nargs="?", help="path to a TOML case file")
+    r.add_argument("--resume", metavar="DIR", help="continue an interrupted run from the last frame in DIR")
     r.add_argument("--out", default="out", help="output directory")
     r.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override a case key (value parsed as TOML)")

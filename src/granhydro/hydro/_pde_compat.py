@@ -23,6 +23,8 @@ py-pde 0.59 facts this module relies on (checked against pde/pdes/base.py, pde/b
 
 from __future__ import annotations
 
+import json
+
 import numba as nb
 import numpy as np
 import pde
@@ -73,14 +75,44 @@ class _ClosingFileStorage(pde.FileStorage):
     the file first.
     """
 
+    def _append_data(self, data, time) -> None:
+        # 0.59 re-reads "data_length" from the file's attributes when it reopens the file, but
+        # those are only written by end_writing: stale (or absent) in between, so every frame
+        # after the first would overwrite the same slot of an existing file.  Trust the datasets.
+        if not self.keep_opened:
+            self._open("appending")
+            self._data_length = int(self._times.shape[0])
+            self.info["data_length"] = self._data_length
+        super()._append_data(data, time)
+
     def end_writing(self) -> None:
         if self._is_writing and not self.keep_opened and self._file is None:
             self._open("appending")
         super().end_writing()
 
 
-def file_storage(path, info: dict) -> pde.FileStorage:
-    return _ClosingFileStorage(str(path), info=info, write_mode="truncate", keep_opened=False)
+def file_storage(path, info: dict, append: bool = False) -> pde.FileStorage:
+    """HDF5 storage that closes the file after every frame (readable after a kill); ``append``
+    continues an existing file (resume)."""
+    return _ClosingFileStorage(str(path), info=info, write_mode="append" if append else "truncate",
+                               keep_opened=False)
+
+
+def drop_frames_from(path, t_from: float) -> None:
+    """Remove the stored frames at tau >= t_from (before a resumed run appends from t_from)."""
+    import h5py
+
+    with h5py.File(path, "a") as f:
+        keep = int(np.count_nonzero(np.asarray(f["times"]) < t_from - 1e-9 * max(1.0, abs(t_from))))
+        f["times"].resize((keep,))
+        f["data"].resize((keep, *f["data"].shape[1:]))
+        f.attrs["data_length"] = json.dumps(keep)
+
+
+def was_interrupted(info: dict) -> bool:
+    """True if py-pde's controller stopped on KeyboardInterrupt (Ctrl-C, or SIGTERM via hydro.runs)."""
+    ctrl = info.get("controller", {}) if isinstance(info, dict) else {}
+    return ctrl.get("stop_reason") == "User interrupted simulation"
 
 
 def read_storage(path):
@@ -144,8 +176,9 @@ class SharedKernelRK4(SolverBase):
         return stepper
 
 
-def solve(eq, state, t_end: float, *, solver: str, dt: float | None, trackers: list, **kwargs):
-    """eq.solve over (0, t_end) with the numba backend; returns (final_state, info)."""
+def solve(eq, state, t_end: float, *, solver: str, dt: float | None, trackers: list, t_start: float = 0.0,
+          **kwargs):
+    """eq.solve over (t_start, t_end) with the numba backend; returns (final_state, info)."""
     solver_obj = SharedKernelRK4 if solver == SharedKernelRK4.name else solver
-    return eq.solve(state, t_range=(0.0, float(t_end)), dt=dt, tracker=trackers, backend="numba",
+    return eq.solve(state, t_range=(float(t_start), float(t_end)), dt=dt, tracker=trackers, backend="numba",
                     solver=solver_obj, ret_info=True, **kwargs)

@@ -40,6 +40,7 @@ import numpy as np
 from ..kinetic import Mixture, TransportWarning, transport_coefficients
 from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
 from . import _pde_compat as compat
+from . import runs
 from .equations import box_parameters, discrete_matrices, discrete_wavenumbers, field_names
 from .pde_1d import HCSBox1D
 
@@ -142,11 +143,15 @@ def _stable_dt(mats, L: float, N: int, dx: float, eta: float, cfl: float) -> flo
     return cfl * RK4_RADIUS / lam
 
 
-def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
+def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumePoint | None = None,
+               extra_trackers=()) -> BoxResult:
     """Run scene ``hcs_1d`` for a validated case dict; write fields.h5 and summary.json to out_dir.
 
     ``perturbation`` (noise mode only): callable s -> (5, N) array of (rho, theta, Pi, w_x, w_y)
     replacing the per-cell white noise (granhydro.analysis.convergence uses grid-independent noise).
+    ``resume``: continue from a stored frame (see :mod:`.runs`); frames are appended to fields.h5.
+    A blow-up raises :class:`.runs.BlowUp`, an interrupt :class:`.runs.Interrupted`, each after
+    writing summary.json (status "blow_up" / "interrupted") and keeping the frames so far.
     """
     (mix, tc, approximation, mode, n_mode, N, transverse, L, dx, kin_warnings, init, run) = _setup(case)
     bp = box_parameters(mix, dx, approximation=approximation)
@@ -177,6 +182,11 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
         branch = "transverse"
     rng = np.random.default_rng(int(init.get("seed", 0)))
     y0 = _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation)
+    t_start = 0.0
+    if resume is not None:
+        if resume.state.shape != y0.shape:
+            raise ValueError(f"cannot resume: stored frame has shape {resume.state.shape}, the case needs {y0.shape}")
+        y0, t_start = np.array(resume.state, dtype=float), float(resume.t)
     state = compat.state_collection(grid, y0, eq.labels)
 
     t_end = float(run.get("t_end", 20.0))
@@ -190,9 +200,22 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
     m1, m2 = bp.params[2], bp.params[3]
     phase = np.exp(-1j * k * s) / N
     times, amps, mass, mom, mom_abs = [], [], [], [], []
+    if resume is not None and resume.history:  # samples taken before the stored frame
+        h = resume.history
+        keep = [i for i, t in enumerate(h["times"]) if t < t_start - 1e-9 * max(1.0, t_start)]
+        times += [h["times"][i] for i in keep]
+        amps += [complex(*h["amps"][i]) for i in keep]
+        mass += [h["mass"][i] for i in keep]
+        mom += [h["mom"][i] for i in keep]
+        mom_abs += [h["mom_abs"][i] for i in keep]
+    n_frames = int(case.get("output", {}).get("snapshots", 20))
+    frame_dt = t_end / max(n_frames, 1)
+    hist_path = None if out_dir is None else pathlib.Path(out_dir) / "history.json"
+    names = ["n1", "n2", "gx"] + (["gy"] if transverse else []) + ["T"]
 
     def record(st, t):
         y = np.asarray(st.data)
+        runs.check_state(y, t, names, dx)
         z = linear_variables(y, m1, m2, bp.x_1H) @ phase
         amps.append(z[-1] if mode == "transverse" else (left @ z[:4] if mode == "longitudinal" else z[-1]))
         times.append(t)
@@ -200,8 +223,11 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
         g = y[2:4] if transverse else y[2:3]
         mom.append(g.sum(axis=1) * dx * math.exp(-0.5 * bp.zeta_H * t))
         mom_abs.append(np.abs(g).sum() * dx * math.exp(-0.5 * bp.zeta_H * t))
+        if hist_path is not None and abs(t / frame_dt - round(t / frame_dt)) < 1e-6:
+            runs.write_json_atomic(hist_path, {"times": times, "amps": [[a.real, a.imag] for a in map(complex, amps)],
+                                               "mass": mass, "mom": mom, "mom_abs": mom_abs})
 
-    trackers = [compat.callback_tracker(record, interval)]
+    trackers = [compat.callback_tracker(record, interval), *extra_trackers]
     info_meta = {"case": json.dumps(case), "parameters": json.dumps({
         "length": L, "n_cells": N, "dx": dx, "dt": dt, "solver": solver, "k": k, "zeta_H": bp.zeta_H,
         "x_1H": bp.x_1H, "fields": list(eq.labels), "py_pde": compat.PDE_VERSION,
@@ -209,9 +235,13 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
     if out_dir is not None:
         out = pathlib.Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        storage = compat.file_storage(out / "fields.h5", info_meta)
-        n_frames = int(case.get("output", {}).get("snapshots", 20))
-        trackers.append(storage.tracker(t_end / max(n_frames, 1)))
+        if resume is None:
+            (out / "fields.h5").unlink(missing_ok=True)
+        else:  # the frame at t_start is written again by the storage tracker
+            compat.drop_frames_from(out / "fields.h5", t_start)
+        storage = compat.file_storage(out / "fields.h5", info_meta, append=resume is not None)
+        trackers.append(storage.tracker(frame_dt))
+        runs.start_record(out, case, resumed_from=None if resume is None else t_start)
 
     # compile (or load from the disk cache) outside the timed stepping
     t0 = time.perf_counter()
@@ -227,9 +257,28 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
         rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
     compile_s = time.perf_counter() - t0
     t1 = time.perf_counter()
-    final, info = compat.solve(eq, state, t_end, solver=solver, dt=dt if solver != "scipy" else None,
-                               trackers=trackers, **kwargs)
+    status, message = "ok", ""
+    try:
+        with runs.interrupt_guard() as stop:
+            trackers.append(runs.interrupt_tracker(stop, interval))
+            final, info = compat.solve(eq, state, t_end, solver=solver, dt=dt if solver != "scipy" else None,
+                                       trackers=trackers, t_start=t_start, **kwargs)
+    except runs.BlowUp as exc:
+        status, message, final, info = "blow_up", str(exc), state, dict(getattr(eq, "diagnostics", {}))
     stepping_s = time.perf_counter() - t1
+    t_reached = float(times[-1]) if times else t_start
+    if status == "ok" and compat.was_interrupted(info):
+        status = "interrupted"
+        message = (f"interrupted at tau = {t_reached:.6g} (last stored frame at tau = "
+                   f"{frame_dt * math.floor(t_reached / frame_dt + 1e-9):.6g}); continue with "
+                   f"granhydro run --resume {out_dir}")
+    if status != "ok":
+        summary = {"scene": "hcs_1d", "status": status, "message": message, "t_reached": t_reached,
+                   "mixture": mix.as_dict(), "compile_time_s": compile_s, "stepping_time_s": stepping_s}
+        if out_dir is not None:
+            runs.write_json_atomic(pathlib.Path(out_dir) / "summary.json", summary)
+            runs.finish_record(out_dir, case, status, message, t_reached)
+        raise (runs.BlowUp if status == "blow_up" else runs.Interrupted)(message)
 
     times_a, amps_a = np.array(times), np.array(amps)
     mass_a, mom_a = np.array(mass), np.array(mom)
@@ -241,7 +290,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
                         "relative_error": _relative(sim, theory), "theory_grid": theory_grid,
                         "relative_error_grid": _relative(sim, theory_grid)})
     summary = {
-        "scene": "hcs_1d", "mode": mode, "mixture": mix.as_dict(), "approximation": approximation,
+        "scene": "hcs_1d", "status": "ok", "resumed_from_tau": None if resume is None else t_start, "mode": mode, "mixture": mix.as_dict(), "approximation": approximation,
         "grid": {"length": L, "n_cells": N, "dx": dx, "k_dx": k * dx},
         "run": {"solver": solver, "dt": dt if solver != "scipy" else None, "t_end": t_end,
                 "steps": int(info.get("solver", {}).get("steps", 0))},
@@ -258,7 +307,8 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None) -> BoxResult:
         "units": "k in 1/l (l = v0H/nu0H), rates in nu0H; perturbations ~ exp(i k s + s tau)",
     }
     if out_dir is not None:
-        (pathlib.Path(out_dir) / "summary.json").write_text(json.dumps(summary, indent=2))
+        runs.write_json_atomic(pathlib.Path(out_dir) / "summary.json", summary)
+        runs.finish_record(out_dir, case, "ok", "", t_end)
     return BoxResult(summary=summary, times=times_a, amplitudes=amps_a, final_state=np.array(final.data))
 
 

@@ -1,0 +1,164 @@
+"""Run life cycle shared by the scenes: blow-up checks, interrupts, run records, resume.
+
+* A blow-up (non-finite value, negative density, non-positive temperature) raises
+  :class:`BlowUp` naming the time, the field and the cell; frames already in fields.h5 stay.
+* SIGTERM and Ctrl-C request a stop while a run is active (:func:`interrupt_guard`); at the next
+  tracker time :func:`interrupt_tracker` raises KeyboardInterrupt, py-pde's controller stops cleanly, the storage tracker closes the file, and the scene
+  raises :class:`Interrupted` after writing summary.json with status "interrupted".
+* DIR/run.json (written atomically when a run starts and when it ends) holds the validated case
+  and the status, so that ``granhydro run --resume DIR`` can continue from the last frame of
+  DIR/fields.h5 (:func:`load_resume`).  Scenes that fit something over the run keep the
+  samples in DIR/history.json, rewritten at every stored frame, so that the resumed run ends
+  with the same records as an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import pathlib
+import signal
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["BlowUp", "Interrupted", "ResumePoint", "check_state", "interrupt_guard", "interrupt_tracker", "StopRequest", "write_json_atomic",
+           "start_record", "finish_record", "load_resume"]
+
+
+class BlowUp(ArithmeticError):
+    """The state left the physical domain (message: time, field, location)."""
+
+
+class Interrupted(RuntimeError):
+    """The run was interrupted (Ctrl-C or SIGTERM) after writing what it had."""
+
+
+@dataclass(frozen=True)
+class ResumePoint:
+    """Where a resumed run starts: the last stored frame and the samples taken up to it."""
+
+    t: float
+    state: np.ndarray
+    history: dict = field(default_factory=dict)
+
+
+def check_state(y: np.ndarray, t: float, names, spacing) -> None:
+    """Raise :class:`BlowUp` at the first non-finite value, n_i < 0 or T <= 0 of state y (fields first)."""
+    spacing = np.atleast_1d(spacing)
+    for f, name in enumerate(names):
+        bad = ~np.isfinite(y[f])
+        what = "is not finite"
+        if not bad.any() and name in ("n1", "n2"):
+            bad, what = y[f] < 0, "is negative"
+        if not bad.any() and name == "T":
+            bad, what = y[f] <= 0, "is not positive"
+        if bad.any():
+            idx = tuple(int(i) for i in np.argwhere(bad)[0])
+            pos = ", ".join(f"{(i + 0.5) * h:.4g}" for i, h in zip(idx, np.resize(spacing, len(idx))))
+            raise BlowUp(f"blow-up at tau = {t:.6g}: {name} {what} at cell {idx} (s = {pos}; "
+                         f"{int(bad.sum())} cells affected)")
+
+
+class StopRequest:
+    """Set by the signal handlers of :func:`interrupt_guard`; polled by :func:`interrupt_tracker`."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+
+    def __bool__(self) -> bool:
+        return self.signum is not None
+
+
+@contextlib.contextmanager
+def interrupt_guard():
+    """Within the block, SIGTERM and SIGINT only *request* a stop (a second Ctrl-C raises at once).
+
+    A KeyboardInterrupt raised by a signal handler while numba-compiled stepping code runs
+    surfaces as a SystemError; so the handlers set a flag and :func:`interrupt_tracker` raises
+    KeyboardInterrupt between steps, where py-pde's controller stops cleanly.
+    """
+    flag = StopRequest()
+
+    def handler(signum, frame):  # pragma: no cover - exercised in a subprocess test
+        if flag and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        flag.signum = signum
+
+    try:
+        old = {sig: signal.signal(sig, handler) for sig in (signal.SIGTERM, signal.SIGINT)}
+    except ValueError:  # not in the main thread: leave signals alone
+        yield flag
+        return
+    try:
+        yield flag
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
+
+
+def interrupt_tracker(flag: StopRequest, interval: float):
+    """A py-pde tracker that raises KeyboardInterrupt once ``flag`` is set."""
+    import pde
+
+    def check(state, t):
+        if flag:
+            raise KeyboardInterrupt(f"signal {flag.signum}")
+
+    return pde.CallbackTracker(check, interrupts=float(interval))
+
+
+def write_json_atomic(path, obj) -> None:
+    """Write JSON to a temporary file and rename it over ``path`` (never a half-written file)."""
+    path = pathlib.Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=2, default=_jsonable))
+    os.replace(tmp, path)
+
+
+def _jsonable(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, complex):
+        return [o.real, o.imag]
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def start_record(out_dir, case: dict, resumed_from: float | None = None) -> None:
+    rec = {"case": case, "status": "running"}
+    if resumed_from is not None:
+        rec["resumed_from_tau"] = resumed_from
+    write_json_atomic(pathlib.Path(out_dir) / "run.json", rec)
+
+
+def finish_record(out_dir, case: dict, status: str, message: str = "", t_reached: float | None = None) -> None:
+    write_json_atomic(pathlib.Path(out_dir) / "run.json",
+                      {"case": case, "status": status, "message": message, "t_reached": t_reached})
+
+
+def load_resume(out_dir) -> tuple[dict, ResumePoint]:
+    """(case, ResumePoint) from DIR/run.json, the last frame of DIR/fields.h5 and DIR/history.json."""
+    out = pathlib.Path(out_dir)
+    run_file, fields = out / "run.json", out / "fields.h5"
+    if not run_file.is_file():
+        raise FileNotFoundError(f"{out} holds no run.json: not a granhydro run directory")
+    rec = json.loads(run_file.read_text())
+    if rec.get("status") == "ok":
+        raise ValueError(f"the run in {out} already finished (status ok); nothing to resume")
+    if not fields.is_file():
+        raise FileNotFoundError(f"{out} holds no fields.h5 to resume from")
+    import h5py
+
+    with h5py.File(fields, "r") as f:  # py-pde layout: "times" and "data" datasets
+        times = np.asarray(f["times"])
+        if times.size == 0:
+            raise ValueError(f"{fields} holds no frame yet; start the run again instead")
+        t, state = float(times[-1]), np.array(f["data"][times.size - 1])
+    history = {}
+    hist_file = out / "history.json"
+    if hist_file.is_file():
+        history = json.loads(hist_file.read_text())
+    return rec["case"], ResumePoint(t=t, state=state, history=history)

@@ -1,0 +1,94 @@
+"""Failure safety: interrupts leave a readable file and resume to the same result; blow-ups stop cleanly."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+pde = pytest.importorskip("pde")
+
+from granhydro.cases import load_case  # noqa: E402
+from granhydro.hydro import runs  # noqa: E402
+from granhydro.hydro.box1d import run_box_1d  # noqa: E402
+
+SETS = ["scene.n_cells=64", "run.t_end=12.0", "run.n_samples=120", "output.snapshots=12"]
+
+
+def _case(root, extra=()):
+    return load_case(root / "cases/hcs_1d_longitudinal.toml", [*SETS, *extra]).data
+
+
+class _StopAt:
+    """A py-pde tracker that raises KeyboardInterrupt (as Ctrl-C would) once tau >= t_stop."""
+
+    def __init__(self, t_stop):
+        self.t_stop = t_stop
+
+    def tracker(self):
+        def cb(state, t):
+            if t >= self.t_stop:
+                raise KeyboardInterrupt
+
+        return pde.CallbackTracker(cb, interrupts=0.5)
+
+
+def test_interrupt_then_resume_matches_uninterrupted(tmp_path, root):
+    case = _case(root)
+    ref = run_box_1d(case, tmp_path / "ref")
+    out = tmp_path / "cut"
+    with pytest.raises(runs.Interrupted, match="resume"):
+        run_box_1d(case, out, extra_trackers=[_StopAt(6.2).tracker()])
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+    with h5py.File(out / "fields.h5", "r") as f:  # readable, holds every frame up to the interrupt
+        assert list(f["times"][:]) == pytest.approx([0, 1, 2, 3, 4, 5, 6])
+    stored_case, point = runs.load_resume(out)
+    assert point.t == pytest.approx(6.0)
+    res = run_box_1d(stored_case, out, resume=point)
+    np.testing.assert_allclose(res.final_state, ref.final_state, rtol=1e-12, atol=1e-14)
+    g, g_ref = res.summary["growth"][0], ref.summary["growth"][0]
+    assert g["simulated"] == pytest.approx(g_ref["simulated"], rel=1e-12)
+    with h5py.File(out / "fields.h5", "r") as f:
+        assert f["times"].shape[0] == 13
+    assert json.loads((out / "run.json").read_text())["status"] == "ok"
+    with pytest.raises(ValueError, match="already finished"):
+        runs.load_resume(out)
+
+
+def test_blow_up_stops_with_time_field_and_location(tmp_path, root):
+    case = _case(root, ["run.dt=0.5", "run.n_samples=24", "scene.n_cells=128"])  # dt far past the RK4 limit
+    with pytest.raises(runs.BlowUp, match=r"blow-up at tau = .*: (n1|n2|gx|T) .* at cell"):
+        run_box_1d(case, tmp_path / "b")
+    summary = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert summary["status"] == "blow_up"
+    with h5py.File(tmp_path / "b" / "fields.h5", "r") as f:
+        assert f["times"].shape[0] >= 1
+
+
+@pytest.mark.slow
+def test_sigterm_in_a_real_process_then_cli_resume(tmp_path, root):
+    out = tmp_path / "sig"
+    cmd = [sys.executable, "-m", "granhydro.cli", "run", str(root / "cases/hcs_1d_longitudinal.toml"), "--out",
+           str(out), "--set", "scene.n_cells=512", "--set", "run.t_end=40.0", "--set", "output.snapshots=40"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        time.sleep(0.5)
+        try:
+            with h5py.File(out / "fields.h5", "r") as f:
+                if f["times"].shape[0] >= 3:
+                    break
+        except (OSError, KeyError):
+            pass
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "resume" in err
+    res = subprocess.run([sys.executable, "-m", "granhydro.cli", "run", "--resume", str(out)], capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    assert json.loads((out / "summary.json").read_text())["status"] == "ok"
