@@ -273,10 +273,11 @@ def cmd_run(a) -> int:
             _fail("--resume DIR takes no case file and no --set: the case is read from DIR/run.json")
         case, resume = _resume_point(a)
         out = pathlib.Path(a.resume)
-        if case.scene["kind"] not in ("hcs_1d",):
-            _fail(f"--resume is not supported for scene kind {case.scene['kind']!r} yet")
+        runners = {"hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d}
+        if case.scene["kind"] not in runners:
+            _fail(f"--resume is not supported for scene kind {case.scene['kind']!r}")
         print(f"resuming {out} from tau = {resume.t:.6g}")
-        _run_hcs_1d(case, out, resume)
+        runners[case.scene["kind"]](case, out, resume)
         return 0
     if not a.case:
         _fail("give a case file (or --resume DIR)")
@@ -397,14 +398,18 @@ def cmd_convergence(a) -> int:
     return 0
 
 
-def _run_hcs_2d(case, out: pathlib.Path) -> None:
+def _run_hcs_2d(case, out: pathlib.Path, resume=None) -> None:
     """Scene hcs_2d (granhydro.hydro.box2d); a blow-up exits 1 with a one-line message."""
     try:
+        from .hydro import runs
         from .hydro.box2d import BlowUp, run_box_2d
     except ImportError as exc:
         _fail(f"scene hcs_2d needs the optional dependencies py-pde and numba ({exc})")
     try:
-        res = run_box_2d(case.data, out, progress=sys.stderr.isatty())
+        res = run_box_2d(case.data, out, progress=sys.stderr.isatty(), resume=resume)
+    except runs.Interrupted as exc:
+        sys.stderr.write(f"granhydro: {exc}\n")
+        raise SystemExit(130)
     except BlowUp as exc:
         sys.stderr.write(f"granhydro: {exc} (frames so far kept in {out / 'fields.h5'})\n")
         raise SystemExit(1)

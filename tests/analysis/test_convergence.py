@@ -53,3 +53,14 @@ def test_registry_and_bad_input(root):
         conv.check_ladder(_case(root), [16], [1.5])
     with pytest.raises(CaseError, match="--grids"):
         conv.check_ladder(_case(root), [4], None)
+
+
+def test_hcs_2d_ladder_against_finest_run(root):
+    """The 2D nonlinear case plugs into the ladder: errors against the finest run shrink with dx."""
+    from granhydro.analysis import convergence as conv
+
+    case = load_case(root / "cases/hcs_2d_clusters.toml", ["run.t_end=6.0", "run.n_samples=12"])
+    study = conv.convergence(case, [32, 64, 128], [0.05])
+    errs = [r["error"] for r in study.rows if r["error"] is not None]
+    assert len(errs) == 2 and errs[1] < 0.3 * errs[0]
+    assert 1.5 < study.observed_order < 2.6  # measured 1.98 (second-order central scheme)

@@ -92,3 +92,26 @@ def test_sigterm_in_a_real_process_then_cli_resume(tmp_path, root):
                          text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     assert json.loads((out / "summary.json").read_text())["status"] == "ok"
+
+
+@pytest.mark.parametrize("solver,tol", [("granhydro-rk4", 1e-10), ("granhydro-imex", 2e-3)])
+def test_2d_interrupt_then_resume(tmp_path, root, solver, tol):
+    """Fixed-step RK4 resumes exactly; adaptive SBDF2 restarts its multistep history, so it agrees
+    to its time-discretisation error (measured 2.8e-4 relative at this resolution)."""
+    from granhydro.hydro.box2d import run_box_2d
+
+    sets = ["scene.n_cells=32", "run.t_end=6.0", "run.n_samples=24", "output.snapshots=6", "output.figures=false",
+            f"run.solver='{solver}'"]
+    case = load_case(root / "cases/hcs_2d_clusters.toml", sets).data
+    ref = run_box_2d(case, tmp_path / "ref")
+    out = tmp_path / "cut"
+    with pytest.raises(runs.Interrupted):
+        run_box_2d(case, out, extra_trackers=[_StopAt(3.2).tracker()])
+    stored_case, point = runs.load_resume(out)
+    assert point.t == pytest.approx(3.0)
+    res = run_box_2d(stored_case, out, resume=point)
+    scale = np.abs(ref.final_state).max()
+    assert np.abs(res.final_state - ref.final_state).max() < tol * scale
+    assert res.summary["history"]["tau"] == pytest.approx(ref.summary["history"]["tau"])
+    with h5py.File(out / "fields.h5", "r") as f:
+        assert list(f["times"][:]) == pytest.approx([0, 1, 2, 3, 4, 5, 6])

@@ -198,6 +198,71 @@ class HCS1DRunner:
 register_runner(HCS1DRunner())
 
 
+# ---- scene hcs_2d ---------------------------------------------------------------------------
+
+class HCS2DRunner:
+    """Scene ``hcs_2d`` (granhydro.hydro.box2d): the nonlinear 2D HCS from seeded noise.
+
+    No exact answer: the error is the relative L2 difference of the final fields from the finest
+    run, after spectral restriction; the seeded noise is grid-independent (same Fourier
+    coefficients on every grid).  Tolerance: the IMEX time step ``run.dt`` (fixed, so the time
+    error is controlled), or the CFL fraction for "granhydro-rk4".
+    """
+
+    kind = "hcs_2d"
+
+    def tolerance_name(self, case: dict) -> str:
+        return "cfl" if case.get("run", {}).get("solver", "granhydro-imex") == "granhydro-rk4" else "dt"
+
+    def default_tolerances(self, case: dict) -> list[float]:
+        if self.tolerance_name(case) == "cfl":
+            cfl = float(case.get("run", {}).get("cfl", 0.5))
+            return [cfl, cfl / 4]
+        return [0.05, 0.0125]
+
+    def configure(self, case: dict, grid: int, tolerance: float) -> dict:
+        from ..hydro.box2d import _setup
+
+        data = copy.deepcopy(case)
+        sc, run = data["scene"], data.setdefault("run", {})
+        if float(sc.get("length", 0.0)) <= 0.0:
+            sc["length"] = float(_setup(data)[6])  # the auto length does not depend on n_cells
+        sc["n_cells"] = int(grid)
+        if not tolerance > 0:
+            raise CaseError(f"--tolerances: must be > 0, got {tolerance}")
+        if self.tolerance_name(data) == "cfl":
+            if tolerance > 1:
+                raise CaseError(f"--tolerances: a CFL fraction must lie in (0, 1], got {tolerance}")
+            run["cfl"], run["dt"] = float(tolerance), 0.0
+        else:
+            run["dt"] = float(tolerance)
+        data.setdefault("output", {})["figures"] = False
+        return validate(data)
+
+    def spacing(self, case: dict) -> float:
+        return float(case["scene"]["length"]) / int(case["scene"]["n_cells"])
+
+    def run(self, case: dict) -> RunOutcome:
+        from ..hydro.box2d import run_box_2d
+
+        t0 = time.perf_counter()
+        res = run_box_2d(case, None)
+        wall = time.perf_counter() - t0
+        s = res.summary
+        return RunOutcome(final_fields=res.final_state, wall_time_s=wall, compile_time_s=s["compile_time_s"],
+                          stepping_time_s=s["stepping_time_s"], dt=s["run"]["dt"], steps=s["run"]["steps"])
+
+    def difference(self, fields: np.ndarray, reference: np.ndarray, case: dict) -> float:
+        n = fields.shape[-1]
+        ref = _fourier_resample(np.swapaxes(_fourier_resample(reference, n), -1, -2), n)
+        ref = np.swapaxes(ref, -1, -2)
+        dev = np.sqrt(np.sum((ref - ref.mean(axis=(-1, -2), keepdims=True)) ** 2, axis=(-1, -2)))
+        return float(np.max(np.sqrt(np.sum((fields - ref) ** 2, axis=(-1, -2))) / np.maximum(dev, 1e-300)))
+
+
+register_runner(HCS2DRunner())
+
+
 # ---- the ladder -----------------------------------------------------------------------------
 
 @dataclass(frozen=True)

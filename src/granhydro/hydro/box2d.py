@@ -10,8 +10,9 @@ the longitudinal threshold), so that several unstable wavelengths of both kinds 
 Initial conditions ([initial].mode):
 * "noise": (rho, theta, Pi, w_x, w_y) are independent Gaussian random fields, band-limited to
   |k| <= 2 max(k_perp_c, k_par_c) (the rest is damped at once anyway), each scaled to rms
-  ``amplitude``; drawn from ``numpy.random.default_rng(seed)``; the mean momentum is removed
-  (the k = 0 momentum mode grows at zeta*/2 too).
+  ``amplitude``; drawn from ``numpy.random.default_rng(seed)`` as Fourier coefficients on the
+  box's integer wave vectors, so the same seed gives the same field on every grid (convergence
+  studies); the mean momentum is removed (the k = 0 momentum mode grows at zeta*/2 too).
 * "transverse": w_y = amplitude cos(k s_x), k = 2 pi n/L (shear mode, Eq. 8.17, for tests).
 
 Run.  ``run.t_end`` > 0, or 0: t_end = scene.efolds * 2/zeta*_H (e-folding times of the fastest
@@ -45,6 +46,7 @@ import numpy as np
 from ..kinetic import Mixture, TransportWarning, transport_coefficients
 from ..linear import critical_wavenumbers, dispersion_matrices
 from . import _pde_compat as compat
+from . import runs
 from . import imex  # noqa: F401  (registers solver "granhydro-imex")
 from .equations import discrete_matrices
 from .equations_2d import FIELDS_2D, box_parameters_2d
@@ -57,8 +59,7 @@ log = logging.getLogger(__name__)
 RK4_RADIUS = 2.78
 
 
-class BlowUp(ArithmeticError):
-    """The solution left the physical domain (message: one line with time, field, location)."""
+BlowUp = runs.BlowUp  # one exception type for every scene (granhydro.hydro.runs)
 
 
 @dataclass
@@ -103,17 +104,7 @@ def diagnostics_2d(y: np.ndarray, m1: float, m2: float, x_1H: float, dx: float) 
 
 def check_state(y: np.ndarray, t: float, dx: float) -> None:
     """Raise :class:`BlowUp` at the first non-finite value, negative density or non-positive T~."""
-    for f, name in enumerate(FIELDS_2D):
-        bad = ~np.isfinite(y[f])
-        what = "is not finite"
-        if not bad.any() and name in ("n1", "n2"):
-            bad, what = y[f] < 0, "is negative"
-        if not bad.any() and name == "T":
-            bad, what = y[f] <= 0, "is not positive"
-        if bad.any():
-            i, j = np.argwhere(bad)[0]
-            raise BlowUp(f"blow-up at tau = {t:.6g}: {name} {what} at cell ({i}, {j}), "
-                         f"s = ({(i + 0.5) * dx:.4g}, {(j + 0.5) * dx:.4g}) ({int(bad.sum())} cells)")
+    runs.check_state(y, t, FIELDS_2D, dx)
 
 
 def initial_state_2d(mode: str, init: dict, bp, N: int, L: float, k_band: float, rng) -> np.ndarray:
@@ -128,12 +119,22 @@ def initial_state_2d(mode: str, init: dict, bp, N: int, L: float, k_band: float,
         k = 2.0 * math.pi * int(init.get("n", 1)) / L
         wy = amp * np.cos(k * s)[:, None] * np.ones((1, N))
     elif mode == "noise":
-        kk = 2.0 * math.pi * np.fft.fftfreq(N, d=dx)
-        mask = (kk[:, None] ** 2 + kk[None, :] ** 2) <= k_band**2
+        # Fourier coefficients on the integer wave vectors m with |2 pi m/L| <= k_band, drawn in a
+        # fixed order: the same seed gives the same physical field on every grid (N > 2 m_max).
+        m_max = int(k_band * L / (2.0 * math.pi))
+        ms = np.arange(-m_max, m_max + 1)
+        MX, MY = np.meshgrid(ms, ms, indexing="ij")
+        sel = (MX**2 + MY**2) * (2.0 * math.pi / L) ** 2 <= k_band**2
+        sel &= (MX != 0) | (MY != 0)
+        if 2 * m_max >= N:
+            raise ValueError(f"scene.n_cells = {N} cannot represent the initial noise band |k| <= {k_band:.3g} "
+                             f"(needs n_cells > {2 * m_max})")
         fields = []
         for _ in range(5):
-            f = np.real(np.fft.ifft2(np.fft.fft2(rng.standard_normal((N, N))) * mask))
-            f -= f.mean()
+            c = rng.standard_normal(int(sel.sum())) + 1j * rng.standard_normal(int(sel.sum()))
+            spec = np.zeros((N, N), dtype=complex)
+            spec[MX[sel] % N, MY[sel] % N] = c
+            f = np.real(np.fft.ifft2(spec))
             fields.append(amp * f / max(float(np.std(f)), 1e-300))
         rho, theta, Pi, wx, wy = fields
     else:
@@ -182,11 +183,14 @@ def rk4_dt(eq: HCSBox2D, y: np.ndarray, cfl: float) -> float:
     return cfl * RK4_RADIUS / lam
 
 
-def run_box_2d(case: dict, out_dir=None, progress: bool = False) -> Box2DResult:
+def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.ResumePoint | None = None,
+               extra_trackers=()) -> Box2DResult:
     """Run scene ``hcs_2d``; write fields.h5, summary.json and figures to out_dir (if given).
 
     Raises :class:`BlowUp` after writing summary.json (status "blow_up") and the figures of the
-    frames stored so far.
+    frames stored so far; :class:`.runs.Interrupted` on Ctrl-C/SIGTERM (status "interrupted").
+    ``resume`` continues from a stored frame (the multistep IMEX solver restarts with its
+    one-step starter, so the result agrees with an uninterrupted run to the solver tolerance).
     """
     (mix, tc, approximation, k_perp, k_par, k_max, L, N, kin_warnings, init, run) = _setup(case)
     dx = L / N
@@ -205,6 +209,11 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False) -> Box2DResult:
     mode = init.get("mode", "noise")
     rng = np.random.default_rng(int(init.get("seed", 0)))
     y0 = initial_state_2d(mode, init, bp, N, L, 2.0 * k_max, rng)
+    t_start = 0.0
+    if resume is not None:
+        if resume.state.shape != y0.shape:
+            raise ValueError(f"cannot resume: stored frame has shape {resume.state.shape}, the case needs {y0.shape}")
+        y0, t_start = np.array(resume.state, dtype=float), float(resume.t)
     state = compat.state_collection(grid, y0, eq.labels)
     zH = bp.zeta_H
     t_end = float(run.get("t_end", 0.0))
@@ -238,6 +247,12 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False) -> Box2DResult:
 
     m1, m2 = bp.params[2], bp.params[3]
     hist: dict = {"tau": [], "n1": [], "n2": [], "gx": [], "gy": [], "g_abs": []}
+    if resume is not None and resume.history:
+        keep = [i for i, t in enumerate(resume.history.get("tau", [])) if t < t_start - 1e-9 * max(1.0, t_start)]
+        hist = {k: [v[i] for i in keep] for k, v in resume.history.items()}
+    n_frames = int(case.get("output", {}).get("snapshots", 24))
+    frame_dt = t_end / max(n_frames, 1)
+    hist_path = None if out_dir is None else pathlib.Path(out_dir) / "history.json"
     max_mach = float(case["scene"].get("max_mach", 2.0))
     stopped: list = []
     last: list = []  # the latest checked state (for the figures after an early stop)
@@ -256,14 +271,15 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False) -> Box2DResult:
         diag = diagnostics_2d(y, m1, m2, bp.x_1H, dx)
         for key, val in diag.items():
             hist.setdefault(key, []).append(val)
+        if hist_path is not None and abs(t / frame_dt - round(t / frame_dt)) < 1e-6:
+            runs.write_json_atomic(hist_path, hist)
         if diag["mach_max"] > max_mach:
             stopped.append(f"stopped at tau = {t:.6g}: local Mach number |w|/(Theta T/X)^(1/2) = "
                            f"{diag['mach_max']:.3g} > scene.max_mach = {max_mach:g}")
             raise compat.FinishedSimulation(stopped[0])
 
-    trackers = [compat.callback_tracker(record, interval)]
+    trackers = [compat.callback_tracker(record, interval), *extra_trackers]
     out = None
-    n_frames = int(case.get("output", {}).get("snapshots", 24))
     if out_dir is not None:
         out = pathlib.Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
@@ -271,9 +287,12 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False) -> Box2DResult:
             "length": L, "n_cells": N, "dx": dx, "solver": solver, "zeta_H": zH, "x_1H": bp.x_1H,
             "k_perp_c": k_perp, "k_par_c": k_par, "fields": list(eq.labels), "py_pde": compat.PDE_VERSION,
             "units": "s in l = v0H/nu0H, tau in 1/nu0H; n_i/n_H, g = rho w/(n_H (m1+m2) v0H), T/T_H"})}
-        # an old fields.h5 confuses py-pde 0.59's reopen-per-write (keep_opened=False): frames left unwritten
-        (out / "fields.h5").unlink(missing_ok=True)
-        trackers.append(compat.file_storage(out / "fields.h5", meta).tracker(t_end / max(n_frames, 1)))
+        if resume is None:
+            (out / "fields.h5").unlink(missing_ok=True)
+        else:  # the frame at t_start is written again by the storage tracker
+            compat.drop_frames_from(out / "fields.h5", t_start)
+        trackers.append(compat.file_storage(out / "fields.h5", meta, append=resume is not None).tracker(frame_dt))
+        runs.start_record(out, case, resumed_from=None if resume is None else t_start)
     if progress:
         trackers.append(compat.progress_tracker(interval))
 
@@ -284,21 +303,31 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False) -> Box2DResult:
     elif solver == "scipy":
         compat.trampoline_2d(eq.params, eq.coefs)(y0, 0.0)
     compile_s = time.perf_counter() - t0
-    status, message, info = "ok", "", {}
+    status, message, info, final_state = "ok", "", {}, state
     t1 = time.perf_counter()
     try:
-        _, info = compat.solve(eq, state, t_end, solver=solver, dt=dt, trackers=trackers, **solver_kwargs)
+        with runs.interrupt_guard() as stop:
+            trackers.append(runs.interrupt_tracker(stop, interval))
+            final_state, info = compat.solve(eq, state, t_end, solver=solver, dt=dt, trackers=trackers,
+                                             t_start=t_start, **solver_kwargs)
     except BlowUp as exc:
         status, message = "blow_up", str(exc)
         info = dict(getattr(eq, "diagnostics", {}))
     stepping_s = time.perf_counter() - t1
     if stopped:
         status, message = "stopped", stopped[0]
-    final = np.array(state.data)
+    elif status == "ok" and compat.was_interrupted(info):
+        t_reached = hist["tau"][-1] if hist["tau"] else t_start
+        status = "interrupted"
+        message = (f"interrupted at tau = {t_reached:.6g}; continue with granhydro run --resume {out_dir}")
+    # py-pde evolves a copy of ``state``: the final state is what solve returns (or, after a
+    # blow-up, the last state that passed the checks)
+    final = np.array(final_state.data) if status != "blow_up" else (last[0] if last else np.array(state.data))
     summary = _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compile_s, stepping_s,
                        hist, zH, k_perp, k_par, kin_warnings, status, message)
     if out is not None:
-        (out / "summary.json").write_text(json.dumps(summary, indent=2))
+        runs.write_json_atomic(out / "summary.json", summary)
+        runs.finish_record(out, case, status, message, hist["tau"][-1] if hist["tau"] else t_start)
         if case.get("output", {}).get("figures", True) and hist["tau"]:
             from .figures_2d import plot_history, plot_snapshots
             plot_snapshots(out / "fields.h5", out / "snapshots.png", m1, m2, dx,
@@ -306,6 +335,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False) -> Box2DResult:
             plot_history(hist, zH, out / "history.png")
     if status == "blow_up":
         raise BlowUp(message)
+    if status == "interrupted":
+        raise runs.Interrupted(message)
     return Box2DResult(summary=summary, history=hist, final_state=final)
 
 
