@@ -8,6 +8,7 @@ suggestion); errors are :class:`CaseError` with a one-line message naming the ke
 from __future__ import annotations
 
 import difflib
+import math
 import pathlib
 import tomllib
 from dataclasses import dataclass
@@ -30,8 +31,15 @@ SCENES = {
     # fully periodic square 2D box around the HCS (granhydro.hydro.box2d); length 0 = boxes * 2 pi/min(k_c)
     "hcs_2d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
                "boxes": float, "efolds": float, "max_mach": float},
+    # vertical column under gravity (granhydro.hydro.column); inputs as in granhydro.column.steady
+    "column": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "particles_per_area": float,
+               "gravity": float, "top": str, "temperature_ratio": float, "height": float},
 }
-TOP_SECTIONS = {"mixture", "scene", "output", "initial", "run"}
+COLUMN_RUN_KEYS = {"t_max": float, "check_interval": float, "steady_tol": float, "steady_window": int,
+                   "rtol": float, "atol": float, "method": str}
+TOP_SECTIONS = {"mixture", "scene", "output", "initial", "run", "stress"}
+# [stress]: read by granhydro.analysis.stress only (solvers to compare, one swept key); ignored by `run`
+STRESS_KEYS = {"solvers": list, "sweep_key": str, "sweep_values": list, "quick": list}
 OUTPUT_KEYS = {"figures": bool, "snapshots": int}
 # [initial] and [run] of the hydrodynamic scenes (hcs_1d)
 INITIAL_KEYS = {"mode": str, "branch": int, "n": int, "amplitude": float, "seed": int}
@@ -39,6 +47,9 @@ RUN_KEYS = {"t_end": float, "dt": float, "solver": str, "method": str, "rtol": f
             "fit_window": list, "n_samples": int, "cfl": float}
 INITIAL_MODES = ("transverse", "longitudinal", "noise")
 RUN_SOLVERS = ("granhydro-rk4", "runge-kutta", "scipy", "granhydro-imex")
+SCIPY_METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
+MAX_CELLS = {"hcs_1d": 1 << 16, "hcs_2d": 2048}  # per side; beyond this a run cannot finish here
+MAX_T_END, MAX_SAMPLES, MAX_STEPS = 1e6, 10**6, 10**9
 
 
 @dataclass(frozen=True)
@@ -64,10 +75,13 @@ def _check_type(where: str, value, typ):
     types = typ if isinstance(typ, tuple) else (typ,)
     if float in types and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
+    if isinstance(value, float) and float in types and not math.isfinite(value):
+        raise CaseError(f"{where} must be finite, got {value!r}")
     if any(isinstance(value, t) and not (t is int and isinstance(value, bool)) for t in types):
         return value
-    names = " or ".join("number" if t is float else ("integer" if t is int else t.__name__) for t in types)
-    raise CaseError(f"{where} must be a {names}, got {value!r}")
+    names = " or ".join({float: "a number", int: "an integer", str: "a string", bool: "a boolean (true/false)",
+                         list: "a list", dict: "a table"}.get(t, t.__name__) for t in types)
+    raise CaseError(f"{where} must be {names}, got {value!r}")
 
 
 def mixture_from_section(sec: dict) -> Mixture:
@@ -92,6 +106,8 @@ def validate(data: dict) -> dict:
     for sec in data:
         if sec not in TOP_SECTIONS:
             raise CaseError(f"unknown section [{sec}]{_suggest(sec, TOP_SECTIONS)}")
+        if not isinstance(data[sec], dict):
+            raise CaseError(f"[{sec}] must be a table (section), got {sec} = {data[sec]!r}")
     if "mixture" not in data:
         raise CaseError("missing section [mixture]")
     mix = data["mixture"]
@@ -102,6 +118,8 @@ def validate(data: dict) -> dict:
     mixture_from_section(mix)
     scene = data.setdefault("scene", {"kind": "transport"})
     kind = scene.get("kind", "transport")
+    if not isinstance(kind, str):
+        raise CaseError(f"scene.kind must be a string, got {kind!r}")
     if kind not in SCENES:
         raise CaseError(f"scene.kind {kind!r} is not known{_suggest(str(kind), SCENES)}")
     for key, value in scene.items():
@@ -118,6 +136,8 @@ def validate(data: dict) -> dict:
                         f"got {scene['approximation']!r}")
     if kind in ("hcs_1d", "hcs_2d"):
         _validate_hydro(data)
+    elif kind == "column":
+        _validate_column(data)
     elif "initial" in data or "run" in data:
         raise CaseError(f"sections [initial] and [run] need a hydrodynamic scene (scene.kind = 'hcs_1d'), "
                         f"not {kind!r}")
@@ -126,6 +146,9 @@ def validate(data: dict) -> dict:
         if key not in OUTPUT_KEYS:
             raise CaseError(f"unknown key output.{key}{_suggest(key, OUTPUT_KEYS)}")
         out[key] = _check_type(f"output.{key}", value, OUTPUT_KEYS[key])
+    _require(1 <= out.get("snapshots", 1) <= 10**5, f"output.snapshots must lie in [1, 100000], got {out.get('snapshots')}")
+    if "stress" in data:
+        _section(data, "stress", STRESS_KEYS)
     return data
 
 
@@ -147,8 +170,13 @@ def _validate_hydro(data: dict) -> None:
     """Ranges of the hcs_1d keys (defaults are filled in by granhydro.hydro.box1d)."""
     sc = data["scene"]
     _require(sc["driving"] == "free", f"scene.driving must be 'free' for the HCS (Sec. 8), got {sc['driving']!r}")
-    _require(sc.get("n_cells", 128) >= 8, f"scene.n_cells must be >= 8, got {sc.get('n_cells')}")
-    _require(sc.get("length", 0.0) >= 0, f"scene.length must be >= 0 (0 = auto), got {sc.get('length')}")
+    n_max = MAX_CELLS[sc["kind"]]
+    _require(8 <= sc.get("n_cells", 128) <= n_max, f"scene.n_cells must lie in [8, {n_max}], got {sc.get('n_cells')}")
+    x1 = data["mixture"].get("x1", 0.5)
+    _require(0 < x1 < 1, f"mixture.x1 must lie in (0, 1) for the hydrodynamic scenes (rho = delta x1/x1, "
+             f"Eq. 8.15; a pure species is a one-component gas), got {x1:g}")
+    _require(sc.get("length", 0.0) == 0 or 1e-3 <= sc["length"] <= 1e9,
+             f"scene.length must be 0 (auto) or lie in [1e-3, 1e9] mean free paths, got {sc.get('length')}")
     _require(sc.get("k_over_kc", 0.5) > 0, f"scene.k_over_kc must be > 0, got {sc.get('k_over_kc')}")
     _require(sc.get("boxes", 4.0) > 0, f"scene.boxes must be > 0, got {sc.get('boxes')}")
     _require(sc.get("efolds", 12.0) > 0, f"scene.efolds must be > 0, got {sc.get('efolds')}")
@@ -159,10 +187,12 @@ def _validate_hydro(data: dict) -> None:
     _require(ini.get("branch", 0) in range(4), f"initial.branch must be 0, 1, 2 or 3, got {ini.get('branch')}")
     _require(ini.get("n", 1) >= 1, f"initial.n must be >= 1, got {ini.get('n')}")
     _require(ini.get("amplitude", 1e-4) > 0, f"initial.amplitude must be > 0, got {ini.get('amplitude')}")
+    _require(ini.get("seed", 0) >= 0, f"initial.seed must be >= 0, got {ini.get('seed')}")
     _require(not (mode == "transverse" and sc.get("transverse") is False),
              "initial.mode = 'transverse' needs scene.transverse = true")
     n_cells = sc.get("n_cells", 128)
-    _require(2 * ini.get("n", 1) < n_cells, f"initial.n must be < n_cells/2 = {n_cells / 2:g}, got {ini.get('n')}")
+    _require(2 * ini.get("n", 1) < n_cells, f"initial.n = {ini.get('n')} is too large for scene.n_cells = {n_cells}: the "
+             f"grid resolves k dx = 2 pi n/n_cells < pi only, so n must be < n_cells/2 = {n_cells / 2:g}")
     run = _section(data, "run", RUN_KEYS)
     if sc["kind"] == "hcs_2d":
         _require(mode in ("noise", "transverse"), f"initial.mode must be 'noise' or 'transverse' for scene hcs_2d, "
@@ -172,15 +202,49 @@ def _validate_hydro(data: dict) -> None:
         _require(run.get("t_end", 0.0) >= 0, f"run.t_end must be >= 0 (0 = scene.efolds * 2/zeta*), "
                  f"got {run.get('t_end')}")
     else:
+        _require(run.get("solver", "granhydro-rk4") != "granhydro-imex",
+                 "run.solver 'granhydro-imex' is for scene hcs_2d; hcs_1d takes granhydro-rk4, runge-kutta or scipy")
         _require(run.get("t_end", 20.0) > 0, f"run.t_end must be > 0, got {run.get('t_end')}")
+    _require(run.get("t_end", 0.0) <= MAX_T_END, f"run.t_end must be <= {MAX_T_END:g}, got {run.get('t_end')}")
+    _require(run.get("dt", 0.0) == 0 or run.get("t_end", 20.0) / run["dt"] <= MAX_STEPS,
+             f"run.dt = {run.get('dt')} is too small: t_end/dt must stay <= {MAX_STEPS:.0e} steps (0 = automatic)")
+    _require(run.get("method", "BDF") in SCIPY_METHODS,
+             f"run.method must be one of {', '.join(SCIPY_METHODS)} (solver scipy), got {run.get('method')!r}")
+    _require(0 < run.get("rtol", 1e-6) < 1, f"run.rtol must lie in (0, 1), got {run.get('rtol')}")
+    _require(0 < run.get("atol", 1e-9) < 1, f"run.atol must lie in (0, 1), got {run.get('atol')}")
     _require(run.get("dt", 0.0) >= 0, f"run.dt must be >= 0 (0 = from the RK4 stability limit), got {run.get('dt')}")
     _require(run.get("solver", "granhydro-rk4") in RUN_SOLVERS,
              f"run.solver must be one of {', '.join(RUN_SOLVERS)}, got {run.get('solver')!r}")
-    _require(run.get("n_samples", 200) >= 10, f"run.n_samples must be >= 10, got {run.get('n_samples')}")
+    _require(10 <= run.get("n_samples", 200) <= MAX_SAMPLES,
+             f"run.n_samples must lie in [10, {MAX_SAMPLES}], got {run.get('n_samples')}")
     _require(0 < run.get("cfl", 0.5) <= 1, f"run.cfl must lie in (0, 1], got {run.get('cfl')}")
     w = run.get("fit_window", [0.25, 1.0])
     _require(len(w) == 2 and all(isinstance(v, (int, float)) for v in w) and 0 <= w[0] < w[1] <= 1,
              f"run.fit_window must be [start, stop] fractions of t_end with 0 <= start < stop <= 1, got {w!r}")
+
+
+def _validate_column(data: dict) -> None:
+    """Ranges of the column keys (defaults are filled in by granhydro.hydro.column)."""
+    sc = data["scene"]
+    _require(sc.get("n_cells", 64) >= 8, f"scene.n_cells must be >= 8, got {sc.get('n_cells')}")
+    _require(sc.get("particles_per_area", 10.0) > 0, f"scene.particles_per_area must be > 0, "
+             f"got {sc.get('particles_per_area')}")
+    _require(sc.get("gravity", 1.0) >= 0, f"scene.gravity must be >= 0, got {sc.get('gravity')}")
+    _require(sc.get("top", "fixed") in ("fixed", "adiabatic"), f"scene.top must be 'fixed' or 'adiabatic', "
+             f"got {sc.get('top')!r}")
+    _require(sc.get("temperature_ratio", 0.5) > 0, f"scene.temperature_ratio must be > 0, "
+             f"got {sc.get('temperature_ratio')}")
+    _require(sc.get("height", 1.0) > 0, f"scene.height (H/sigma_2) must be > 0, got {sc.get('height')}")
+    if "initial" in data:
+        raise CaseError("section [initial] is not used by scene column (it starts from the mixed column at rest)")
+    run = _section(data, "run", COLUMN_RUN_KEYS)
+    for key in ("t_max", "check_interval"):
+        _require(run.get(key, 0.0) >= 0, f"run.{key} must be >= 0 (0 = auto), got {run.get(key)}")
+    for key in ("steady_tol", "rtol", "atol"):
+        _require(run.get(key, 1e-8) > 0, f"run.{key} must be > 0, got {run.get(key)}")
+    _require(run.get("steady_window", 3) >= 1, f"run.steady_window must be >= 1, got {run.get('steady_window')}")
+    _require(run.get("method", "BDF") in ("BDF", "Radau", "LSODA"),
+             f"run.method must be BDF, Radau or LSODA, got {run.get('method')!r}")
 
 
 def parse_override(text: str) -> tuple[str, str, object]:
@@ -208,8 +272,12 @@ def load_case(path, overrides=()) -> Case:
     if not p.is_file():
         raise CaseError(f"case file not found: {path}")
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{path}: TOML syntax error: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise CaseError(f"{path}: not a UTF-8 text file (byte {exc.start}): a case file is TOML") from None
+    except OSError as exc:
+        raise CaseError(f"cannot read case file {path}: {exc.strerror or exc}") from None
     apply_overrides(data, overrides)
     return Case(str(p), validate(data))

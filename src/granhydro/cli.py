@@ -244,9 +244,14 @@ def cmd_dispersion(a) -> int:
 
 def _prepare_out(out: str, overwrite: bool) -> pathlib.Path:
     d = pathlib.Path(out)
+    if d.exists() and not d.is_dir():
+        _fail(f"--out {out} exists and is not a directory")
     if d.exists() and any(d.iterdir()) and not overwrite:
         _fail(f"output directory {out} exists and is not empty (use --overwrite)")
-    d.mkdir(parents=True, exist_ok=True)
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        _fail(f"--out: cannot create output directory {out}: {exc.strerror or exc}")
     return d
 
 
@@ -302,7 +307,36 @@ def cmd_run(a) -> int:
         _run_hcs_1d(case, out)
     elif scene["kind"] == "hcs_2d":
         _run_hcs_2d(case, out)
+    elif scene["kind"] == "column":
+        _run_column(case, out)
     return 0
+
+
+def _run_column(case, out: pathlib.Path) -> None:
+    """Scene column (granhydro.hydro.column): steady profiles, BVP cross-check, segregation verdict."""
+    try:
+        from .hydro.column import run_column
+    except ImportError as exc:
+        _fail(f"scene column needs the optional dependencies py-pde and numba ({exc})")
+    try:
+        res = run_column(case.data, out, figures=case.data.get("output", {}).get("figures", True))
+    except (ValueError, RootError, ArithmeticError) as exc:
+        _fail(str(exc))
+    s = res.summary
+    st, seg, inp = s["steady_state"], s["segregation"], s["inputs"]
+    print(f"granhydro run {case.path}: column, driving={inp['driving']}, top={inp['top']}, K={inp['depth_K']:.4g}, "
+          f"N={inp['n_cells']}, Kn={s['knudsen']['knudsen']:.3g}")
+    print(f"  steady: {'reached' if st['reached'] else 'NOT reached'} at t={st['t']:.4g}, R={st['value']:.2e} "
+          f"(tol {st['steady_tol']:g})")
+    print(f"  segregation: x1 bottom {seg['x1_bottom']:.6g}, top {seg['x1_top']:.6g}, species "
+          f"{seg['enriched_at_top']} at top -> {seg['effect']}; theory {seg['theory_effect']} "
+          f"(theta mid {seg['theta']['mid']:.4g})")
+    d = s["species_totals_drift"]
+    print(f"  species totals drift {max(d['n1'], d['n2']):.1e}, hydrostatic residual {s['hydrostatic_residual']:.1e}, "
+          f"BVP difference {s.get('route_difference_max', float('nan')):.2e}")
+    w = s["wall_time_s"]
+    print(f"  wall time: time-dependent {w['time_dependent']:.2f} s, BVP {w.get('bvp', float('nan')):.2f} s")
+    print(f"wrote {out / 'summary.json'}, profiles.h5/.csv, fields.h5, profiles.png, x1.png")
 
 
 def _run_hcs_1d(case, out: pathlib.Path, resume=None) -> None:
@@ -479,8 +513,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
-        parser.print_help()
-        return 2
+        _fail(f"give a command: {', '.join(parser._subparsers._group_actions[0].choices)} (granhydro -h for help)")
     try:
         return args.func(args)
     except KeyboardInterrupt:

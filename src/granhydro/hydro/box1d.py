@@ -49,6 +49,7 @@ __all__ = ["BoxResult", "run_box_1d", "linear_variables", "fit_growth"]
 log = logging.getLogger(__name__)
 
 RK4_RADIUS = 2.78  # RK4 stability limit on the negative real axis (|lambda dt|)
+MAX_STEPS = 1e8  # explicit steps refused beyond this (hours of run time): a stiff grid wants BDF
 
 
 @dataclass
@@ -109,7 +110,13 @@ def _setup(case: dict):
         k_c = float(kc.longitudinal if mode == "longitudinal" else kc.transverse)
         if not (np.isfinite(k_c) and k_c > 0):
             k_c = float(kc.transverse)
+        if not (np.isfinite(k_c) and k_c > 0):
+            raise ValueError(f"scene.length = 0 (auto) sizes the box from the unstable band, but this mixture has none "
+                             f"(k_c = {k_c:g}, zeta* = {float(tc.state.zeta_star):.3g}); give scene.length > 0")
         L = 2.0 * math.pi * n_mode / (float(scene.get("k_over_kc", 0.5)) * k_c)
+        if not (np.isfinite(L) and L > 0):
+            raise ValueError(f"scene.k_over_kc = {scene.get('k_over_kc')} gives a box length L = {L:g}; "
+                             f"use a moderate k_over_kc (e.g. 0.1-0.9)")
     dx = L / N
     return mix, tc, approximation, mode, n_mode, N, transverse, L, dx, [str(w.message) for w in caught], init, run
 
@@ -196,6 +203,10 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     dt = float(run.get("dt", 0.0))
     if dt <= 0.0:
         dt = _stable_dt(mats, L, N, dx, float(tc.eta_star), float(run.get("cfl", 0.5)))
+    if solver != "scipy" and t_end / dt > MAX_STEPS:
+        raise ValueError(f"solver {solver} would need {t_end / dt:.3g} steps (dt = {dt:.3g}: explicit steps are "
+                         f"limited by diffusion, dt ~ dx^2 at dx = {dx:.3g}); use run.solver = 'scipy' (BDF) "
+                         f"or fewer cells (> {MAX_STEPS:.0e} steps refused)")
     dt = interval / math.ceil(interval / dt - 1e-9)  # whole number of steps per output interval
     m1, m2 = bp.params[2], bp.params[3]
     phase = np.exp(-1j * k * s) / N
@@ -249,7 +260,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     if solver == "scipy":
         kwargs = dict(method=str(run.get("method", "BDF")), rtol=float(run.get("rtol", 1e-9)),
                       atol=float(run.get("atol", 1e-13)))
-        if kwargs["method"] in ("BDF", "Radau", "LSODA"):
+        if kwargs["method"] in ("BDF", "Radau"):  # scipy ignores jac_sparsity for LSODA (it warns)
             kwargs["jac_sparsity"] = jacobian_sparsity(len(eq.labels), N)
         compat.trampoline(eq.params, eq.coefs)(y0, 0.0)
     else:

@@ -1,0 +1,119 @@
+"""BNE/RBNE phase diagram from simulated columns over the theory's theta = 1 line (review Fig. 8 setting).
+
+Setting: spheres (d = 3), equal total volumes of the two species, x2/x1 = (sigma1/sigma2)^3, common
+alpha = 0.78, stochastic driving (theta = m2 T1/(m1 T2), Eq. 9.10; D' = 0 so the theory says BNE
+iff theta > 1).  Each grid point (size ratio, mass ratio) is a time-dependent column run
+(granhydro.hydro.column, 24 cells, BVP skipped) in a pool of 2 workers; results are cached as
+JSON under --cache (default out/phase_cache), keyed by a hash of the case, so reruns are cheap.
+The same-material line m1/m2 = (sigma1/sigma2)^3 is drawn too.
+
+Expected run time: ~30-60 s cold for the default 5 x 6 grid on 2 cores, < 2 s cached.
+Usage: python scripts/phase_diagram_columns.py [--out DIR] [--cache DIR] [--alpha 0.78] [--sizes 1.25,1.5,...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import multiprocessing as mp
+import pathlib
+
+import numpy as np
+from scipy.optimize import brentq
+
+BASE = {"scene": {"kind": "column", "driving": "stochastic", "top": "fixed", "particles_per_area": 10.0,
+                  "gravity": 1.0, "temperature_ratio": 0.5, "n_cells": 24},
+        "run": {"steady_tol": 1e-8, "rtol": 1e-7, "atol": 1e-10}}
+
+
+def point_case(size_ratio: float, mass_ratio: float, alpha: float) -> dict:
+    x1 = 1.0 / (1.0 + size_ratio**3)  # equal total volumes: x2/x1 = (sigma1/sigma2)^3
+    return {"mixture": {"dim": 3, "mass_ratio": mass_ratio, "size_ratio": size_ratio, "alpha": alpha, "x1": x1},
+            **json.loads(json.dumps(BASE))}
+
+
+def case_key(case: dict) -> str:
+    return hashlib.sha256(json.dumps(case, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def run_point(args) -> dict:
+    case, cache = args
+    path = pathlib.Path(cache) / f"{case_key(case)}.json"
+    if path.is_file():
+        return json.loads(path.read_text())
+    from granhydro.cases import validate
+    from granhydro.hydro.column import run_column
+    r = run_column(validate(json.loads(json.dumps(case))), None, figures=False, bvp=False).summary
+    rec = {"case": case, "segregation": r["segregation"], "steady": r["steady_state"]["reached"],
+           "criterion": r["steady_state"]["value"], "knudsen": r["knudsen"]["knudsen"]}
+    path.write_text(json.dumps(rec, indent=1))
+    return rec
+
+
+def theta_one_mass_ratio(size_ratio: float, alpha: float) -> float | None:
+    """m1/m2 on the theory's theta = 1 line at the column-mean composition (driven theory, Eq. 9.10)."""
+    from granhydro.kinetic import Mixture, transport_coefficients
+    x1 = 1.0 / (1.0 + size_ratio**3)
+
+    def f(log_mu):
+        m = Mixture.create(3, mass_ratio=float(np.exp(log_mu)), size_ratio=size_ratio, alpha=alpha, x_1=x1)
+        return float(transport_coefficients(m, "stochastic", "maxwellian").state.theta_bne) - 1.0
+    try:
+        return float(np.exp(brentq(f, np.log(0.05), np.log(200.0), xtol=1e-8)))
+    except ValueError:
+        return None
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default="out/phase_diagram")
+    ap.add_argument("--cache", default="out/phase_cache")
+    ap.add_argument("--alpha", type=float, default=0.78)
+    ap.add_argument("--sizes", default="1.25,1.5,2,2.5,3")
+    ap.add_argument("--masses", default="0.5,1,2,4,8,16,32")
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args()
+    out, cache = pathlib.Path(a.out), pathlib.Path(a.cache)
+    out.mkdir(parents=True, exist_ok=True)
+    cache.mkdir(parents=True, exist_ok=True)
+    sizes = [float(v) for v in a.sizes.split(",")]
+    masses = [float(v) for v in a.masses.split(",")]
+    jobs = [(point_case(w, mu, a.alpha), str(cache)) for w in sizes for mu in masses]
+    with mp.get_context("spawn").Pool(a.workers) as pool:
+        recs = pool.map(run_point, jobs)
+    ws = np.linspace(min(sizes), max(sizes), 41)
+    line = [theta_one_mass_ratio(w, a.alpha) for w in ws]
+    points = [{"size_ratio": r["case"]["mixture"]["size_ratio"], "mass_ratio": r["case"]["mixture"]["mass_ratio"],
+               "effect": r["segregation"]["effect"], "theory_effect": r["segregation"]["theory_effect"],
+               "theta_mid": r["segregation"]["theta"]["mid"], "steady": r["steady"], "knudsen": r["knudsen"]}
+              for r in recs]
+    agree = sum(p["effect"] == p["theory_effect"] for p in points)
+    summary = {"alpha": a.alpha, "points": points, "agreement": f"{agree}/{len(points)}",
+               "theta_one_line": {"size_ratio": ws.tolist(), "mass_ratio": line}}
+    (out / "phase_diagram.json").write_text(json.dumps(summary, indent=1))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    lw = [(w, m) for w, m in zip(ws, line) if m is not None]
+    if lw:
+        ax.plot(*zip(*lw), "k-", label="theory theta = 1")
+    ax.plot(ws, ws**3, "k:", label="same material m1/m2 = (s1/s2)^3")
+    for eff, mk, col in (("BNE", "^", "tab:blue"), ("RBNE", "v", "tab:red"), ("none", "o", "gray")):
+        sel = [p for p in points if p["effect"] == eff]
+        if sel:
+            ax.scatter([p["size_ratio"] for p in sel], [p["mass_ratio"] for p in sel], marker=mk, c=col,
+                       label=f"simulated {eff}")
+    ax.set_yscale("log")
+    ax.set_xlabel("sigma1/sigma2")
+    ax.set_ylabel("m1/m2")
+    ax.set_title(f"driven columns, alpha = {a.alpha}, x2/x1 = (s1/s2)^3 ({summary['agreement']} agree)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "phase_diagram.png", dpi=120)
+    print(f"{summary['agreement']} simulated verdicts agree with theory; wrote {out / 'phase_diagram.png'}")
+
+
+if __name__ == "__main__":
+    main()

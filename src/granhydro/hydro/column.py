@@ -1,0 +1,367 @@
+"""Scene ``column``: the vertical column under gravity integrated in time to its steady state (review Sec. 9).
+
+Equations, units and scheme: :mod:`.column_equations` (units of :mod:`granhydro.column.steady`, so
+the time-dependent and the boundary-value routes compare point by point).  This module holds the
+py-pde PDE, the steady-state detection, and the ``granhydro run`` scene.
+
+Time integration.  The semi-discrete system is stiff (heat conduction and diffusion ~ v0/(K dz^2),
+sound ~ c/dz, against a slowest, diffusive relaxation ~ K/v0), so it is integrated by py-pde's
+"scipy" solver with ``method="BDF"`` and a banded Jacobian (pattern :func:`.column_equations.jacobian_sparsity`,
+bandwidth 2 cells per field block), computed by coloured finite differences in 20 RHS calls
+(:func:`.column_equations.jacobian_fd`, passed as ``jac``); each Newton step is one sparse LU of a
+(4N)^2 matrix.  scipy's own ``jac_sparsity`` route works too (``jacobian="sparsity"``) but its
+increments are tied to atol, and for the momentum row (u -> 0) that made BDF erratic: at N = 64,
+rtol 1e-6, it took 2349 RHS calls with atol 1e-9 and 25732 (14 s) with atol 1e-10, against
+2100-4000 calls (0.5-0.7 s) for every rtol/atol pair with the coloured Jacobian.  Measured (scripts/bench_column.py,
+benchmarks/column.json): explicit RK4 would need dt ~ dz^2 K/v0 over t ~ 10^3, i.e. ~10^6-10^7 steps.
+
+Steady state.  Every ``check_interval`` (time units H/c) a tracker evaluates the compiled RHS and
+R = max over the rows (n_1, n_2, G, T) of max_i |d_t f_i| / scale_f, scales max n_1, max n_2,
+max(rho T^(1/2)), max T (:func:`.column_equations.steady_rate`).  The run stops when R < ``steady_tol``
+at ``steady_window`` consecutive checks.  R is a rate per acoustic time; the distance from the
+discrete steady state is about R/lambda_slow, lambda_slow the late decay rate of R (reported).
+Note: for stiff rows R is bounded below by ~ (BDF Newton tolerance) x (stiffness); rtol/atol of the
+case are chosen so that this floor lies below steady_tol.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import logging
+import math
+import pathlib
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..column.steady import ColumnSetup, solve_column
+from ..column.verdict import segregation_verdict
+from . import _pde_compat as compat
+from ._column_kernels import rhs_column
+from .column_equations import (FIELD_NAMES, ColumnParameters, column_parameters, jacobian_fd, jacobian_sparsity,
+                               profiles, rate_scales, rhs_numpy, steady_rate)
+
+__all__ = ["ColumnPDE", "SteadyRun", "ColumnRun", "setup_from_case", "initial_state", "integrate_to_steady",
+           "run_column", "DEFAULTS"]
+
+log = logging.getLogger(__name__)
+
+DEFAULTS = {"n_cells": 64, "particles_per_area": 10.0, "gravity": 1.0, "top": "fixed", "temperature_ratio": 0.5,
+            "t_max": 0.0, "check_interval": 0.0, "steady_tol": 1e-8, "steady_window": 3, "rtol": 1e-7,
+            "atol": 1e-10, "method": "BDF"}
+
+
+class ColumnPDE(compat.PDEBase):
+    """d_t (n1, n2, G, T) of Eqs. (2.9)-(2.11) with gravity and fluxes (4.3)-(4.5) in the column (1D)."""
+
+    check_implementation = False  # positive fields by construction; py-pde's random test state is not
+
+    def __init__(self, cp: ColumnParameters):
+        super().__init__()
+        self.cp = cp
+        self.params = np.ascontiguousarray(cp.params, dtype=float)
+        self.coefs = np.ascontiguousarray(cp.table.coefficients, dtype=float)
+
+    def evolution_rate(self, state, t: float = 0.0):
+        rate = state.copy()
+        rate.data[...] = rhs_numpy(np.asarray(state.data), self.cp)
+        return rate
+
+    def make_evolution_rate(self, state, backend):  # py-pde 0.59 hook (see _pde_compat)
+        return compat.trampoline_kernel(rhs_column, self.params, self.coefs)
+
+    def rate(self, y: np.ndarray) -> np.ndarray:
+        """Compiled RHS on a bare (4, N) array."""
+        return rhs_column(np.ascontiguousarray(y), self.params, self.coefs)
+
+
+def setup_from_case(case: dict) -> tuple[ColumnSetup, dict]:
+    """(ColumnSetup, run options with defaults filled in) from a validated case dict."""
+    from ..cases import mixture_from_section
+    sc, run = case["scene"], case.get("run", {})
+    opts = {k: sc.get(k, run.get(k, v)) for k, v in DEFAULTS.items()}
+    setup = ColumnSetup(mixture_from_section(case["mixture"]), sc.get("driving", "stochastic"),
+                        float(opts["particles_per_area"]), float(opts["gravity"]), str(opts["top"]),
+                        float(opts["temperature_ratio"]), sc.get("approximation", "maxwellian"),
+                        sc.get("height"))
+    K = setup.depth
+    if opts["check_interval"] <= 0:  # ~ a fraction of the diffusive relaxation time ~ K/v0
+        opts["check_interval"] = max(2.0, 2.5 * K)
+    if opts["t_max"] <= 0:
+        opts["t_max"] = max(2000.0, 400.0 * K)
+    return setup, opts
+
+
+def initial_state(cp: ColumnParameters) -> np.ndarray:
+    """Mixed column at rest: x_1 uniform (the column mean), T linear between the walls (uniform for an
+    adiabatic top), total density in hydrostatic balance for that T at the mean molar mass."""
+    s = cp.setup
+    z = cp.z
+    xbar = float(s.mixture.x_1)
+    T = 1.0 + (cp.params[6] - 1.0) * z if s.top == "fixed" else np.ones_like(z)
+    Xbar = xbar * float(s.mixture.mass_ratio) + (1.0 - xbar)
+    w = np.exp(-Xbar * s.gravity * (np.cumsum(1.0 / T) - 0.5 / T) * cp.dz) / T
+    w /= np.sum(w) * cp.dz
+    return np.array([xbar * w, (1.0 - xbar) * w, np.zeros_like(z), T])
+
+
+@dataclass
+class SteadyRun:
+    """Outcome of :func:`integrate_to_steady`."""
+
+    y: np.ndarray
+    t: float
+    reached: bool
+    criterion: float
+    criterion_rows: dict
+    history: dict
+    wall_time: float
+    rhs_evaluations: int
+    relaxation_rate: float | None
+    distance_estimate: float | None
+    totals_drift: dict = field(default_factory=dict)
+
+
+def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: float, steady_tol: float,
+                        steady_window: int = 3, rtol: float = 1e-7, atol: float = 1e-10, method: str = "BDF",
+                        y0: np.ndarray | None = None, storage_path=None, info: dict | None = None,
+                        jacobian: str = "coloured") -> SteadyRun:
+    """Integrate with py-pde's scipy solver (BDF, banded jac_sparsity) until R < steady_tol at
+    ``steady_window`` consecutive checks, or t_max.
+
+    ``jacobian``: "coloured" (default; :func:`.column_equations.jacobian_fd` passed as ``jac``) or
+    "sparsity" (scipy's own finite differences with ``jac_sparsity``; erratic at tight atol because
+    its increments for the momentum row near u = 0 are tied to atol -- measured in bench_column).
+    """
+    eq = ColumnPDE(cp)
+    y0 = initial_state(cp) if y0 is None else np.array(y0, dtype=float)
+    grid = compat.bounded_grid_1d(1.0, cp.n_cells)
+    state = compat.state_collection(grid, y0, FIELD_NAMES)
+    tot0 = y0[:2].sum(axis=1) * cp.dz
+    hist = {"t": [], "R": [], "n1_total_drift": [], "n2_total_drift": []}
+    streak = [0]
+
+    def check(st, t):
+        y = np.asarray(st.data)
+        R, _ = steady_rate(eq.rate(y), y, cp)
+        tot = y[:2].sum(axis=1) * cp.dz
+        hist["t"].append(float(t))
+        hist["R"].append(R)
+        hist["n1_total_drift"].append(float(abs(tot[0] - tot0[0]) / tot0[0]))
+        hist["n2_total_drift"].append(float(abs(tot[1] - tot0[1]) / tot0[1]))
+        streak[0] = streak[0] + 1 if R < steady_tol else 0
+        if streak[0] >= steady_window:
+            raise compat.FinishedSimulation(f"steady: R = {R:.3e} < {steady_tol:g} at {steady_window} checks")
+
+    trackers = []
+    if storage_path is not None:
+        trackers.append(compat.file_storage(storage_path, info or {}).tracker(interrupts=float(check_interval)))
+    trackers.append(compat.callback_tracker(check, check_interval))
+    t0 = time.perf_counter()
+    N = cp.n_cells
+    typical = rate_scales(y0, cp)
+
+    def rhs_flat(v):
+        return eq.rate(v.reshape(4, N)).ravel()
+
+    def jac(t, v):  # coloured FD Jacobian, banded (see column_equations.jacobian_fd)
+        return jacobian_fd(rhs_flat, np.asarray(v, dtype=float), N, typical)
+
+    extra = {"jac": jac} if jacobian == "coloured" else {"jac_sparsity": jacobian_sparsity(N)}
+    final, sinfo = compat.solve(eq, state, t_max, solver="scipy", dt=None, trackers=trackers, method=method,
+                                rtol=rtol, atol=atol, **extra)
+    wall = time.perf_counter() - t0
+    y = np.array(final.data)
+    R, rows = steady_rate(eq.rate(y), y, cp)
+    t_arr, R_arr = np.array(hist["t"]), np.array(hist["R"])
+    lam = dist = None
+    sel = (R_arr > 0) & (t_arr > 0)
+    if sel.sum() >= 4:  # late decay rate of R: slope of log R over the second half of the checks
+        tt, rr = t_arr[sel], np.log(R_arr[sel])
+        half = len(tt) // 2
+        slope = np.polyfit(tt[half:], rr[half:], 1)[0]
+        if slope < 0:
+            lam = float(-slope)
+            dist = float(R / lam)
+    tot = y[:2].sum(axis=1) * cp.dz
+    drift = {"n1": float(abs(tot[0] - tot0[0]) / tot0[0]), "n2": float(abs(tot[1] - tot0[1]) / tot0[1]),
+             "n1_max_over_run": float(max(hist["n1_total_drift"], default=0.0)),
+             "n2_max_over_run": float(max(hist["n2_total_drift"], default=0.0))}
+    solver_info = sinfo.get("solver", {}) if isinstance(sinfo, dict) else {}
+    return SteadyRun(y=y, t=float(hist["t"][-1]) if hist["t"] else float(t_max), reached=streak[0] >= steady_window,
+                     criterion=R, criterion_rows=dict(zip(FIELD_NAMES, map(float, rows))), history=hist,
+                     wall_time=wall, rhs_evaluations=int(solver_info.get("steps", 0)), relaxation_rate=lam,
+                     distance_estimate=dist, totals_drift=drift)
+
+
+def hydrostatic_residual(prof: dict, cp: ColumnParameters) -> float:
+    """max|dp/dz + rho g| / max|rho g| on the scheme's face stencil: (p_{i+1} - p_i)/dz + g (rho_i + rho_{i+1})/2."""
+    m1, g = cp.params[2], cp.params[4]
+    rho = m1 * prof["n1"] + prof["n2"]
+    res = np.diff(prof["p"]) / cp.dz + 0.5 * g * (rho[1:] + rho[:-1])
+    scale = g * np.max(rho) if g > 0 else np.max(prof["p"])
+    return float(np.max(np.abs(res)) / scale)
+
+
+def knudsen(prof: dict, setup: ColumnSetup) -> dict:
+    """Knudsen numbers as in column.steady: max l/H and max l |d ln T/dz|, l = 1/(K n) (units H)."""
+    n = prof["n1"] + prof["n2"]
+    mfp = 1.0 / (setup.depth * n)
+    dlnT = np.gradient(np.log(prof["T"]), prof["z"])
+    return {"knudsen": float(np.max(mfp)), "knudsen_T": float(np.max(mfp * np.abs(dlnT))),
+            "height_in_bottom_mfp": float(setup.depth * n[0])}
+
+
+def compare_routes(prof: dict, bvp) -> dict:
+    """Max |time-dependent - BVP| at the cell centres, absolute, per field (BVP interpolant)."""
+    ref = bvp.interpolate(prof["z"])
+    out = {k: float(np.max(np.abs(prof[k] - ref[k]))) for k in ("n1", "n2", "x1", "T", "p")}
+    out["max_relative"] = float(max(np.max(np.abs(prof[k] - ref[k])) / np.max(np.abs(ref[k]))
+                                    for k in ("n1", "n2", "x1", "T", "p")))
+    return out
+
+
+@dataclass
+class ColumnRun:
+    summary: dict
+    profiles: dict
+    steady: SteadyRun
+    bvp: object = None
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True) -> ColumnRun:
+    """The ``column`` scene: integrate to steady state, compare with the BVP, judge the segregation."""
+    setup, opts = setup_from_case(case)
+    cp = column_parameters(setup, int(opts["n_cells"]))
+    out = None if out is None else pathlib.Path(out)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    info = {"scene": "column", "fields": list(FIELD_NAMES), "units": "column.steady units; G at faces"}
+    sr = integrate_to_steady(cp, t_max=float(opts["t_max"]), check_interval=float(opts["check_interval"]),
+                             steady_tol=float(opts["steady_tol"]), steady_window=int(opts["steady_window"]),
+                             rtol=float(opts["rtol"]), atol=float(opts["atol"]), method=str(opts["method"]),
+                             storage_path=None if out is None else out / "fields.h5", info=info)
+    prof = profiles(sr.y, cp)
+    verdict = segregation_verdict(prof["z"], prof["n1"], prof["n2"], prof["T"], prof["p"], setup.mixture,
+                                  driving=setup.driving, approximation=setup.approximation, gravity=setup.gravity)
+    summary = {
+        "scene": "column",
+        "inputs": {"mixture": setup.mixture.as_dict(), "driving": setup.driving, "top": setup.top,
+                   "particles_per_area": setup.particles_per_area, "gravity": setup.gravity,
+                   "temperature_ratio": setup.temperature_ratio, "approximation": setup.approximation,
+                   "depth_K": setup.depth, "n_cells": cp.n_cells},
+        "units": "m_2 = 1, T_bottom = 1, length H, time H/(T_bottom/m_2)^(1/2); n_i in N/H (see column.steady)",
+        "steady_state": {
+            "criterion": "R = max_rows max_i |d_t f|/scale_f (rows n1, n2, G, T; scales max n1, max n2, "
+                         "max rho T^(1/2), max T) < steady_tol at steady_window consecutive checks",
+            "reached": sr.reached, "value": sr.criterion, "rows": sr.criterion_rows,
+            "steady_tol": float(opts["steady_tol"]), "steady_window": int(opts["steady_window"]),
+            "check_interval": float(opts["check_interval"]), "t": sr.t, "t_max": float(opts["t_max"]),
+            "relaxation_rate": sr.relaxation_rate, "distance_estimate": sr.distance_estimate,
+        },
+        "solver": {"name": "scipy", "method": opts["method"], "rtol": opts["rtol"], "atol": opts["atol"],
+                   "jacobian": "coloured finite differences, banded (bandwidth 2 per field block), passed as jac", "rhs_evaluations": sr.rhs_evaluations},
+        "species_totals_drift": sr.totals_drift,
+        "hydrostatic_residual": hydrostatic_residual(prof, cp),
+        "knudsen": knudsen(prof, setup),
+        "segregation": verdict.summary(),
+        "segregation_details": {"Lambda_12_mid": verdict.Lambda_12_mid, "g_star_mid": verdict.g_star_mid,
+                                "regime": verdict.regime, "theory_enriched_at_top": verdict.theory_enriched_at_top,
+                                "effect_eq_9_4": verdict.effect_eq_9_4, "threshold": verdict.threshold,
+                                "x1_mean_finite_volume": float(np.sum(prof["n1"]) / np.sum(prof["n1"] + prof["n2"])),
+                                "note": "verdict evaluated on cell-centre profiles (z from dz/2 to 1 - dz/2): "
+                                        "x1_bottom/x1_top are the wall-cell values and x1_mean a Simpson mean "
+                                        "over the centres; x1_mean_finite_volume is the exact column mean"},
+        "wall_time_s": {"time_dependent": sr.wall_time},
+    }
+    sol = None
+    if bvp:
+        try:
+            sol = solve_column(setup.mixture, driving=setup.driving, particles_per_area=setup.particles_per_area,
+                               gravity=setup.gravity, top=setup.top, temperature_ratio=setup.temperature_ratio,
+                               approximation=setup.approximation, height=setup.height)
+            summary["bvp"] = {"diagnostics": sol.diagnostics.as_dict(),
+                              "segregation_x1_bottom": float(sol.x1[0]), "segregation_x1_top": float(sol.x1[-1]),
+                              "difference_max_abs": compare_routes(prof, sol)}
+            summary["route_difference_max"] = summary["bvp"]["difference_max_abs"]["max_relative"]
+            summary["wall_time_s"]["bvp"] = sol.diagnostics.wall_time
+        except Exception as exc:  # noqa: BLE001 - the BVP is a cross-check; report its failure, keep the run
+            log.warning("BVP route failed: %s", exc)
+            summary["bvp"] = {"error": str(exc)}
+    summary = _jsonable(summary)
+    if out is not None:
+        _write(out, prof, sr, summary, verdict, sol, figures)
+    return ColumnRun(summary=summary, profiles=prof, steady=sr, bvp=sol)
+
+
+PROFILE_KEYS = ("z", "n1", "n2", "x1", "T", "p", "j1", "q")
+
+
+def _write(out: pathlib.Path, prof, sr, summary, verdict, sol, figures: bool) -> None:
+    import h5py
+    with h5py.File(out / "profiles.h5", "w") as f:
+        for k in (*PROFILE_KEYS, "u"):
+            f[k] = prof[k]
+        g = f.create_group("faces")
+        g["z"], g["j1"], g["q"] = prof["z_faces"], prof["j1_faces"], prof["q_faces"]
+        f.attrs["units"] = summary["units"]
+        f.attrs["note"] = "cell centres; j1 (mass flux) and q averaged from the faces (raw face values in /faces)"
+        if sol is not None:
+            b = f.create_group("bvp")
+            for k in PROFILE_KEYS:
+                b[k] = getattr(sol, k)
+    with open(out / "profiles.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(PROFILE_KEYS)
+        for row in zip(*(prof[k] for k in PROFILE_KEYS)):
+            w.writerow([f"{v:.12g}" for v in row])
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    if figures:
+        _figures(out, prof, sr, verdict, sol)
+
+
+def _figures(out, prof, sr, verdict, sol) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    z = prof["z"]
+    fig, axs = plt.subplots(1, 4, figsize=(14, 4), sharey=True)
+    for ax, keys in zip(axs, (("n1", "n2"), ("T",), ("p",), ("q",))):
+        for k in keys:
+            ax.plot(prof[k], z, "o", ms=3, label=f"{k} (time-dependent)")
+            if sol is not None:
+                ax.plot(getattr(sol, k), sol.z, "-", lw=1, label=f"{k} (BVP)")
+        ax.set_xlabel(", ".join(keys))
+        ax.legend(fontsize=7)
+    axs[0].set_ylabel("z / H")
+    fig.suptitle(f"steady column (t = {sr.t:.4g}, R = {sr.criterion:.2e})")
+    fig.tight_layout()
+    fig.savefig(out / "profiles.png", dpi=110)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(4.5, 4.5))
+    ax.plot(prof["x1"], z, "o", ms=3, label="x1 (time-dependent)")
+    if sol is not None:
+        ax.plot(sol.x1, sol.z, "-", lw=1, label="x1 (BVP)")
+    ax.axvline(verdict.x1_mean, color="k", ls="--", lw=1, label=f"column mean {verdict.x1_mean:.4g}")
+    ax.set_xlabel("x1")
+    ax.set_ylabel("z / H")
+    ax.set_title(f"{verdict.effect}: species {verdict.enriched_at_top} at top; theory {verdict.theory_effect}",
+                 fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "x1.png", dpi=110)
+    plt.close(fig)
