@@ -9,6 +9,7 @@ The same-material line m1/m2 = (sigma1/sigma2)^3 is drawn too.
 
 Expected run time: ~30-60 s cold for the default 5 x 6 grid on 2 cores, < 2 s cached.
 Usage: python scripts/phase_diagram_columns.py [--out DIR] [--cache DIR] [--alpha 0.78] [--sizes 1.25,1.5,...]
+       [--x1 0.3]   (a fixed composition instead of equal volumes: Fig. 9/10-like sweeps)
 """
 
 from __future__ import annotations
@@ -27,8 +28,9 @@ BASE = {"scene": {"kind": "column", "driving": "stochastic", "top": "fixed", "pa
         "run": {"steady_tol": 1e-8, "rtol": 1e-7, "atol": 1e-10}}
 
 
-def point_case(size_ratio: float, mass_ratio: float, alpha: float) -> dict:
-    x1 = 1.0 / (1.0 + size_ratio**3)  # equal total volumes: x2/x1 = (sigma1/sigma2)^3
+def point_case(size_ratio: float, mass_ratio: float, alpha: float, x1: float | None = None) -> dict:
+    if x1 is None:
+        x1 = 1.0 / (1.0 + size_ratio**3)  # equal total volumes: x2/x1 = (sigma1/sigma2)^3
     return {"mixture": {"dim": 3, "mass_ratio": mass_ratio, "size_ratio": size_ratio, "alpha": alpha, "x1": x1},
             **json.loads(json.dumps(BASE))}
 
@@ -51,10 +53,11 @@ def run_point(args) -> dict:
     return rec
 
 
-def theta_one_mass_ratio(size_ratio: float, alpha: float) -> float | None:
+def theta_one_mass_ratio(size_ratio: float, alpha: float, x1: float | None = None) -> float | None:
     """m1/m2 on the theory's theta = 1 line at the column-mean composition (driven theory, Eq. 9.10)."""
     from granhydro.kinetic import Mixture, transport_coefficients
-    x1 = 1.0 / (1.0 + size_ratio**3)
+    if x1 is None:
+        x1 = 1.0 / (1.0 + size_ratio**3)
 
     def f(log_mu):
         m = Mixture.create(3, mass_ratio=float(np.exp(log_mu)), size_ratio=size_ratio, alpha=alpha, x_1=x1)
@@ -73,23 +76,26 @@ def main() -> None:
     ap.add_argument("--sizes", default="1.25,1.5,2,2.5,3")
     ap.add_argument("--masses", default="0.5,1,2,4,8,16,32")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--x1", type=float, default=None,
+                    help="fixed column-mean x1 (Fig. 9/10-like sweeps, e.g. --alpha 0.7 --x1 0.3); "
+                         "default: equal total volumes (Fig. 8)")
     a = ap.parse_args()
     out, cache = pathlib.Path(a.out), pathlib.Path(a.cache)
     out.mkdir(parents=True, exist_ok=True)
     cache.mkdir(parents=True, exist_ok=True)
     sizes = [float(v) for v in a.sizes.split(",")]
     masses = [float(v) for v in a.masses.split(",")]
-    jobs = [(point_case(w, mu, a.alpha), str(cache)) for w in sizes for mu in masses]
+    jobs = [(point_case(w, mu, a.alpha, a.x1), str(cache)) for w in sizes for mu in masses]
     with mp.get_context("spawn").Pool(a.workers) as pool:
         recs = pool.map(run_point, jobs)
     ws = np.linspace(min(sizes), max(sizes), 41)
-    line = [theta_one_mass_ratio(w, a.alpha) for w in ws]
+    line = [theta_one_mass_ratio(w, a.alpha, a.x1) for w in ws]
     points = [{"size_ratio": r["case"]["mixture"]["size_ratio"], "mass_ratio": r["case"]["mixture"]["mass_ratio"],
                "effect": r["segregation"]["effect"], "theory_effect": r["segregation"]["theory_effect"],
                "theta_mid": r["segregation"]["theta"]["mid"], "steady": r["steady"], "knudsen": r["knudsen"]}
               for r in recs]
     agree = sum(p["effect"] == p["theory_effect"] for p in points)
-    summary = {"alpha": a.alpha, "points": points, "agreement": f"{agree}/{len(points)}",
+    summary = {"alpha": a.alpha, "x1": a.x1 if a.x1 is not None else "equal volumes", "points": points, "agreement": f"{agree}/{len(points)}",
                "theta_one_line": {"size_ratio": ws.tolist(), "mass_ratio": line}}
     (out / "phase_diagram.json").write_text(json.dumps(summary, indent=1))
     import matplotlib
@@ -108,7 +114,8 @@ def main() -> None:
     ax.set_yscale("log")
     ax.set_xlabel("sigma1/sigma2")
     ax.set_ylabel("m1/m2")
-    ax.set_title(f"driven columns, alpha = {a.alpha}, x2/x1 = (s1/s2)^3 ({summary['agreement']} agree)", fontsize=9)
+    comp = "x2/x1 = (s1/s2)^3" if a.x1 is None else f"x1 = {a.x1}"
+    ax.set_title(f"driven columns, alpha = {a.alpha}, {comp} ({summary['agreement']} agree)", fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "phase_diagram.png", dpi=120)
