@@ -318,8 +318,12 @@ def _run_column(case, out: pathlib.Path) -> None:
         from .hydro.column import run_column
     except ImportError as exc:
         _fail(f"scene column needs the optional dependencies py-pde and numba ({exc})")
+    from .hydro import runs
     try:
         res = run_column(case.data, out, figures=case.data.get("output", {}).get("figures", True))
+    except runs.BlowUp as exc:
+        sys.stderr.write(f"granhydro: {exc}\n")
+        raise SystemExit(1)
     except (ValueError, RootError, ArithmeticError) as exc:
         _fail(str(exc))
     s = res.summary
@@ -333,9 +337,13 @@ def _run_column(case, out: pathlib.Path) -> None:
           f"(theta mid {seg['theta']['mid']:.4g})")
     d = s["species_totals_drift"]
     print(f"  species totals drift {max(d['n1'], d['n2']):.1e}, hydrostatic residual {s['hydrostatic_residual']:.1e}, "
-          f"BVP difference {s.get('route_difference_max', float('nan')):.2e}")
+          f"BVP difference {s.get('route_difference_max') or float('nan'):.2e}")
     w = s["wall_time_s"]
     print(f"  wall time: time-dependent {w['time_dependent']:.2f} s, BVP {w.get('bvp', float('nan')):.2f} s")
+    if not st["reached"]:
+        print(f"  WARNING: no steady state within run.t_max = {st['t_max']:g}; the profiles are the last state")
+    if "error" in s.get("bvp", {}):
+        print(f"  BVP cross-check failed: {s['bvp']['error']}")
     print(f"wrote {out / 'summary.json'}, profiles.h5/.csv, fields.h5, profiles.png, x1.png")
 
 

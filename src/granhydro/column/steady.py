@@ -328,6 +328,21 @@ def _initial_guess(eq: _Equations, z: np.ndarray) -> np.ndarray:
     return np.vstack([np.log(p), np.log(n1 / n2), np.log(T), q, N1, N2])
 
 
+def _guess_from_profiles(eq: _Equations, z: np.ndarray, prof: dict) -> np.ndarray:
+    """Starting guess from given profiles (interpolated; q from the conduction estimate)."""
+    zp = np.asarray(prof["z"], dtype=float)
+    n1 = np.interp(z, zp, np.asarray(prof["n1"], dtype=float))
+    n2 = np.interp(z, zp, np.asarray(prof["n2"], dtype=float))
+    T = np.interp(z, zp, np.asarray(prof["T"], dtype=float))
+    n = n1 + n2
+    x1 = n1 / n
+    v0 = np.sqrt(2.0 * T * (eq.m1 + 1.0) / eq.m1)
+    q = -eq.table("lambda_eff", x1) * v0 * np.gradient(T, z) / eq.K
+    N1 = cumulative_trapezoid(n1, z, initial=0.0)
+    N2 = cumulative_trapezoid(n2, z, initial=0.0)
+    return np.vstack([np.log(n * T), np.log(n1 / n2), np.log(T), q, N1, N2])
+
+
 def _attempt(eq, z, y, tol, max_nodes):
     with np.errstate(over="ignore", under="ignore"):
         res = solve_bvp(eq.rhs, eq.bc, z, y, tol=tol, max_nodes=max_nodes, bc_tol=tol)
@@ -351,6 +366,7 @@ def solve_column(
     initial_nodes: int = 101,
     max_nodes: int = 20_000,
     table: CoefficientTable | None = None,
+    initial_profiles: dict | None = None,
 ) -> ColumnSolution:
     """Steady column profiles from scipy's solve_bvp (Eqs. 9.3, 9.4, 4.5, 2.11).
 
@@ -359,6 +375,8 @@ def solve_column(
     the uniform state along the homotopy s in (0, 1] that scales gravity, T_top - T_bottom and
     the bulk cooling, halving the step on failure.  Raises ColumnError if that fails too.
     ``table`` may be reused between calls with the same mixture, driving and approximation.
+    ``initial_profiles`` ({z, n1, n2, T} in these units, e.g. a time-dependent run's steady state)
+    is tried as a second starting guess before the continuation.
     """
     setup = ColumnSetup(mixture, driving, float(particles_per_area), float(gravity), top,
                         float(temperature_ratio), approximation, height)
@@ -369,6 +387,9 @@ def solve_column(
     z0 = np.linspace(0.0, 1.0, initial_nodes)
     res = _attempt(eq, z0, _initial_guess(eq, z0), tol, max_nodes)
     steps = 0
+    if res.status != 0 and initial_profiles is not None:
+        log.info("direct solve failed (%s); starting from the given profiles", res.message)
+        res = _attempt(eq, z0, _guess_from_profiles(eq, z0, initial_profiles), tol, max_nodes)
     if res.status != 0:
         log.info("direct solve failed (%s); continuing in gravity, wall temperatures and cooling", res.message)
         s_done, ds = 0.0, 0.25

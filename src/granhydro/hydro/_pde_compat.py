@@ -31,6 +31,11 @@ import pde
 from pde.solvers.base import SolverBase
 from pde.trackers.base import FinishedSimulation  # raised by a tracker: stop the run, successfully
 
+try:  # the error scipy-based stepping raises when solve_ivp gives up (py-pde 0.59)
+    from pde.solvers.scipy import ScipySolverError as SolverFailure
+except ImportError:  # pragma: no cover - other py-pde versions
+    SolverFailure = RuntimeError
+
 from ._kernels import rhs_hcs_1d, rk4_steps
 
 __all__ = ["PDEBase", "PDE_VERSION", "FinishedSimulation", "SolverBase", "SharedKernelRK4", "periodic_grid_1d", "periodic_grid_2d", "bounded_grid_1d",

@@ -39,6 +39,7 @@ import numpy as np
 from ..column.steady import ColumnSetup, solve_column
 from ..column.verdict import segregation_verdict
 from . import _pde_compat as compat
+from . import runs
 from ._column_kernels import rhs_column
 from .column_equations import (FIELD_NAMES, ColumnParameters, column_parameters, jacobian_fd, jacobian_sparsity,
                                profiles, rate_scales, rhs_numpy, steady_rate)
@@ -251,10 +252,21 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True) 
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     info = {"scene": "column", "fields": list(FIELD_NAMES), "units": "column.steady units; G at faces"}
-    sr = integrate_to_steady(cp, t_max=float(opts["t_max"]), check_interval=float(opts["check_interval"]),
-                             steady_tol=float(opts["steady_tol"]), steady_window=int(opts["steady_window"]),
-                             rtol=float(opts["rtol"]), atol=float(opts["atol"]), method=str(opts["method"]),
-                             storage_path=None if out is None else out / "fields.h5", info=info)
+    try:
+        sr = integrate_to_steady(cp, t_max=float(opts["t_max"]), check_interval=float(opts["check_interval"]),
+                                 steady_tol=float(opts["steady_tol"]), steady_window=int(opts["steady_window"]),
+                                 rtol=float(opts["rtol"]), atol=float(opts["atol"]), method=str(opts["method"]),
+                                 storage_path=None if out is None else out / "fields.h5", info=info)
+    except (runs.BlowUp, FloatingPointError, compat.SolverFailure) as exc:
+        hint = ("; a steady free-cooling column exists only while conduction carries the bulk cooling, "
+                "(d/2) zeta* K^2/lambda* < ~10-30: lower scene.particles_per_area or raise alpha"
+                if setup.driving == "free" else "")
+        message = f"column run failed: {str(exc).splitlines()[0]}{hint}"
+        if out is not None:
+            runs.write_json_atomic(out / "summary.json", {"scene": "column", "status": "failed", "message": message,
+                                                          "inputs": {"mixture": setup.mixture.as_dict(),
+                                                                     "driving": setup.driving, "top": setup.top}})
+        raise runs.BlowUp(message) from None
     prof = profiles(sr.y, cp)
     verdict = segregation_verdict(prof["z"], prof["n1"], prof["n2"], prof["T"], prof["p"], setup.mixture,
                                   driving=setup.driving, approximation=setup.approximation, gravity=setup.gravity)
@@ -293,7 +305,8 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True) 
         try:
             sol = solve_column(setup.mixture, driving=setup.driving, particles_per_area=setup.particles_per_area,
                                gravity=setup.gravity, top=setup.top, temperature_ratio=setup.temperature_ratio,
-                               approximation=setup.approximation, height=setup.height)
+                               approximation=setup.approximation, height=setup.height,
+                               initial_profiles={k: prof[k] for k in ("z", "n1", "n2", "T")})
             summary["bvp"] = {"diagnostics": sol.diagnostics.as_dict(),
                               "segregation_x1_bottom": float(sol.x1[0]), "segregation_x1_top": float(sol.x1[-1]),
                               "difference_max_abs": compare_routes(prof, sol)}
