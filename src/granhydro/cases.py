@@ -67,7 +67,8 @@ class Case:
 
 
 def _suggest(key: str, allowed) -> str:
-    close = difflib.get_close_matches(key, list(allowed), n=1)
+    close = difflib.get_close_matches(key, list(allowed), n=1) or \
+        sorted(a for a in allowed if key and (a.startswith(key) or key.startswith(a)))[:1]
     return f" (did you mean '{close[0]}'?)" if close else f" (allowed: {', '.join(sorted(allowed))})"
 
 
@@ -243,8 +244,9 @@ def _validate_column(data: dict) -> None:
     for key in ("steady_tol", "rtol", "atol"):
         _require(run.get(key, 1e-8) > 0, f"run.{key} must be > 0, got {run.get(key)}")
     _require(run.get("steady_window", 3) >= 1, f"run.steady_window must be >= 1, got {run.get('steady_window')}")
-    _require(run.get("method", "BDF") in ("BDF", "Radau", "LSODA"),
-             f"run.method must be BDF, Radau or LSODA, got {run.get('method')!r}")
+    _require(run.get("method", "BDF") in ("BDF", "Radau"),  # the column passes a banded Jacobian: implicit
+             f"run.method must be BDF or Radau (implicit, banded Jacobian) for scene column, "
+             f"got {run.get('method')!r}")
 
 
 def parse_override(text: str) -> tuple[str, str, object]:

@@ -1,4 +1,5 @@
-"""Command line: ``granhydro transport``, ``dispersion``, ``run CASE``, ``growth CASE``, ``convergence CASE``.
+"""Command line: ``granhydro transport``, ``dispersion``, ``run CASE``, ``growth CASE``, ``convergence CASE``,
+``stress``.
 
 Bad input gives a one-line ``granhydro: error: ...`` on stderr and exit code 2.
 """
@@ -471,6 +472,30 @@ def _run_hcs_2d(case, out: pathlib.Path, resume=None) -> None:
     print(f"wrote {out / 'summary.json'}, {out / 'fields.h5'}, {out / 'snapshots.png'}, {out / 'history.png'}")
 
 
+def cmd_stress(a) -> int:
+    """granhydro stress: every stress case with each applicable solver (granhydro.analysis.stress)."""
+    from .analysis import stress
+
+    if not pathlib.Path(a.cases).is_dir():
+        _fail(f"--cases: {a.cases} is not a directory of stress case files")
+    paths = stress.discover(a.cases, a.only)
+    if not paths:
+        _fail(f"--only {a.only!r} matches no case in {a.cases}" if a.only else f"--cases: no *.toml in {a.cases}")
+    out = _prepare_out(a.out, a.overwrite)
+
+    def show(r):
+        err = "-" if r.error is None else f"{r.error:.2e}"
+        print(f"  {r.case:<28} {r.variant:<28} {r.solver:<28} {r.outcome:<7} steps={r.steps} "
+              f"wall={r.wall_time_s or 0:.3g}s error={err}  {r.message[:120]}", flush=True)
+
+    print(f"granhydro stress: {len(paths)} case file(s) from {a.cases}{' (quick)' if a.quick else ''}")
+    rows = stress.run_suite(paths, quick=a.quick, progress=show)
+    paths_out = stress.write_report(rows, out, meta={"cases": a.cases, "only": a.only, "quick": a.quick})
+    n_crash = sum(r.outcome == "crash" for r in rows)
+    print(f"wrote {paths_out['md']} and {paths_out['json']}: {len(rows)} rows, {n_crash} crash(es)")
+    return 1 if n_crash else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="granhydro", description="Navier-Stokes hydrodynamics of dilute binary granular mixtures")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -514,6 +539,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a case key (value parsed as TOML)")
     c.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
     c.set_defaults(func=cmd_convergence)
+    st = sub.add_parser("stress", help="run the stress cases with each solver; write stress.md and stress.json")
+    st.add_argument("--cases", default="cases/stress", metavar="DIR", help="directory of stress case files")
+    st.add_argument("--only", default=None, metavar="PATTERN", help="run only cases whose name matches (fnmatch or "
+                    "substring; comma-separated)")
+    st.add_argument("--quick", action="store_true", help="apply each case's [stress].quick overrides (smaller runs)")
+    st.add_argument("--out", default="out/stress", help="output directory")
+    st.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+    st.set_defaults(func=cmd_stress)
     return p
 
 

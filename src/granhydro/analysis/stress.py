@@ -5,7 +5,8 @@ A stress case is an ordinary case file plus a ``[stress]`` table (ignored by ``g
 * ``solvers``: labels to compare (hydro scenes), e.g. ``["granhydro-rk4", "scipy-BDF"]``;
   ``scipy-BDF`` / ``scipy-LSODA`` / ``scipy-RK45`` mean ``run.solver = "scipy"`` with that method
   (BDF gets the sparse Jacobian pattern of the 3-point stencil in 1D).
-* ``sweep_key`` / ``sweep_values``: one row per value of one key (``"mixture.alpha"``, ``"initial.n"``).
+* ``sweep_key`` / ``sweep_values``: one row per value of one key (``"mixture.alpha"``, ``"initial.n"``);
+  ``sweep_key = "set"``: each value is a list of ``--set`` overrides (several keys at once).
 * ``quick``: ``--set``-style overrides applied by ``--quick`` (smaller grids, shorter runs).
 
 Outcomes: ``ok``; ``failed`` = a clean refusal or detected breakdown with its one-line message
@@ -54,8 +55,12 @@ SOLVER_LABELS = {
     "scipy-BDF": {"solver": "scipy", "method": "BDF"},
     "scipy-LSODA": {"solver": "scipy", "method": "LSODA"},
     "scipy-RK45": {"solver": "scipy", "method": "RK45"},
+    # scene column: method of its time-dependent route (scipy, sparse Jacobian); BVP is the reference
+    "column-BDF": {"method": "BDF"},
+    "column-Radau": {"method": "Radau"},
 }
-DEFAULT_SOLVERS = {"hcs_1d": ["granhydro-rk4", "scipy-BDF"], "hcs_2d": ["granhydro-imex", "granhydro-rk4"]}
+DEFAULT_SOLVERS = {"hcs_1d": ["granhydro-rk4", "scipy-BDF"], "hcs_2d": ["granhydro-imex", "granhydro-rk4"],
+                   "column": ["column-BDF", "column-Radau"]}
 
 
 @dataclass
@@ -171,22 +176,35 @@ def _hydro_row(name: str, data: dict, variant: str, label: str) -> StressRow:
     kind = data["scene"]["kind"]
     row = StressRow(case=name, scene=kind, solver=label, variant=variant)
     data = copy.deepcopy(data)
-    data["run"].update(SOLVER_LABELS[label])
+    data.setdefault("run", {}).update(SOLVER_LABELS[label])
     t0 = time.perf_counter()
     try:
         validate(data)
         if kind == "hcs_1d":
             _run_1d(data, row)
+        elif kind == "column":
+            _run_column(data, row)
         else:
             _run_2d(data, row)
     except (CaseError, ValueError, RootError, ArithmeticError) as exc:  # clean refusals and blow-ups
         row.outcome, row.message = "failed", _one_line(exc)
+        if not _raised_by_granhydro(exc):  # e.g. a numpy ValueError deep in a solver: a bug, not a refusal
+            row.outcome, row.message = "crash", f"{type(exc).__name__}: {_one_line(exc)}"
+            log.error("stress %s %s %s crashed:\n%s", name, variant, label, traceback.format_exc())
     except Exception as exc:  # noqa: BLE001 - a crash is a bug: record it, keep the suite going
         row.outcome, row.message = "crash", f"{type(exc).__name__}: {_one_line(exc)}"
         log.error("stress %s %s %s crashed:\n%s", name, variant, label, traceback.format_exc())
     if row.wall_time_s is None:
         row.wall_time_s = time.perf_counter() - t0
     return row
+
+
+def _raised_by_granhydro(exc: BaseException) -> bool:
+    """True if the innermost traceback frame lies in granhydro (a deliberate, worded error)."""
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    return tb is None or "granhydro" in tb.tb_frame.f_code.co_filename
 
 
 def _one_line(exc: BaseException) -> str:
@@ -240,6 +258,27 @@ def _run_2d(data: dict, row: StressRow) -> None:
         row.metrics.update(simulated=sim, theory=theory, theory_grid=theory_grid, k_dx=k * dx)
 
 
+def _run_column(data: dict, row: StressRow) -> None:
+    from ..hydro.column import run_column
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = run_column(data, None, figures=False)
+    s = res.summary
+    st, seg = s["steady_state"], s["segregation"]
+    row.wall_time_s = s["wall_time_s"]["time_dependent"]
+    row.steps = st.get("steps") or st.get("nfev")
+    row.error = s.get("route_difference_max")
+    row.reference = "steady profiles of the BVP route (granhydro.column.steady)"
+    row.metrics = {"steady_reached": st["reached"], "t_steady": st["t"], "x1_bottom": seg["x1_bottom"],
+                   "x1_top": seg["x1_top"], "effect": seg["effect"], "theory_effect": seg["theory_effect"],
+                   "bvp_wall_time_s": s["wall_time_s"].get("bvp")}
+    row.message = (f"steady {'reached' if st['reached'] else 'NOT reached'} at t = {st['t']:.4g}; x1 bottom "
+                   f"{seg['x1_bottom']:.4g}, top {seg['x1_top']:.4g}: {seg['effect']} (theory {seg['theory_effect']})")
+    if not st["reached"]:
+        row.outcome = "failed"
+
+
 def _mixture(data: dict) -> Mixture:
     from ..cases import mixture_from_section
     return mixture_from_section(data["mixture"])
@@ -258,14 +297,29 @@ def run_case(path, quick: bool = False, progress=None) -> list[StressRow]:
     data = case.data
     kind = data["scene"]["kind"]
     st = data.pop("stress", {})
-    if quick and st.get("quick"):
-        apply_overrides(data, st["quick"])
+    if quick and st.get("quick"):  # may also override [stress] itself (e.g. fewer sweep values)
+        apply_overrides({**data, "stress": st}, st["quick"])
+        try:
+            data = validate(data)
+        except CaseError as exc:
+            return [StressRow(case=name, scene=kind, solver="-", outcome="failed", message=f"stress.quick: {exc}")]
     key, values = st.get("sweep_key"), st.get("sweep_values") or [None]
+    if key is not None and key != "set" and (key.count(".") != 1 or not all(key.split("."))):
+        return [StressRow(case=name, scene=kind, solver="-", outcome="failed",
+                          message=f"stress.sweep_key must be 'section.key' or 'set', got {key!r}")]
     rows = []
     for value in values:
         d = copy.deepcopy(data)
         variant = ""
-        if key is not None:
+        if key == "set":  # each value: one or several --set overrides
+            sets = [value] if isinstance(value, str) else list(value)
+            try:
+                apply_overrides(d, sets)
+            except CaseError as exc:
+                rows.append(StressRow(case=name, scene=kind, solver="-", outcome="failed", message=str(exc)))
+                continue
+            variant = ", ".join(x.split(".", 1)[-1] for x in sets)
+        elif key is not None:
             sec, k = key.split(".", 1)
             d.setdefault(sec, {})[k] = value
             variant = f"{k}={value}"
@@ -284,7 +338,7 @@ def run_case(path, quick: bool = False, progress=None) -> list[StressRow]:
             except Exception as exc:  # noqa: BLE001
                 rows.append(StressRow(case=name, scene=kind, solver="kinetic", variant=variant, outcome="crash",
                                       message=f"{type(exc).__name__}: {_one_line(exc)}"))
-        elif kind in ("hcs_1d", "hcs_2d"):
+        elif kind in ("hcs_1d", "hcs_2d", "column"):
             for label in st.get("solvers") or DEFAULT_SOLVERS[kind]:
                 if label not in SOLVER_LABELS:
                     rows.append(StressRow(case=name, scene=kind, solver=label, variant=variant, outcome="failed",
@@ -353,8 +407,19 @@ def write_report(rows: list[StressRow], out, meta: dict | None = None) -> dict:
     md.append(table_markdown(rows))
     (out / "stress.md").write_text("\n".join(md) + "\n")
     rec = {"meta": meta or {}, "counts": counts, "rows": [asdict(r) for r in rows]}
-    (out / "stress.json").write_text(json.dumps(rec, indent=1, default=_json_default))
+    (out / "stress.json").write_text(json.dumps(_finite(rec), indent=1, default=_json_default))
     return {"md": out / "stress.md", "json": out / "stress.json"}
+
+
+def _finite(o):
+    """JSON-safe copy: non-finite floats become the strings "inf", "-inf", "nan"."""
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_finite(v) for v in o]
+    if isinstance(o, float) and not math.isfinite(o):
+        return str(o)
+    return o
 
 
 def _json_default(o):

@@ -110,6 +110,10 @@ def _setup(case: dict):
         k_c = float(kc.longitudinal if mode == "longitudinal" else kc.transverse)
         if not (np.isfinite(k_c) and k_c > 0):
             k_c = float(kc.transverse)
+        if np.isfinite(k_c) and k_c > 2.0 * math.pi:
+            raise ValueError(f"the HCS of this mixture is unstable down to wavelengths 2 pi/k_c = {2 * math.pi / k_c:.3g} "
+                             f"mean free paths (k_c = {k_c:.3g}, lambda* = {float(tc.lambda_star):.3g}): shorter than a "
+                             f"mean free path, outside Navier-Stokes hydrodynamics (k l << 1); nothing to resolve")
         if not (np.isfinite(k_c) and k_c > 0):
             raise ValueError(f"scene.length = 0 (auto) sizes the box from the unstable band, but this mixture has none "
                              f"(k_c = {k_c:g}, zeta* = {float(tc.state.zeta_star):.3g}); give scene.length > 0")
@@ -170,9 +174,12 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     eig_nyq = np.linalg.eigvals(discrete_matrices(mats, math.pi / dx, dx))
     s_nyq = float(np.max(eig_nyq.real))
     if s_nyq > 1e-9 * float(np.max(np.abs(eig_nyq))):
-        raise ValueError(f"the linearised equations are ill-posed for this mixture: max Re s_n = {s_nyq:.3g} > 0 "
-                         f"at the grid Nyquist wavenumber (first Sonine coefficients out of range; "
-                         f"{'; '.join(kin_warnings) or 'see granhydro transport'})")
+        kc = critical_wavenumbers(tc)
+        raise ValueError(f"a grid-scale mode grows: max Re s_n = {s_nyq:.3g} > 0 at the Nyquist wavenumber pi/dx = "
+                         f"{math.pi / dx:.3g} (k_perp_c = {float(kc.transverse):.3g}, k_par_c = "
+                         f"{float(kc.longitudinal):.3g}); the grid is too coarse for the unstable band (use more cells "
+                         f"or a smaller box, dx < ~{2.0 / max(float(np.nan_to_num(kc.transverse)), float(np.nan_to_num(kc.longitudinal)), 1e-300):.3g}) or the "
+                         f"coefficients are out of range ({'; '.join(kin_warnings) or 'see granhydro transport'})")
     branch = int(init.get("branch", 0))
     vec, left, records = None, None, []
     if mode == "longitudinal":

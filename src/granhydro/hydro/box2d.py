@@ -171,8 +171,9 @@ def _check_well_posed(tc, dx: float, warnings_: list) -> None:
     eig = np.linalg.eigvals(discrete_matrices(mats, math.pi / dx, dx))
     s = float(np.max(eig.real))
     if s > 1e-9 * float(np.max(np.abs(eig))):
-        raise ValueError(f"the linearised equations are ill-posed for this mixture: max Re s_n = {s:.3g} > 0 at the "
-                         f"grid Nyquist wavenumber ({'; '.join(warnings_) or 'see granhydro transport'})")
+        raise ValueError(f"a grid-scale mode grows: max Re s_n = {s:.3g} > 0 at the Nyquist wavenumber pi/dx = "
+                         f"{math.pi / dx:.3g}: the grid is too coarse for the unstable band (use more cells) or the "
+                         f"coefficients are out of range ({'; '.join(warnings_) or 'see granhydro transport'})")
 
 
 def rk4_dt(eq: HCSBox2D, y: np.ndarray, cfl: float) -> float:
