@@ -279,7 +279,7 @@ def cmd_run(a) -> int:
             _fail("--resume DIR takes no case file and no --set: the case is read from DIR/run.json")
         case, resume = _resume_point(a)
         out = pathlib.Path(a.resume)
-        runners = {"hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d}
+        runners = {"hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d, "column": _run_column}
         if case.scene["kind"] not in runners:
             _fail(f"--resume is not supported for scene kind {case.scene['kind']!r}")
         print(f"resuming {out} from tau = {resume.t:.6g}")
@@ -313,7 +313,7 @@ def cmd_run(a) -> int:
     return 0
 
 
-def _run_column(case, out: pathlib.Path) -> None:
+def _run_column(case, out: pathlib.Path, resume=None) -> None:
     """Scene column (granhydro.hydro.column): steady profiles, BVP cross-check, segregation verdict."""
     try:
         from .hydro.column import run_column
@@ -321,7 +321,10 @@ def _run_column(case, out: pathlib.Path) -> None:
         _fail(f"scene column needs the optional dependencies py-pde and numba ({exc})")
     from .hydro import runs
     try:
-        res = run_column(case.data, out, figures=case.data.get("output", {}).get("figures", True))
+        res = run_column(case.data, out, figures=case.data.get("output", {}).get("figures", True), resume=resume)
+    except runs.Interrupted as exc:
+        sys.stderr.write(f"granhydro: {exc}\n")
+        raise SystemExit(130)
     except runs.BlowUp as exc:
         sys.stderr.write(f"granhydro: {exc}\n")
         raise SystemExit(1)

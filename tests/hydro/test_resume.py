@@ -115,3 +115,33 @@ def test_2d_interrupt_then_resume(tmp_path, root, solver, tol):
     assert res.summary["history"]["tau"] == pytest.approx(ref.summary["history"]["tau"])
     with h5py.File(out / "fields.h5", "r") as f:
         assert list(f["times"][:]) == pytest.approx([0, 1, 2, 3, 4, 5, 6])
+
+
+def test_column_interrupt_then_resume(tmp_path, root):
+    from granhydro.hydro.column import run_column
+
+    case = load_case(root / "cases/column_driven.toml", ["scene.n_cells=24", "output.figures=false"]).data
+    ref = run_column(case, tmp_path / "ref", figures=False, bvp=False)
+    out = tmp_path / "cut"
+    from granhydro.hydro import column as col
+
+    orig = col.integrate_to_steady
+    with pytest.raises(runs.Interrupted, match="resume"):
+
+        def stopping(*args, **kw):  # stop after the first few checks, as Ctrl-C would
+            kw["t_max"] = 3 * kw["check_interval"] + 1e-9
+            sr = orig(*args, **kw)
+            raise runs.Interrupted(f"interrupted at t = {sr.t:.6g}")
+
+        col.integrate_to_steady = stopping
+        try:
+            run_column(case, out, figures=False, bvp=False)
+        finally:
+            col.integrate_to_steady = orig
+    assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+    stored_case, point = runs.load_resume(out)
+    assert point.t > 0
+    res = run_column(stored_case, out, figures=False, bvp=False, resume=point)
+    assert res.summary["status"] == "ok" and res.summary["steady_state"]["reached"]
+    for k in ("n1", "n2", "T"):
+        np.testing.assert_allclose(res.profiles[k], ref.profiles[k], rtol=1e-6, atol=1e-9)

@@ -128,7 +128,7 @@ class SteadyRun:
 def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: float, steady_tol: float,
                         steady_window: int = 3, rtol: float = 1e-7, atol: float = 1e-10, method: str = "BDF",
                         y0: np.ndarray | None = None, storage_path=None, info: dict | None = None,
-                        jacobian: str = "coloured") -> SteadyRun:
+                        jacobian: str = "coloured", t_start: float = 0.0, append: bool = False) -> SteadyRun:
     """Integrate with py-pde's scipy solver (BDF, banded jac_sparsity) until R < steady_tol at
     ``steady_window`` consecutive checks, or t_max.
 
@@ -158,7 +158,12 @@ def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: f
 
     trackers = []
     if storage_path is not None:
-        trackers.append(compat.file_storage(storage_path, info or {}).tracker(interrupts=float(check_interval)))
+        if append:  # resume: the frame at t_start is written again
+            compat.drop_frames_from(storage_path, t_start)
+        else:
+            pathlib.Path(storage_path).unlink(missing_ok=True)
+        trackers.append(compat.file_storage(storage_path, info or {}, append=append)
+                        .tracker(interrupts=float(check_interval)))
     trackers.append(compat.callback_tracker(check, check_interval))
     t0 = time.perf_counter()
     N = cp.n_cells
@@ -171,9 +176,14 @@ def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: f
         return jacobian_fd(rhs_flat, np.asarray(v, dtype=float), N, typical)
 
     extra = {"jac": jac} if jacobian == "coloured" else {"jac_sparsity": jacobian_sparsity(N)}
-    final, sinfo = compat.solve(eq, state, t_max, solver="scipy", dt=None, trackers=trackers, method=method,
-                                rtol=rtol, atol=atol, **extra)
+    with runs.interrupt_guard() as stop:
+        trackers.append(runs.interrupt_tracker(stop, check_interval))
+        final, sinfo = compat.solve(eq, state, t_max, solver="scipy", dt=None, trackers=trackers, method=method,
+                                    rtol=rtol, atol=atol, t_start=t_start, **extra)
     wall = time.perf_counter() - t0
+    if compat.was_interrupted(sinfo):
+        t_last = hist["t"][-1] if hist["t"] else t_start
+        raise runs.Interrupted(f"interrupted at t = {t_last:.6g}")
     y = np.array(final.data)
     R, rows = steady_rate(eq.rate(y), y, cp)
     t_arr, R_arr = np.array(hist["t"]), np.array(hist["R"])
@@ -244,19 +254,35 @@ def _jsonable(x):
     return x
 
 
-def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True) -> ColumnRun:
-    """The ``column`` scene: integrate to steady state, compare with the BVP, judge the segregation."""
+def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
+               resume: runs.ResumePoint | None = None) -> ColumnRun:
+    """The ``column`` scene: integrate to steady state, compare with the BVP, judge the segregation.
+
+    ``resume`` continues from a stored frame of an interrupted run (fields.h5 is appended to);
+    Ctrl-C/SIGTERM raise :class:`.runs.Interrupted` after writing summary.json (status interrupted).
+    """
     setup, opts = setup_from_case(case)
     cp = column_parameters(setup, int(opts["n_cells"]))
     out = None if out is None else pathlib.Path(out)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     info = {"scene": "column", "fields": list(FIELD_NAMES), "units": "column.steady units; G at faces"}
+    if out is not None:
+        runs.start_record(out, case, resumed_from=None if resume is None else resume.t)
     try:
         sr = integrate_to_steady(cp, t_max=float(opts["t_max"]), check_interval=float(opts["check_interval"]),
                                  steady_tol=float(opts["steady_tol"]), steady_window=int(opts["steady_window"]),
                                  rtol=float(opts["rtol"]), atol=float(opts["atol"]), method=str(opts["method"]),
-                                 storage_path=None if out is None else out / "fields.h5", info=info)
+                                 storage_path=None if out is None else out / "fields.h5", info=info,
+                                 y0=None if resume is None else resume.state,
+                                 t_start=0.0 if resume is None else resume.t, append=resume is not None)
+    except runs.Interrupted as exc:
+        message = f"{exc}; continue with granhydro run --resume {out}"
+        if out is not None:
+            runs.write_json_atomic(out / "summary.json", {"scene": "column", "status": "interrupted",
+                                                          "message": message})
+            runs.finish_record(out, case, "interrupted", message)
+        raise runs.Interrupted(message) from None
     except (runs.BlowUp, FloatingPointError, compat.SolverFailure) as exc:
         hint = ("; a steady free-cooling column exists only while conduction carries the bulk cooling, "
                 "(d/2) zeta* K^2/lambda* < ~10-30: lower scene.particles_per_area or raise alpha"
@@ -315,9 +341,12 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True) 
         except Exception as exc:  # noqa: BLE001 - the BVP is a cross-check; report its failure, keep the run
             log.warning("BVP route failed: %s", exc)
             summary["bvp"] = {"error": str(exc)}
+    summary["status"] = "ok"
+    summary["resumed_from_t"] = None if resume is None else resume.t
     summary = _jsonable(summary)
     if out is not None:
         _write(out, prof, sr, summary, verdict, sol, figures)
+        runs.finish_record(out, case, "ok", "", sr.t)
     return ColumnRun(summary=summary, profiles=prof, steady=sr, bvp=sol)
 
 
