@@ -10,6 +10,7 @@ The same-material line m1/m2 = (sigma1/sigma2)^3 is drawn too.
 Expected run time: ~30-60 s cold for the default 5 x 6 grid on 2 cores, < 2 s cached.
 Usage: python scripts/phase_diagram_columns.py [--out DIR] [--cache DIR] [--alpha 0.78] [--sizes 1.25,1.5,...]
        [--x1 0.3]   (a fixed composition instead of equal volumes: Fig. 9/10-like sweeps)
+       --fig8       (the review's Fig. 8 plane: sigma1/sigma2 up to 14, through the crossover, vs alpha)
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 BASE = {"scene": {"kind": "column", "driving": "stochastic", "top": "fixed", "particles_per_area": 10.0,
-                  "gravity": 1.0, "temperature_ratio": 0.5, "n_cells": 24},
+                  "gravity": 1.0, "temperature_ratio": 0.5, "n_cells": 32},
         "run": {"steady_tol": 1e-8, "rtol": 1e-7, "atol": 1e-10}}
 
 
@@ -46,7 +47,13 @@ def run_point(args) -> dict:
         return json.loads(path.read_text())
     from granhydro.cases import validate
     from granhydro.hydro.column import run_column
-    r = run_column(validate(json.loads(json.dumps(case))), None, figures=False, bvp=False).summary
+    try:
+        r = run_column(validate(json.loads(json.dumps(case))), None, figures=False, bvp=False).summary
+    except ArithmeticError as exc:  # no steady column (clean failure): record it, do not abort the sweep
+        rec = {"case": case, "segregation": {"effect": "failed", "theory_effect": None, "theta": {"mid": None}},
+               "steady": False, "criterion": None, "knudsen": None, "message": str(exc)}
+        path.write_text(json.dumps(rec, indent=1))
+        return rec
     rec = {"case": case, "segregation": r["segregation"], "steady": r["steady_state"]["reached"],
            "criterion": r["steady_state"]["value"], "knudsen": r["knudsen"]["knudsen"]}
     path.write_text(json.dumps(rec, indent=1))
@@ -68,6 +75,65 @@ def theta_one_mass_ratio(size_ratio: float, alpha: float, x1: float | None = Non
         return None
 
 
+def theta_one_alpha(size_ratio: float) -> float | None:
+    """alpha on the theory's theta = 1 line for the same-material, equal-volume mixture (Fig. 8)."""
+    from granhydro.kinetic import Mixture, transport_coefficients
+
+    def f(alpha):
+        m = Mixture.create(3, mass_ratio=size_ratio**3, size_ratio=size_ratio, alpha=alpha,
+                           x_1=1.0 / (1.0 + size_ratio**3))
+        return float(transport_coefficients(m, "stochastic", "maxwellian", on_invalid="ignore").state.theta_bne) - 1.0
+    try:
+        return float(brentq(f, 0.05, 0.9999, xtol=1e-8))
+    except ValueError:
+        return None
+
+
+def fig8(a, cache: pathlib.Path, out: pathlib.Path) -> None:
+    """Review Fig. 8 plane: simulated verdicts on (sigma1/sigma2, alpha), same material, equal volumes."""
+    sizes = [float(v) for v in a.fig8_sizes.split(",")]
+    alphas = [float(v) for v in a.fig8_alphas.split(",")]
+    jobs = [(point_case(w, w**3, al), str(cache)) for w in sizes for al in alphas]
+    with mp.get_context("spawn").Pool(a.workers) as pool:
+        recs = pool.map(run_point, jobs)
+    ws = np.geomspace(min(sizes), max(sizes), 41)
+    line = [theta_one_alpha(w) for w in ws]
+    points = [{"size_ratio": r["case"]["mixture"]["size_ratio"], "alpha": r["case"]["mixture"]["alpha"],
+               "effect": r["segregation"]["effect"], "theory_effect": r["segregation"]["theory_effect"],
+               "theta_mid": r["segregation"]["theta"]["mid"], "steady": r["steady"], "knudsen": r["knudsen"]}
+              for r in recs]
+    ran = [p for p in points if p["effect"] != "failed"]
+    agree = sum(p["effect"] == p["theory_effect"] for p in ran)
+    failed = len(points) - len(ran)
+    summary = {"setting": "Fig. 8: same material m1/m2 = (s1/s2)^3, equal volumes x2/x1 = (s1/s2)^3",
+               "points": points, "agreement": f"{agree}/{len(ran)}" + (f", {failed} without steady state" if failed else ""),
+               "theta_one_line": {"size_ratio": ws.tolist(), "alpha": line}}
+    (out / "phase_diagram_fig8.json").write_text(json.dumps(summary, indent=1))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    lw = [(w, al) for w, al in zip(ws, line) if al is not None]
+    if lw:
+        ax.plot(*zip(*lw), "k-", label="theory theta = 1")
+    for eff, mk, col in (("BNE", "^", "tab:blue"), ("RBNE", "v", "tab:red"), ("none", "o", "gray"),
+                         ("failed", "x", "k")):
+        sel = [p for p in points if p["effect"] == eff]
+        if sel:
+            ax.scatter([p["size_ratio"] for p in sel], [p["alpha"] for p in sel], marker=mk, c=col,
+                       label=f"simulated {eff}")
+    ax.set_xscale("log")
+    ax.set_xlabel("sigma1/sigma2")
+    ax.set_ylabel("alpha")
+    ax.set_title(f"Fig. 8 setting, driven columns: {agree}/{len(ran)} agree with theory"
+                 + (f", {failed} without steady state" if failed else ""), fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "phase_diagram_fig8.png", dpi=120)
+    print(f"Fig. 8 plane: {agree}/{len(ran)} simulated verdicts agree with theory ({failed} without steady state); "
+          f"wrote {out / 'phase_diagram_fig8.png'}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="out/phase_diagram")
@@ -79,10 +145,18 @@ def main() -> None:
     ap.add_argument("--x1", type=float, default=None,
                     help="fixed column-mean x1 (Fig. 9/10-like sweeps, e.g. --alpha 0.7 --x1 0.3); "
                          "default: equal total volumes (Fig. 8)")
+    ap.add_argument("--fig8", action="store_true",
+                    help="the review's Fig. 8 plane instead: (sigma1/sigma2, alpha) on the same-material line, "
+                         "size ratio through the crossover")
+    ap.add_argument("--fig8-sizes", default="2,4,6,8,10,12,14")
+    ap.add_argument("--fig8-alphas", default="0.6,0.7,0.78,0.9")
     a = ap.parse_args()
     out, cache = pathlib.Path(a.out), pathlib.Path(a.cache)
     out.mkdir(parents=True, exist_ok=True)
     cache.mkdir(parents=True, exist_ok=True)
+    if a.fig8:
+        fig8(a, cache, out)
+        return
     sizes = [float(v) for v in a.sizes.split(",")]
     masses = [float(v) for v in a.masses.split(",")]
     jobs = [(point_case(w, mu, a.alpha, a.x1), str(cache)) for w in sizes for mu in masses]

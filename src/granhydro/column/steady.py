@@ -325,7 +325,9 @@ def _initial_guess(eq: _Equations, z: np.ndarray) -> np.ndarray:
     q = -eq.table("lambda_eff", x1) * v0 * dT / eq.K
     N1 = cumulative_trapezoid(n1, z, initial=0.0)
     N2 = cumulative_trapezoid(n2, z, initial=0.0)
-    return np.vstack([np.log(p), np.log(n1 / n2), np.log(T), q, N1, N2])
+    tiny = 1e-300  # a very heavy species' barometric guess can underflow
+    return np.vstack([np.log(np.maximum(p, tiny)), np.log(np.maximum(n1, tiny) / np.maximum(n2, tiny)), np.log(T),
+                      q, N1, N2])
 
 
 def _guess_from_profiles(eq: _Equations, z: np.ndarray, prof: dict) -> np.ndarray:
