@@ -313,23 +313,31 @@ def cmd_run(a) -> int:
     return 0
 
 
+def _scene_call(out: pathlib.Path, func, *args, **kwargs):
+    """Run a scene with one-line outcomes: interrupted -> exit 130, blow-up or solver failure ->
+    exit 1 (frames so far kept), bad input -> exit 2."""
+    from .hydro import runs
+
+    try:
+        return func(*args, **kwargs)
+    except runs.Interrupted as exc:
+        sys.stderr.write(f"granhydro: {exc}\n")
+        raise SystemExit(130)
+    except runs.BlowUp as exc:
+        sys.stderr.write(f"granhydro: {exc} (frames so far kept in {out / 'fields.h5'})\n")
+        raise SystemExit(1)
+    except (ValueError, RootError, ArithmeticError) as exc:
+        _fail(str(exc))
+
+
 def _run_column(case, out: pathlib.Path, resume=None) -> None:
     """Scene column (granhydro.hydro.column): steady profiles, BVP cross-check, segregation verdict."""
     try:
         from .hydro.column import run_column
     except ImportError as exc:
         _fail(f"scene column needs the optional dependencies py-pde and numba ({exc})")
-    from .hydro import runs
-    try:
-        res = run_column(case.data, out, figures=case.data.get("output", {}).get("figures", True), resume=resume)
-    except runs.Interrupted as exc:
-        sys.stderr.write(f"granhydro: {exc}\n")
-        raise SystemExit(130)
-    except runs.BlowUp as exc:
-        sys.stderr.write(f"granhydro: {exc}\n")
-        raise SystemExit(1)
-    except (ValueError, RootError, ArithmeticError) as exc:
-        _fail(str(exc))
+    res = _scene_call(out, run_column, case.data, out, figures=case.data.get("output", {}).get("figures", True),
+                      resume=resume)
     s = res.summary
     st, seg, inp = s["steady_state"], s["segregation"], s["inputs"]
     print(f"granhydro run {case.path}: column, driving={inp['driving']}, top={inp['top']}, K={inp['depth_K']:.4g}, "
@@ -354,20 +362,10 @@ def _run_column(case, out: pathlib.Path, resume=None) -> None:
 def _run_hcs_1d(case, out: pathlib.Path, resume=None) -> None:
     """Scene hcs_1d (needs py-pde and numba; imported here so the rest of the CLI stays light)."""
     try:
-        from .hydro import runs
         from .hydro.box1d import run_box_1d
     except ImportError as exc:
         _fail(f"scene hcs_1d needs the optional dependencies py-pde and numba ({exc})")
-    try:
-        res = run_box_1d(case.data, out, resume=resume)
-    except runs.Interrupted as exc:
-        sys.stderr.write(f"granhydro: {exc}\n")
-        raise SystemExit(130)
-    except runs.BlowUp as exc:
-        sys.stderr.write(f"granhydro: {exc} (frames so far kept in {out / 'fields.h5'})\n")
-        raise SystemExit(1)
-    except (ValueError, RootError, ArithmeticError) as exc:
-        _fail(str(exc))
+    res = _scene_call(out, run_box_1d, case.data, out, resume=resume)
     s = res.summary
     print(f"granhydro run {case.path}: hcs_1d, mode={s['mode']}, L={s['grid']['length']:.6g}, "
           f"N={s['grid']['n_cells']}, k dx={s['grid']['k_dx']:.3g}")
@@ -447,20 +445,10 @@ def cmd_convergence(a) -> int:
 def _run_hcs_2d(case, out: pathlib.Path, resume=None) -> None:
     """Scene hcs_2d (granhydro.hydro.box2d); a blow-up exits 1 with a one-line message."""
     try:
-        from .hydro import runs
-        from .hydro.box2d import BlowUp, run_box_2d
+        from .hydro.box2d import run_box_2d
     except ImportError as exc:
         _fail(f"scene hcs_2d needs the optional dependencies py-pde and numba ({exc})")
-    try:
-        res = run_box_2d(case.data, out, progress=sys.stderr.isatty(), resume=resume)
-    except runs.Interrupted as exc:
-        sys.stderr.write(f"granhydro: {exc}\n")
-        raise SystemExit(130)
-    except BlowUp as exc:
-        sys.stderr.write(f"granhydro: {exc} (frames so far kept in {out / 'fields.h5'})\n")
-        raise SystemExit(1)
-    except (ValueError, RootError, ArithmeticError) as exc:
-        _fail(str(exc))
+    res = _scene_call(out, run_box_2d, case.data, out, progress=sys.stderr.isatty(), resume=resume)
     s = res.summary
     h, c = s["history"], s["conservation"]
     print(f"granhydro run {case.path}: hcs_2d, L={s['grid']['length']:.6g}, N={s['grid']['n_cells'][0]}^2, "
