@@ -46,7 +46,8 @@ INITIAL_KEYS = {"mode": str, "branch": int, "n": int, "amplitude": float, "seed"
 RUN_KEYS = {"t_end": float, "dt": float, "solver": str, "method": str, "rtol": float, "atol": float,
             "fit_window": list, "n_samples": int, "cfl": float}
 INITIAL_MODES = ("transverse", "longitudinal", "noise")
-RUN_SOLVERS = ("granhydro-rk4", "runge-kutta", "scipy", "granhydro-imex")
+RUN_SOLVERS = ("granhydro-rk4", "runge-kutta", "scipy", "granhydro-imex", "py-pde-explicit-adaptive",
+               "py-pde-implicit")
 SCIPY_METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
 MAX_CELLS = {"hcs_1d": 1 << 16, "hcs_2d": 2048}  # per side; beyond this a run cannot finish here
 MAX_T_END, MAX_SAMPLES, MAX_STEPS = 1e6, 10**6, 10**9

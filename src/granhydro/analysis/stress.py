@@ -55,6 +55,10 @@ SOLVER_LABELS = {
     "scipy-BDF": {"solver": "scipy", "method": "BDF"},
     "scipy-LSODA": {"solver": "scipy", "method": "LSODA"},
     "scipy-RK45": {"solver": "scipy", "method": "RK45"},
+    "py-pde-explicit-adaptive": {"solver": "py-pde-explicit-adaptive", "rtol": 1e-6},
+    "py-pde-implicit": {"solver": "py-pde-implicit"},
+    # past the explicit limit: py-pde's implicit Euler iterates to a fixed point, which diverges there
+    "py-pde-implicit-large-dt": {"solver": "py-pde-implicit", "dt": 0.05},
     # scene column: method of its time-dependent route (scipy, sparse Jacobian); BVP is the reference
     "column-BDF": {"method": "BDF"},
     "column-Radau": {"method": "Radau"},

@@ -31,10 +31,12 @@ import pde
 from pde.solvers.base import SolverBase
 from pde.trackers.base import FinishedSimulation  # raised by a tracker: stop the run, successfully
 
-try:  # the error scipy-based stepping raises when solve_ivp gives up (py-pde 0.59)
-    from pde.solvers.scipy import ScipySolverError as SolverFailure
+try:  # the errors py-pde 0.59 raises when a solver gives up (solve_ivp failure, implicit iteration)
+    from pde.solvers.base import ConvergenceError
+    from pde.solvers.scipy import ScipySolverError
+    SolverFailure = (ScipySolverError, ConvergenceError)
 except ImportError:  # pragma: no cover - other py-pde versions
-    SolverFailure = RuntimeError
+    SolverFailure = (RuntimeError,)
 
 from ._kernels import rhs_hcs_1d, rk4_steps
 

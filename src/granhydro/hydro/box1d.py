@@ -49,6 +49,9 @@ __all__ = ["BoxResult", "run_box_1d", "linear_variables", "fit_growth"]
 log = logging.getLogger(__name__)
 
 RK4_RADIUS = 2.78  # RK4 stability limit on the negative real axis (|lambda dt|)
+# py-pde's own solvers, for comparison in the stress suite (they compile per run)
+PYPDE_SOLVERS = {"py-pde-explicit-adaptive": {"solver": "explicit", "scheme": "runge-kutta", "adaptive": True},
+                 "py-pde-implicit": {"solver": "implicit"}}
 MAX_STEPS = 1e8  # explicit steps refused beyond this (hours of run time): a stiff grid wants BDF
 
 
@@ -279,10 +282,24 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     try:
         with runs.interrupt_guard() as stop:
             trackers.append(runs.interrupt_tracker(stop, interval))
-            final, info = compat.solve(eq, state, t_end, solver=solver, dt=dt if solver != "scipy" else None,
-                                       trackers=trackers, t_start=t_start, **kwargs)
+            if solver in PYPDE_SOLVERS:
+                spec = dict(PYPDE_SOLVERS[solver])
+                name = spec.pop("solver")
+                if spec.get("adaptive"):
+                    spec["tolerance"] = float(run.get("rtol", 1e-6))
+                final, info = compat.solve(eq, state, t_end, solver=name, dt=dt, trackers=trackers,
+                                           t_start=t_start, **spec)
+            else:
+                final, info = compat.solve(eq, state, t_end, solver=solver, dt=dt if solver != "scipy" else None,
+                                           trackers=trackers, t_start=t_start, **kwargs)
     except runs.BlowUp as exc:
         status, message, final, info = "blow_up", str(exc), state, dict(getattr(eq, "diagnostics", {}))
+    except compat.SolverFailure as exc:
+        t_fail = float(times[-1]) if times else t_start
+        hint = (" (py-pde's implicit Euler iterates to a fixed point: no stability past the explicit step limit)"
+                if solver == "py-pde-implicit" else "")
+        status, message, final = "blow_up", f"solver {solver} failed after tau = {t_fail:.6g}: {exc}{hint}", state
+        info = dict(getattr(eq, "diagnostics", {}))
     stepping_s = time.perf_counter() - t1
     t_reached = float(times[-1]) if times else t_start
     if status == "ok" and compat.was_interrupted(info):

@@ -283,7 +283,7 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
                                                           "message": message})
             runs.finish_record(out, case, "interrupted", message)
         raise runs.Interrupted(message) from None
-    except (runs.BlowUp, FloatingPointError, compat.SolverFailure, RuntimeError) as exc:  # RuntimeError: py-pde NaN check
+    except (runs.BlowUp, FloatingPointError, *compat.SolverFailure, RuntimeError) as exc:  # RuntimeError: py-pde NaN check
         hint = ("; a steady free-cooling column exists only while conduction carries the bulk cooling, "
                 "(d/2) zeta* K^2/lambda* < ~10-30: lower scene.particles_per_area or raise alpha"
                 if setup.driving == "free" else "")
