@@ -32,15 +32,14 @@ import logging
 import math
 import pathlib
 import time
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..kinetic import Mixture, TransportWarning, transport_coefficients
 from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
 from . import _pde_compat as compat
 from . import runs
+from .tables import hcs_reference
 from .equations import box_parameters, discrete_matrices, discrete_wavenumbers, field_names
 from .pde_1d import HCSBox1D
 
@@ -89,18 +88,9 @@ def _relative(value: float, reference: float) -> float:
     return abs(value - reference) / abs(reference) if reference != 0 else math.inf
 
 
-def _mixture(case: dict) -> Mixture:
-    from ..cases import mixture_from_section
-    return mixture_from_section(case["mixture"])
-
-
 def _setup(case: dict):
     scene, init, run = case["scene"], case.get("initial", {}), case.get("run", {})
-    mix = _mixture(case)
-    approximation = scene.get("approximation", "maxwellian")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", TransportWarning)
-        tc = transport_coefficients(mix, "free", approximation)
+    mix, tc, approximation, kin_warnings = hcs_reference(case)
     mode = init.get("mode", "transverse")
     n_mode = int(init.get("n", 1))
     N = int(scene.get("n_cells", 128))
@@ -125,7 +115,7 @@ def _setup(case: dict):
             raise ValueError(f"scene.k_over_kc = {scene.get('k_over_kc')} gives a box length L = {L:g}; "
                              f"use a moderate k_over_kc (e.g. 0.1-0.9)")
     dx = L / N
-    return mix, tc, approximation, mode, n_mode, N, transverse, L, dx, [str(w.message) for w in caught], init, run
+    return mix, tc, approximation, mode, n_mode, N, transverse, L, dx, kin_warnings, init, run
 
 
 def _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation=None):

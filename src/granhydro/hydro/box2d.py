@@ -38,16 +38,15 @@ import logging
 import math
 import pathlib
 import time
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..kinetic import Mixture, TransportWarning, transport_coefficients
 from ..linear import critical_wavenumbers, dispersion_matrices
 from . import _pde_compat as compat
 from . import runs
 from . import imex  # noqa: F401  (registers solver "granhydro-imex")
+from .tables import hcs_reference
 from .equations import discrete_matrices
 from .equations_2d import FIELDS_2D, box_parameters_2d
 from .pde_2d import HCSBox2D
@@ -67,11 +66,6 @@ class Box2DResult:
     summary: dict
     history: dict
     final_state: np.ndarray = field(repr=False)
-
-
-def _mixture(case: dict) -> Mixture:
-    from ..cases import mixture_from_section
-    return mixture_from_section(case["mixture"])
 
 
 def diagnostics_2d(y: np.ndarray, m1: float, m2: float, x_1H: float, dx: float) -> dict:
@@ -149,11 +143,7 @@ def initial_state_2d(mode: str, init: dict, bp, N: int, L: float, k_band: float,
 
 def _setup(case: dict):
     scene, init, run = case["scene"], case.get("initial", {}), case.get("run", {})
-    mix = _mixture(case)
-    approximation = scene.get("approximation", "maxwellian")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", TransportWarning)
-        tc = transport_coefficients(mix, "free", approximation)
+    mix, tc, approximation, kin_warnings = hcs_reference(case)
     kc = critical_wavenumbers(tc)
     k_perp, k_par = float(kc.transverse), float(kc.longitudinal)
     ks = [k for k in (k_perp, k_par) if np.isfinite(k) and k > 0]
@@ -163,7 +153,7 @@ def _setup(case: dict):
     if L <= 0.0:
         L = float(scene.get("boxes", 4.0)) * 2.0 * math.pi / min(ks)
     N = int(scene.get("n_cells", 128))
-    return mix, tc, approximation, k_perp, k_par, max(ks), L, N, [str(w.message) for w in caught], init, run
+    return mix, tc, approximation, k_perp, k_par, max(ks), L, N, kin_warnings, init, run
 
 
 def _check_well_posed(tc, dx: float, warnings_: list) -> None:

@@ -54,16 +54,14 @@ State layout (py-pde FieldCollection on a non-periodic CartesianGrid [0, 1], N c
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 from scipy.sparse import csr_matrix, diags, kron
 
 from ..column.steady import ColumnSetup
-from ..kinetic import ParameterError, TransportWarning, transport_coefficients
-from .tables import COEFFICIENTS, CoefficientTable, evaluate_table
+from ..kinetic import ParameterError
+from .tables import CoefficientTable, coefficient_table, evaluate_table
 
 __all__ = ["FIELD_NAMES", "ColumnParameters", "column_parameters", "column_table", "rhs_numpy",
            "jacobian_sparsity", "profiles", "rate_scales", "steady_rate", "jacobian_fd"]
@@ -73,24 +71,10 @@ _ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)
 
 
 def column_table(setup: ColumnSetup, n_points: int = 2049) -> CoefficientTable:
-    """Reduced coefficients zeta*, D*, D_p*, D'*, eta*, D''*, L*, lambda* versus x_1 for the setup's driving.
-
-    Same layout as :func:`granhydro.hydro.tables.coefficient_table` (which is free-cooling only):
-    uniform x_1 grid on [0, 1], not-a-knot cubic splines.  ``stochastic``: driven theory (Eq. 3.7
-    reference state); ``free``: HCS reference state.
-    """
-    mix = setup.mixture
-    x = np.linspace(0.0, 1.0, n_points)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", TransportWarning)
-        tc = transport_coefficients(mix.with_x_1(x), setup.driving, setup.approximation, on_invalid="ignore")
-    vals = np.array([tc.state.zeta_star, tc.D_star, tc.D_p_star, tc.D_prime_star, tc.eta_star,
-                     tc.D_dprime_star, tc.L_star, tc.lambda_star], dtype=float)
-    if not np.all(np.isfinite(vals)):
-        bad = COEFFICIENTS[int(np.argwhere(~np.isfinite(vals))[0, 0])]
-        raise ParameterError(f"coefficient {bad} is not finite somewhere on x_1 in [0, 1] for this mixture")
-    coefs = np.ascontiguousarray(CubicSpline(x, vals, axis=1, bc_type="not-a-knot").c.transpose(2, 0, 1))
-    return CoefficientTable(h=float(x[1] - x[0]), coefficients=coefs, x_1_grid=x, values=vals)
+    """Reduced coefficients zeta*, D*, D_p*, D'*, eta*, D''*, L*, lambda* versus x_1 for the setup's driving
+    (:func:`granhydro.hydro.tables.coefficient_table`: ``stochastic`` = driven theory, Eq. 3.7 reference
+    state; ``free`` = HCS reference state)."""
+    return coefficient_table(setup.mixture, n_points, setup.approximation, driving=setup.driving)
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from scipy.interpolate import CubicSpline
 
 from ..kinetic import Mixture, ParameterError, TransportWarning, transport_coefficients
 
-__all__ = ["COEFFICIENTS", "CoefficientTable", "coefficient_table", "evaluate_table"]
+__all__ = ["COEFFICIENTS", "CoefficientTable", "coefficient_table", "evaluate_table", "hcs_reference"]
 
 COEFFICIENTS = ("zeta", "D", "D_p", "D_prime", "eta", "D_dprime", "L", "lambda")
 
@@ -43,13 +43,27 @@ class CoefficientTable:
     values: np.ndarray
 
 
+def hcs_reference(case: dict):
+    """(mixture, HCS transport coefficients, approximation, warning messages) of a validated case."""
+    from ..cases import mixture_from_section
+
+    mix = mixture_from_section(case["mixture"])
+    approximation = case["scene"].get("approximation", "maxwellian")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TransportWarning)
+        tc = transport_coefficients(mix, "free", approximation)
+    return mix, tc, approximation, [str(w.message) for w in caught]
+
+
 def _mixture_at(mix: Mixture, x_1) -> Mixture:
     return Mixture(mix.dim, float(mix.mass_ratio), float(mix.size_ratio), float(mix.alpha_11),
                    float(mix.alpha_22), float(mix.alpha_12), x_1)
 
 
-def coefficient_table(mix: Mixture, n_points: int = 2049, approximation: str = "maxwellian") -> CoefficientTable:
-    """Tabulate zeta*(x_1) and the seven reduced NS coefficients for free cooling (HCS reference).
+def coefficient_table(mix: Mixture, n_points: int = 2049, approximation: str = "maxwellian",
+                      driving: str = "free") -> CoefficientTable:
+    """Tabulate zeta*(x_1) and the seven reduced NS coefficients of the ``driving`` reference state
+    (free cooling, the HCS, by default; the column also uses the stochastic thermostat's).
 
     Only the mixture's species parameters are used (its x_1 is ignored).  Points where the first
     Sonine approximation breaks down are kept (they only matter if the local composition reaches
@@ -62,7 +76,7 @@ def coefficient_table(mix: Mixture, n_points: int = 2049, approximation: str = "
     x = np.linspace(0.0, 1.0, n_points)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TransportWarning)
-        tc = transport_coefficients(_mixture_at(mix, x), "free", approximation, on_invalid="ignore")
+        tc = transport_coefficients(_mixture_at(mix, x), driving, approximation, on_invalid="ignore")
     vals = np.array([tc.state.zeta_star, tc.D_star, tc.D_p_star, tc.D_prime_star, tc.eta_star,
                      tc.D_dprime_star, tc.L_star, tc.lambda_star], dtype=float)
     if not np.all(np.isfinite(vals)):
