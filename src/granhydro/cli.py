@@ -487,6 +487,14 @@ def cmd_stress(a) -> int:
     return 1 if n_crash else 0
 
 
+def _add_case_output_flags(p: argparse.ArgumentParser) -> None:
+    """--out, --set and --overwrite, shared by the subcommands that run a case file."""
+    p.add_argument("--out", default="out", help="output directory")
+    p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override a case key (value parsed as TOML)")
+    p.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="granhydro", description="Navier-Stokes hydrodynamics of dilute binary granular mixtures")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
@@ -505,30 +513,21 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a case file")
     r.add_argument("case", nargs="?", help="path to a TOML case file")
     r.add_argument("--resume", metavar="DIR", help="continue an interrupted run from the last frame in DIR")
-    r.add_argument("--out", default="out", help="output directory")
-    r.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
-                   help="override a case key (value parsed as TOML)")
-    r.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+    _add_case_output_flags(r)
     r.set_defaults(func=cmd_run)
     g = sub.add_parser("growth", help="simulated growth rates of one HCS branch vs the dispersion relation")
     g.add_argument("case", help="path to a TOML case file (scene hcs_1d, mode initial condition)")
     g.add_argument("--k-indices", default="1,2,3,4", metavar="N1,N2,...",
                    help="wavenumber indices n, k = 2 pi n/L (n <= n_cells/8)")
     g.add_argument("--branch", default=None, help="'transverse' or a longitudinal branch 0-3 (default: the case's)")
-    g.add_argument("--out", default="out", help="output directory")
-    g.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
-                   help="override a case key (value parsed as TOML)")
-    g.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+    _add_case_output_flags(g)
     g.set_defaults(func=cmd_growth)
     c = sub.add_parser("convergence", help="error vs run time and grid spacing over a grid x tolerance ladder")
     c.add_argument("case", help="path to a TOML case file")
     c.add_argument("--grids", default="32,64,128,256", metavar="N1,N2,...", help="cells per side")
     c.add_argument("--tolerances", default=None, metavar="T1,T2,...",
                    help="CFL fractions (fixed-step RK4 solvers) or rtol (scipy); default: case cfl and cfl/4")
-    c.add_argument("--out", default="out", help="output directory")
-    c.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
-                   help="override a case key (value parsed as TOML)")
-    c.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+    _add_case_output_flags(c)
     c.set_defaults(func=cmd_convergence)
     st = sub.add_parser("stress", help="run the stress cases with each solver; write stress.md and stress.json")
     st.add_argument("--cases", default="cases/stress", metavar="DIR", help="directory of stress case files")
