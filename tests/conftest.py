@@ -7,6 +7,15 @@ import pathlib
 import numpy as np
 import pytest
 
+try:  # property tests: reproducible by default, a random search on request
+    from hypothesis import settings as _hyp_settings
+
+    _hyp_settings.register_profile("default-derandomized", derandomize=True, database=None)
+    _hyp_settings.register_profile("explore", derandomize=False, max_examples=2000)
+    _hyp_settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default-derandomized"))
+except ImportError:  # pragma: no cover - hypothesis is in the [test] extra
+    pass
+
 os.environ.setdefault("MPLBACKEND", "Agg")
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 

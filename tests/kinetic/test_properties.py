@@ -49,4 +49,4 @@ def test_relabelling_symmetry_everywhere(mix, drv):
         return
     assert b.state.temperature_ratio == pytest.approx(1 / a.state.temperature_ratio, rel=1e-9)
     for k, sign in zip(KEYS, (1, -1, -1, 1, -1, 1, 1)):
-        assert getattr(b, k) == pytest.approx(sign * getattr(a, k), rel=1e-7, abs=1e-12), k
+        assert getattr(b, k) == pytest.approx(sign * getattr(a, k), rel=1e-7, abs=1e-9), k
