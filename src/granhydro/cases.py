@@ -33,7 +33,7 @@ SCENES = {
                "boxes": float, "efolds": float, "max_mach": float},
     # vertical column under gravity (granhydro.hydro.column); inputs as in granhydro.column.steady
     "column": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "particles_per_area": float,
-               "gravity": float, "top": str, "temperature_ratio": float, "height": float},
+               "cooling_number": float, "gravity": float, "top": str, "temperature_ratio": float, "height": float},
 }
 COLUMN_RUN_KEYS = {"t_max": float, "check_interval": float, "steady_tol": float, "steady_window": int,
                    "rtol": float, "atol": float, "method": str}
@@ -229,8 +229,13 @@ def _validate_column(data: dict) -> None:
     """Ranges of the column keys (defaults are filled in by granhydro.hydro.column)."""
     sc = data["scene"]
     _require(sc.get("n_cells", 64) >= 8, f"scene.n_cells must be >= 8, got {sc.get('n_cells')}")
-    _require(sc.get("particles_per_area", 10.0) > 0, f"scene.particles_per_area must be > 0, "
-             f"got {sc.get('particles_per_area')}")
+    driving = sc.get("driving", "stochastic")
+    ppa = sc.get("particles_per_area", 0.0 if driving == "free" else 10.0)
+    _require(ppa >= 0, f"scene.particles_per_area must be > 0 (or 0: sized from scene.cooling_number, "
+             f"free driving), got {ppa}")
+    _require(ppa > 0 or driving == "free", "scene.particles_per_area = 0 (sized from scene.cooling_number) "
+             "needs scene.driving = 'free'; give particles_per_area > 0 for the stochastic thermostat")
+    _require(sc.get("cooling_number", 8.0) > 0, f"scene.cooling_number must be > 0, got {sc.get('cooling_number')}")
     _require(sc.get("gravity", 1.0) >= 0, f"scene.gravity must be >= 0, got {sc.get('gravity')}")
     _require(sc.get("top", "fixed") in ("fixed", "adiabatic"), f"scene.top must be 'fixed' or 'adiabatic', "
              f"got {sc.get('top')!r}")

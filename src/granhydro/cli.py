@@ -342,6 +342,10 @@ def _run_column(case, out: pathlib.Path, resume=None) -> None:
     st, seg, inp = s["steady_state"], s["segregation"], s["inputs"]
     print(f"granhydro run {case.path}: column, driving={inp['driving']}, top={inp['top']}, K={inp['depth_K']:.4g}, "
           f"N={inp['n_cells']}, Kn={s['knudsen']['knudsen']:.3g}")
+    if inp.get("cooling_number") is not None:
+        how = "sized from scene.cooling_number" if inp["particles_per_area_from"] == "cooling_number" else "given"
+        print(f"  particles_per_area {inp['particles_per_area']:.4g} ({how}), cooling number "
+              f"(d/2) zeta* K^2/lambda* = {inp['cooling_number']:.3g}")
     print(f"  steady: {'reached' if st['reached'] else 'NOT reached'} at t={st['t']:.4g}, R={st['value']:.2e} "
           f"(tol {st['steady_tol']:g})")
     print(f"  segregation: x1 bottom {seg['x1_bottom']:.6g}, top {seg['x1_top']:.6g}, species "
@@ -356,6 +360,8 @@ def _run_column(case, out: pathlib.Path, resume=None) -> None:
         print(f"  WARNING: no steady state within run.t_max = {st['t_max']:g}; the profiles are the last state")
     if "error" in s.get("bvp", {}):
         print(f"  BVP cross-check failed: {s['bvp']['error']}")
+    if not s["composition"]["within"]:
+        print(f"  WARNING: {s['composition']['message']}")
     print(f"wrote {out / 'summary.json'}, profiles.h5/.csv, fields.h5, profiles.png, x1.png")
 
 
@@ -490,9 +496,29 @@ def cmd_stress(a) -> int:
 def _add_case_output_flags(p: argparse.ArgumentParser) -> None:
     """--out, --set and --overwrite, shared by the subcommands that run a case file."""
     p.add_argument("--out", default="out", help="output directory")
-    p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
-                   help="override a case key (value parsed as TOML)")
+    p.add_argument("--set", action="extend", nargs="+", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override case keys (values parsed as TOML); repeat the flag or list several after one")
     p.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+
+
+def _settle_case_and_overrides(args: argparse.Namespace) -> None:
+    """`--set` takes several values, so a case file written after it lands among them; take it back.
+
+    Anything in `--set` without '=' is the case path when none was given, else a one-line error.
+    """
+    if not hasattr(args, "set"):
+        return
+    keep = []
+    for item in args.set:
+        if "=" in item:
+            keep.append(item)
+        elif getattr(args, "case", "") is None:
+            args.case = item
+        else:
+            _fail(f"--set expects section.key=value, got {item!r} (e.g. --set mixture.alpha=0.8 scene.n_cells=128)")
+    args.set = keep
+    if args.command in ("growth", "convergence") and not args.case:
+        _fail(f"granhydro {args.command}: give a case file (granhydro {args.command} CASE.toml ...)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -516,14 +542,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_case_output_flags(r)
     r.set_defaults(func=cmd_run)
     g = sub.add_parser("growth", help="simulated growth rates of one HCS branch vs the dispersion relation")
-    g.add_argument("case", help="path to a TOML case file (scene hcs_1d, mode initial condition)")
+    g.add_argument("case", nargs="?", help="path to a TOML case file (scene hcs_1d, mode initial condition)")
     g.add_argument("--k-indices", default="1,2,3,4", metavar="N1,N2,...",
                    help="wavenumber indices n, k = 2 pi n/L (n <= n_cells/8)")
     g.add_argument("--branch", default=None, help="'transverse' or a longitudinal branch 0-3 (default: the case's)")
     _add_case_output_flags(g)
     g.set_defaults(func=cmd_growth)
     c = sub.add_parser("convergence", help="error vs run time and grid spacing over a grid x tolerance ladder")
-    c.add_argument("case", help="path to a TOML case file")
+    c.add_argument("case", nargs="?", help="path to a TOML case file")
     c.add_argument("--grids", default="32,64,128,256", metavar="N1,N2,...", help="cells per side")
     c.add_argument("--tolerances", default=None, metavar="T1,T2,...",
                    help="CFL fractions (fixed-step RK4 solvers) or rtol (scipy); default: case cfl and cfl/4")
@@ -545,6 +571,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
         _fail(f"give a command: {', '.join(parser._subparsers._group_actions[0].choices)} (granhydro -h for help)")
+    _settle_case_and_overrides(args)
     try:
         return args.func(args)
     except KeyboardInterrupt:

@@ -206,6 +206,16 @@ def test_bad_overrides(root, tmp_path, capsys, override, needle):
     refused(run_set(root, tmp_path, T, override), capsys, needle)
 
 
+@pytest.mark.parametrize("overrides,needle", [
+    (["scene.particles_per_area=-1"], "scene.particles_per_area must be > 0"),
+    (["scene.particles_per_area=0", "scene.driving='stochastic'"], "needs scene.driving = 'free'"),
+    (["scene.cooling_number=0"], "scene.cooling_number must be > 0"),
+    (["scene.cooling_numbr=4"], "did you mean 'cooling_number'"),
+])
+def test_bad_column_sizing(root, tmp_path, capsys, overrides, needle):
+    refused(run_set(root, tmp_path, "column_free.toml", overrides), capsys, needle)
+
+
 def test_overrides_on_growth_and_convergence(root, tmp_path, capsys):
     for cmd in ("growth", "convergence"):
         refused([cmd, root / "cases" / H1, "--out", tmp_path / "o", "--set", "scene.n_cels=64"], capsys,

@@ -62,6 +62,18 @@ def test_run_case_and_overrides(tmp_path, root, capsys):
     assert code == 2 and "--overwrite" in cap.err
 
 
+def test_several_overrides_after_one_set_flag(tmp_path, root, capsys):
+    """`--set a=1 b=2` (one flag, several values) == `--set a=1 --set b=2`; the case may follow."""
+    out = tmp_path / "o"
+    assert main(["run", "--set", "mixture.alpha=0.7", "scene.driving=stochastic", "mixture.x1=0.25",
+                 str(root / "cases/transport_default.toml"), "--out", str(out)]) == 0
+    inputs = json.loads((out / "summary.json").read_text())["transport"]["inputs"]
+    assert (inputs["alpha_11"], inputs["driving"], inputs["x_1"]) == (0.7, "stochastic", 0.25)
+    code, cap = run(["run", str(root / "cases/transport_default.toml"), "--out", str(out), "--overwrite",
+                     "--set", "mixture.alpha=0.7", "oops"], capsys)
+    assert code == 2 and "--set expects section.key=value, got 'oops'" in cap.err
+
+
 @pytest.mark.parametrize("override,needle", [
     ("mixture.alpah=0.5", "did you mean 'alpha'"),
     ("mixture.x1=-0.1", "mixture.x1"),

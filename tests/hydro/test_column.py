@@ -142,3 +142,19 @@ def test_integrate_reports_history():
     cp = column_parameters(ColumnSetup(mix, "stochastic", 10.0, 1.0, "fixed", 0.5), 12)
     sr = integrate_to_steady(cp, t_max=2000.0, check_interval=25.0, steady_tol=1e-9)
     assert sr.reached and len(sr.history["R"]) >= 3 and sr.relaxation_rate > 0
+
+
+def test_free_column_sized_by_cooling_number_and_flagged_past_a_breakdown():
+    """particles_per_area = 0 sizes a free column by its cooling number; a profile that crosses a
+    first Sonine breakdown (heavy small species 1 thinning out at the top) keeps positive densities
+    (D_p*, D'* keep their x_1 x_2 factor past the clamp) and is reported, not hidden."""
+    c = case(24, driving="free", alpha=0.73, x1=0.586, N=0.0, g=0.5, mass_ratio=9.113, size_ratio=0.578)
+    c["scene"]["cooling_number"] = 8.0
+    r = run_column(c, None, figures=False, bvp=False)
+    s = r.summary
+    assert s["inputs"]["particles_per_area_from"] == "cooling_number"
+    assert s["inputs"]["cooling_number"] == pytest.approx(8.0, rel=1e-9)
+    assert np.all(r.profiles["n1"] > 0) and np.all(r.profiles["n2"] > 0)
+    comp = s["composition"]
+    assert not comp["within"] and comp["x1_profile_range"][0] < comp["x1_valid_range"][0] and "breakdown" in comp["message"]
+    assert max(s["species_totals_drift"]["n1"], s["species_totals_drift"]["n2"]) < 1e-12

@@ -7,10 +7,12 @@ granhydro.kinetic, numpy and scipy.
 """
 
 from .steady import (CoefficientTable, ColumnDiagnostics, ColumnError, ColumnSetup, ColumnSolution,
-                     coefficient_table, solve_column)
+                     clamp_range, coefficient_table, composition_validity, cooling_number,
+                     particles_for_cooling_number, solve_column)
 from .verdict import SegregationVerdict, segregation_verdict
 
 __all__ = [
     "CoefficientTable", "ColumnDiagnostics", "ColumnError", "ColumnSetup", "ColumnSolution", "SegregationVerdict",
-    "coefficient_table", "segregation_verdict", "solve_column",
+    "clamp_range", "coefficient_table", "composition_validity", "cooling_number",
+    "particles_for_cooling_number", "segregation_verdict", "solve_column",
 ]

@@ -71,16 +71,18 @@ from scipy.integrate import cumulative_trapezoid, simpson, solve_bvp
 from scipy.interpolate import CubicSpline
 from scipy.special import expit
 
-from ..kinetic import Mixture, ParameterError, transport_coefficients
+from ..kinetic import Mixture, ParameterError, transport_coefficients, valid_composition_range
 
 __all__ = ["CoefficientTable", "ColumnDiagnostics", "ColumnError", "ColumnSetup", "ColumnSolution",
-           "coefficient_table", "solve_column", "DRIVINGS", "TOPS"]
+           "clamp_range", "coefficient_table", "composition_validity", "cooling_number",
+           "particles_for_cooling_number", "solve_column", "DRIVINGS", "TOPS"]
 
 log = logging.getLogger(__name__)
 
 DRIVINGS = ("stochastic", "free")
 TOPS = ("fixed", "adiabatic")
 TABLE_NODES = 400
+BREAKDOWN_MARGIN = 0.05  # x_1 kept this far inside a first-Sonine breakdown boundary (coefficients -> 0 or inf there)
 LOG_CLIP = 60.0
 
 
@@ -100,6 +102,11 @@ class CoefficientTable:
       lambda_eff = lambda* - D''* D'*/D*,  c_p = L* - D''* D_p*/D*  (Eq. 8.27 combinations)
       zeta* (Eq. 2.7.2) and theta = m_2 T_1/(m_1 T_2) (Eq. 9.10).
     ``interpolation_error``: max relative deviation from a direct evaluation at midpoints.
+    ``valid_range``: the x_1 interval around the column mean where the first Sonine coefficients
+    are valid (:func:`granhydro.kinetic.valid_composition_range`; usually [0, 1]);
+    ``clamp_range``: the tabulated interval, ``valid_range`` pulled in by ``BREAKDOWN_MARGIN`` at
+    an end that is a breakdown boundary (not at x_1 = 0 or 1).  Compositions outside it use the
+    coefficients at its ends; :func:`composition_validity` reports whether a profile left it.
     """
 
     mixture: Mixture = field(repr=False)
@@ -108,6 +115,8 @@ class CoefficientTable:
     x_nodes: np.ndarray = field(repr=False)
     splines: dict = field(repr=False)
     interpolation_error: float
+    valid_range: tuple = (0.0, 1.0)
+    clamp_range: tuple = (0.0, 1.0)
 
     def __call__(self, name: str, x_1) -> np.ndarray:
         x = np.clip(x_1, self.x_nodes[0], self.x_nodes[-1])
@@ -131,13 +140,15 @@ def coefficient_table(mixture: Mixture, driving: str = "stochastic", approximati
                       nodes: int = TABLE_NODES) -> CoefficientTable:
     """Tabulate the coefficient combinations of the column equations once per mixture.
 
-    Raises ArithmeticError (from the kinetic core) where the first Sonine solution breaks
-    down for some x_1 in (0, 1).
+    The mixture's x_1 (the column mean) selects the valid composition interval; raises
+    :class:`ParameterError` if the first Sonine solution breaks down at x_1 itself.
     """
     if driving not in DRIVINGS:
         raise ParameterError(f"driving must be one of {', '.join(DRIVINGS)}, got {driving!r}")
+    valid = valid_composition_range(mixture, driving, approximation)
+    lo, hi = clamp_range(valid, float(mixture.x_1))
     k = np.arange(nodes)
-    x = 0.5 * (1.0 - np.cos(np.pi * (k + 0.5) / nodes))
+    x = lo + (hi - lo) * 0.5 * (1.0 - np.cos(np.pi * (k + 0.5) / nodes))
     vals = _table_values(mixture, x, driving, approximation)
     splines = {name: CubicSpline(x, v) for name, v in vals.items()}
     xm = 0.5 * (x[1:] + x[:-1])
@@ -147,7 +158,60 @@ def coefficient_table(mixture: Mixture, driving: str = "stochastic", approximati
         scale = max(float(np.max(np.abs(vals[name]))), 1e-3)
         err = max(err, float(np.max(np.abs(splines[name](xm) - v))) / scale)
     return CoefficientTable(mixture=mixture, driving=driving, approximation=approximation, x_nodes=x,
-                            splines=splines, interpolation_error=err)
+                            splines=splines, interpolation_error=err, valid_range=valid, clamp_range=(lo, hi))
+
+
+DEFAULT_COOLING_NUMBER = 8.0
+
+
+def cooling_number(mixture: Mixture, particles_per_area: float, approximation: str = "maxwellian") -> float:
+    """P = (d/2) zeta* K^2 / lambda* of the free-cooling theory at the column-mean composition
+    (K = N sigma_12^(d-1), :attr:`ColumnSetup.depth`): bulk cooling over conduction across the column
+    (Eq. 2.11 with q of Eq. 4.5).  A steady free-cooling column needs P below an O(10-100) bound."""
+    tc = transport_coefficients(mixture, "free", approximation, on_invalid="raise")
+    K = float(particles_per_area) * (0.5 * (1.0 + float(mixture.size_ratio))) ** (mixture.dim - 1)
+    return float(0.5 * mixture.dim * tc.state.zeta_star * K**2 / tc.lambda_star)
+
+
+def particles_for_cooling_number(mixture: Mixture, number: float = DEFAULT_COOLING_NUMBER,
+                                 approximation: str = "maxwellian") -> float:
+    """Particles per unit area N [sigma_2^(1-d)] that give the free column the cooling number
+    ``number`` (inverse of :func:`cooling_number`): K = sqrt(2 P lambda*/(d zeta*)), N = K/sigma_12^(d-1).
+
+    Sizing by P rather than by N keeps one case file valid across mixtures: at fixed N, strongly
+    inelastic or large-sigma_12 mixtures have no steady free-cooling column at all."""
+    if not number > 0:
+        raise ParameterError(f"cooling_number must be > 0, got {number!r}")
+    tc = transport_coefficients(mixture, "free", approximation, on_invalid="raise")
+    K = math.sqrt(2.0 * number * float(tc.lambda_star) / (mixture.dim * float(tc.state.zeta_star)))
+    return K / (0.5 * (1.0 + float(mixture.size_ratio))) ** (mixture.dim - 1)
+
+
+def clamp_range(valid: tuple, x_ref: float, margin: float = BREAKDOWN_MARGIN) -> tuple[float, float]:
+    """``valid`` = (lo, hi) pulled in by ``margin`` (at most a quarter of its width, never past
+    ``x_ref``) at each end that is a breakdown boundary rather than x_1 = 0 or 1."""
+    lo, hi = (float(v) for v in valid)
+    m = min(margin, 0.25 * (hi - lo))
+    a = lo if lo <= 0.0 else min(lo + m, x_ref)
+    b = hi if hi >= 1.0 else max(hi - m, x_ref)
+    return a, b
+
+
+def composition_validity(x_1, valid_range: tuple, clamp: tuple) -> dict:
+    """Whether composition profile(s) x_1 stay where the first Sonine coefficients hold (JSON-ready)."""
+    x = np.asarray(x_1, dtype=float)
+    lo, hi = float(np.min(x)), float(np.max(x))
+    inside_valid = valid_range[0] <= lo and hi <= valid_range[1]
+    inside_clamp = clamp[0] <= lo and hi <= clamp[1]
+    out = {"x1_valid_range": [float(v) for v in valid_range], "x1_table_range": [float(v) for v in clamp],
+           "x1_profile_range": [lo, hi], "within": bool(inside_clamp)}
+    if not inside_clamp:
+        where = "a first Sonine breakdown" if not inside_valid else "the tabulated margin of a first Sonine breakdown"
+        out["message"] = (f"x_1 reaches [{lo:.4g}, {hi:.4g}], beyond {where} (valid x_1 in "
+                          f"[{valid_range[0]:.4g}, {valid_range[1]:.4g}]): the coefficients there were held at "
+                          f"their values at [{clamp[0]:.4g}, {clamp[1]:.4g}]; Navier-Stokes theory does not "
+                          f"support these profiles")
+    return out
 
 
 # ----------------------------------------------------------------------------- setup and results
@@ -204,7 +268,9 @@ class ColumnDiagnostics:
     species_totals_error: max_i |int n_i dz - x_i| / x_i (Simpson on the output grid);
     knudsen: max l/H; knudsen_T, knudsen_n: max of l |d ln T/dz| and l |d ln n/dz|, with
     l = 1/(n sigma_12^(d-1)) (the v0/nu0 of Eq. 8.13; ~4.4 hard-sphere mean free paths in 3D);
-    height_in_bottom_mfp: H/l(0); packing_fraction_max: only when ``height`` was given.
+    height_in_bottom_mfp: H/l(0); packing_fraction_max: only when ``height`` was given;
+    composition: :func:`composition_validity` of the x_1 profile (``within`` False: the profile
+    left the composition range where the first Sonine coefficients hold).
     """
 
     bvp_residual: float
@@ -221,6 +287,7 @@ class ColumnDiagnostics:
     height_in_bottom_mfp: float
     packing_fraction_max: float | None
     message: str
+    composition: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -449,7 +516,8 @@ def _package(setup, eq, res, table, tol, n_out, wall, steps) -> ColumnSolution:
         continuation_steps=steps, hydrostatic_residual=hydro, species_totals_error=float(tot),
         table_interpolation_error=table.interpolation_error, knudsen=float(np.max(mfp)),
         knudsen_T=float(np.max(mfp * np.abs(dlnT))), knudsen_n=float(np.max(mfp * np.abs(dlnn))),
-        height_in_bottom_mfp=float(K * n[0]), packing_fraction_max=phi, message=str(res.message))
+        height_in_bottom_mfp=float(K * n[0]), packing_fraction_max=phi, message=str(res.message),
+        composition=composition_validity(f["x1"], table.valid_range, table.clamp_range))
     log.info("column solved: %d nodes, residual %.2e, %.3f s, %d continuation steps", diag.nodes,
              diag.bvp_residual, wall, steps)
     return ColumnSolution(setup=setup, diagnostics=diag, _sol=res, **f)

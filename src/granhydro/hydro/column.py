@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..column.steady import ColumnSetup, solve_column
+from ..column.steady import composition_validity, cooling_number, particles_for_cooling_number
 from ..column.verdict import segregation_verdict
 from . import _pde_compat as compat
 from . import runs
@@ -49,7 +50,7 @@ __all__ = ["ColumnPDE", "SteadyRun", "ColumnRun", "setup_from_case", "initial_st
 
 log = logging.getLogger(__name__)
 
-DEFAULTS = {"n_cells": 64, "particles_per_area": 10.0, "gravity": 1.0, "top": "fixed", "temperature_ratio": 0.5,
+DEFAULTS = {"n_cells": 64, "particles_per_area": None, "cooling_number": 8.0, "gravity": 1.0, "top": "fixed", "temperature_ratio": 0.5,
             "t_max": 0.0, "check_interval": 0.0, "steady_tol": 1e-8, "steady_window": 3, "rtol": 1e-7,
             "atol": 1e-10, "method": "BDF"}
 
@@ -83,7 +84,16 @@ def setup_from_case(case: dict) -> tuple[ColumnSetup, dict]:
     from ..cases import mixture_from_section
     sc, run = case["scene"], case.get("run", {})
     opts = {k: sc.get(k, run.get(k, v)) for k, v in DEFAULTS.items()}
-    setup = ColumnSetup(mixture_from_section(case["mixture"]), sc.get("driving", "stochastic"),
+    driving = sc.get("driving", "stochastic")
+    mix = mixture_from_section(case["mixture"])
+    if opts["particles_per_area"] is None:  # default: 10 for the thermostat, sized by the cooling number if free
+        opts["particles_per_area"] = 0.0 if driving == "free" else 10.0
+    opts["particles_per_area_from"] = "given"
+    if float(opts["particles_per_area"]) == 0.0:
+        opts["particles_per_area"] = particles_for_cooling_number(mix, float(opts["cooling_number"]),
+                                                                  sc.get("approximation", "maxwellian"))
+        opts["particles_per_area_from"] = "cooling_number"
+    setup = ColumnSetup(mix, driving,
                         float(opts["particles_per_area"]), float(opts["gravity"]), str(opts["top"]),
                         float(opts["temperature_ratio"]), sc.get("approximation", "maxwellian"),
                         sc.get("height"))
@@ -146,6 +156,7 @@ def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: f
 
     def check(st, t):
         y = np.asarray(st.data)
+        runs.check_state(y, float(t), FIELD_NAMES, cp.dz)  # NaN, n_i < 0 or T <= 0: stop, frames kept
         R, _ = steady_rate(eq.rate(y), y, cp)
         tot = y[:2].sum(axis=1) * cp.dz
         hist["t"].append(float(t))
@@ -185,6 +196,7 @@ def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: f
         t_last = hist["t"][-1] if hist["t"] else t_start
         raise runs.Interrupted(f"interrupted at t = {t_last:.6g}")
     y = np.array(final.data)
+    runs.check_state(y, float(hist["t"][-1]) if hist["t"] else float(t_max), FIELD_NAMES, cp.dz)
     R, rows = steady_rate(eq.rate(y), y, cp)
     t_arr, R_arr = np.array(hist["t"]), np.array(hist["R"])
     lam = dist = None
@@ -284,8 +296,10 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
             runs.finish_record(out, case, "interrupted", message)
         raise runs.Interrupted(message) from None
     except (runs.BlowUp, FloatingPointError, *compat.SolverFailure, RuntimeError) as exc:  # RuntimeError: py-pde NaN check
-        hint = ("; a steady free-cooling column exists only while conduction carries the bulk cooling, "
-                "(d/2) zeta* K^2/lambda* < ~10-30: lower scene.particles_per_area or raise alpha"
+        hint = ("; a steady free-cooling column exists only while conduction carries the bulk cooling: lower the "
+                "cooling number P = (d/2) zeta* K^2/lambda* (here "
+                f"{cooling_number(setup.mixture, setup.particles_per_area, setup.approximation):.3g}; "
+                "scene.particles_per_area = 0 sizes the column by scene.cooling_number)"
                 if setup.driving == "free" else "")
         message = f"column run failed: {str(exc).splitlines()[0]}{hint}"
         if out is not None:
@@ -301,7 +315,10 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
         "inputs": {"mixture": setup.mixture.as_dict(), "driving": setup.driving, "top": setup.top,
                    "particles_per_area": setup.particles_per_area, "gravity": setup.gravity,
                    "temperature_ratio": setup.temperature_ratio, "approximation": setup.approximation,
-                   "depth_K": setup.depth, "n_cells": cp.n_cells},
+                   "depth_K": setup.depth, "n_cells": cp.n_cells,
+                   "particles_per_area_from": opts["particles_per_area_from"],
+                   "cooling_number": (cooling_number(setup.mixture, setup.particles_per_area, setup.approximation)
+                                      if setup.driving == "free" else None)},
         "units": "m_2 = 1, T_bottom = 1, length H, time H/(T_bottom/m_2)^(1/2); n_i in N/H (see column.steady)",
         "steady_state": {
             "criterion": "R = max_rows max_i |d_t f|/scale_f (rows n1, n2, G, T; scales max n1, max n2, "
@@ -317,6 +334,7 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
         "hydrostatic_residual": hydrostatic_residual(prof, cp),
         "knudsen": knudsen(prof, setup),
         "segregation": verdict.summary(),
+        "composition": composition_validity(prof["x1"], cp.table.valid_range, cp.table.clamp),
         "segregation_details": {"Lambda_12_mid": verdict.Lambda_12_mid, "g_star_mid": verdict.g_star_mid,
                                 "regime": verdict.regime, "theory_enriched_at_top": verdict.theory_enriched_at_top,
                                 "effect_eq_9_4": verdict.effect_eq_9_4, "threshold": verdict.threshold,

@@ -59,8 +59,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import csr_matrix, diags, kron
 
-from ..column.steady import ColumnSetup
-from ..kinetic import ParameterError
+from ..column.steady import ColumnSetup, clamp_range
+from ..kinetic import ParameterError, valid_composition_range
 from .tables import CoefficientTable, coefficient_table, evaluate_table
 
 __all__ = ["FIELD_NAMES", "ColumnParameters", "column_parameters", "column_table", "rhs_numpy",
@@ -73,8 +73,12 @@ _ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)
 def column_table(setup: ColumnSetup, n_points: int = 2049) -> CoefficientTable:
     """Reduced coefficients zeta*, D*, D_p*, D'*, eta*, D''*, L*, lambda* versus x_1 for the setup's driving
     (:func:`granhydro.hydro.tables.coefficient_table`: ``stochastic`` = driven theory, Eq. 3.7 reference
-    state; ``free`` = HCS reference state)."""
-    return coefficient_table(setup.mixture, n_points, setup.approximation, driving=setup.driving)
+    state; ``free`` = HCS reference state), clamped inside the valid composition range around the column
+    mean (as the BVP's table, :func:`granhydro.column.coefficient_table`)."""
+    valid = valid_composition_range(setup.mixture, setup.driving, setup.approximation)
+    clamp = clamp_range(valid, float(setup.mixture.x_1))
+    return coefficient_table(setup.mixture, n_points, setup.approximation, driving=setup.driving, clamp=clamp,
+                             valid_range=valid)
 
 
 @dataclass(frozen=True)

@@ -41,6 +41,8 @@ class CoefficientTable:
     coefficients: np.ndarray
     x_1_grid: np.ndarray
     values: np.ndarray
+    clamp: tuple = (0.0, 1.0)
+    valid_range: tuple | None = None
 
 
 def hcs_reference(case: dict):
@@ -61,13 +63,20 @@ def _mixture_at(mix: Mixture, x_1) -> Mixture:
 
 
 def coefficient_table(mix: Mixture, n_points: int = 2049, approximation: str = "maxwellian",
-                      driving: str = "free") -> CoefficientTable:
+                      driving: str = "free", clamp: tuple = (0.0, 1.0),
+                      valid_range: tuple | None = None) -> CoefficientTable:
     """Tabulate zeta*(x_1) and the seven reduced NS coefficients of the ``driving`` reference state
     (free cooling, the HCS, by default; the column also uses the stochastic thermostat's).
 
-    Only the mixture's species parameters are used (its x_1 is ignored).  Points where the first
-    Sonine approximation breaks down are kept (they only matter if the local composition reaches
-    them); non-finite values raise :class:`ParameterError`.
+    Only the mixture's species parameters are used (its x_1 is ignored).  ``clamp`` = (a, b): the
+    table holds the coefficients at clip(x_1, a, b) (D_p* and D'* times x_1 x_2/(x_c (1 - x_c)), keeping
+    the x_1 x_2 factor that makes the pressure and thermal diffusion of a vanishing species vanish,
+    so densities stay positive), so a scene whose composition could wander past
+    a first Sonine breakdown (where coefficients vanish or diverge) keeps finite, positive ones
+    (the column passes :func:`granhydro.column.clamp_range` of
+    :func:`granhydro.kinetic.valid_composition_range` and reports whether a profile left it).
+    Without a clamp, points where the approximation breaks down are kept as they are; non-finite
+    values raise :class:`ParameterError`.  ``valid_range`` is only recorded (for reports).
     """
     if np.ndim(mix.x_1) != 0:
         raise ParameterError("coefficient_table needs a single mixture (scalar parameters)")
@@ -76,14 +85,20 @@ def coefficient_table(mix: Mixture, n_points: int = 2049, approximation: str = "
     x = np.linspace(0.0, 1.0, n_points)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TransportWarning)
-        tc = transport_coefficients(_mixture_at(mix, x), driving, approximation, on_invalid="ignore")
+        tc = transport_coefficients(_mixture_at(mix, np.clip(x, *clamp)), driving, approximation,
+                                    on_invalid="ignore")
     vals = np.array([tc.state.zeta_star, tc.D_star, tc.D_p_star, tc.D_prime_star, tc.eta_star,
                      tc.D_dprime_star, tc.L_star, tc.lambda_star], dtype=float)
+    xc = np.clip(x, *clamp)
+    if np.any(xc != x):  # D_p*, D'* vanish like x_1 x_2 (Eq. 8.26): keep that factor past the clamp
+        scale = np.divide(x * (1.0 - x), xc * (1.0 - xc), out=np.ones_like(x), where=xc != x)
+        vals[2:4] *= scale
     if not np.all(np.isfinite(vals)):
         bad = COEFFICIENTS[int(np.argwhere(~np.isfinite(vals))[0, 0])]
         raise ParameterError(f"coefficient {bad} is not finite somewhere on x_1 in [0, 1] for this mixture")
     coefs = np.ascontiguousarray(CubicSpline(x, vals, axis=1, bc_type="not-a-knot").c.transpose(2, 0, 1))
-    return CoefficientTable(h=float(x[1] - x[0]), coefficients=coefs, x_1_grid=x, values=vals)
+    return CoefficientTable(h=float(x[1] - x[0]), coefficients=coefs, x_1_grid=x, values=vals,
+                            clamp=(float(clamp[0]), float(clamp[1])), valid_range=valid_range)
 
 
 def evaluate_table(table: CoefficientTable, x_1) -> np.ndarray:

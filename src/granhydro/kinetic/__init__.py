@@ -10,11 +10,12 @@ from .mixture import APPROXIMATIONS, DRIVINGS, Mixture, ParameterError
 from .relations import (EinsteinRatios, OnsagerCoefficients, bne_control_parameter, einstein_ratios,
                         onsager_coefficients, segregation_effect, thermal_diffusion_factor)
 from .transport import (DimensionalCoefficients, TransportCoefficients, TransportWarning, dimensional_coefficients,
-                        transport_coefficients)
+                        transport_coefficients, valid_composition_range)
 
 __all__ = [
     "APPROXIMATIONS", "DRIVINGS", "DimensionalCoefficients", "EinsteinRatios", "HomogeneousState", "Mixture",
     "OnsagerCoefficients", "ParameterError", "RootError", "TransportCoefficients", "TransportWarning",
     "bne_control_parameter", "dimensional_coefficients", "einstein_ratios", "homogeneous_state",
     "onsager_coefficients", "segregation_effect", "thermal_diffusion_factor", "transport_coefficients",
+    "valid_composition_range",
 ]

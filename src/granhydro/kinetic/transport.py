@@ -32,9 +32,10 @@ import numpy as np
 from . import first_sonine
 from .collision import DRIVING_CODES
 from .homogeneous import HomogeneousState, homogeneous_state
-from .mixture import Mixture
+from .mixture import Mixture, ParameterError
 
-__all__ = ["TransportCoefficients", "TransportWarning", "transport_coefficients", "DimensionalCoefficients",
+__all__ = ["TransportCoefficients", "TransportWarning", "transport_coefficients", "valid_composition_range",
+           "DimensionalCoefficients",
            "dimensional_coefficients"]
 
 HEAT_MARGIN_WARN = 0.2
@@ -190,6 +191,57 @@ def _finish(state: HomogeneousState, out, on_invalid: str) -> TransportCoefficie
             warnings.warn(_invalid_message(mix, near, f"is near its heat-flux singularity (margin < "
                                            f"{HEAT_MARGIN_WARN})"), TransportWarning, stacklevel=3)
     return tc
+
+
+def valid_composition_range(mixture: Mixture, driving: str = "free", approximation: str = "maxwellian",
+                            n_points: int = 2001, tol: float = 1e-10) -> tuple[float, float]:
+    """The closed interval [lo, hi] of mole fractions x_1 around ``mixture.x_1`` where the first
+    Sonine coefficients of this species pair are valid (every check of :func:`transport_coefficients`).
+
+    Composition matters because the breakdowns are composition dependent: e.g. a heavy minority
+    species in free cooling, where nu_D* - zeta* <= 0 (the denominator of Eq. (8.26)'s D_p*, D'*)
+    or the heat-flux frequency matrix loses its margin over zeta* (Eq. 8.27).  Scenes whose local
+    composition varies (the column, clusters) clamp their coefficient tables to this interval and
+    report when a profile leaves it.  The interval is located on a uniform grid of ``n_points``
+    values and its inner ends refined by bisection to ``tol``; an isolated valid point (a pure
+    species next to a breakdown, x_1 = 0 or 1) does not extend it.
+
+    Raises :class:`ParameterError` if the mixture is not scalar or its own x_1 is not valid.
+    """
+    if mixture.shape != ():
+        raise ParameterError("valid_composition_range needs a single mixture (scalar parameters)")
+    x0 = float(mixture.x_1)
+
+    def ok(x):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TransportWarning)
+            return transport_coefficients(mixture.with_x_1(np.asarray(x, dtype=float)), driving, approximation,
+                                          on_invalid="ignore").valid
+
+    if not bool(ok(x0)):
+        raise ParameterError(f"the first Sonine approximation breaks down at the mixture's own composition "
+                             f"x_1 = {x0:g} ({driving}, {approximation}; see granhydro transport)")
+    x = np.unique(np.concatenate([np.linspace(0.0, 1.0, n_points), [x0]]))
+    good = ok(x)
+    i0 = int(np.searchsorted(x, x0))
+    lo_i, hi_i = i0, i0
+    while lo_i > 0 and good[lo_i - 1]:
+        lo_i -= 1
+    while hi_i < x.size - 1 and good[hi_i + 1]:
+        hi_i += 1
+
+    def refine(a, b, good_at_a):  # bisection between a valid and an invalid x
+        while abs(b - a) > tol:
+            m = 0.5 * (a + b)
+            if bool(ok(m)) == good_at_a:
+                a = m
+            else:
+                b = m
+        return a if good_at_a else b
+
+    lo = 0.0 if lo_i == 0 else refine(x[lo_i], x[lo_i - 1], True)
+    hi = 1.0 if hi_i == x.size - 1 else refine(x[hi_i], x[hi_i + 1], True)
+    return float(min(lo, x0)), float(max(hi, x0))
 
 
 @dataclass(frozen=True)
