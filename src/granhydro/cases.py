@@ -99,8 +99,14 @@ def mixture_from_section(sec: dict) -> Mixture:
                                   alpha_11=a[0], alpha_22=a[1], alpha_12=a[2])
         return Mixture.create(dim=sec.get("dim", 3), mass_ratio=sec.get("mass_ratio", 1.0),
                               size_ratio=sec.get("size_ratio", 1.0), alpha=alpha, x_1=sec.get("x1", 0.5))
-    except ParameterError as exc:
+    except ParameterError as exc:  # name the key as the case file spells it
         msg = str(exc).replace("x_1", "x1")
+        names = ({"alpha_11": "alpha[0]", "alpha_22": "alpha[1]", "alpha_12": "alpha[2]"} if isinstance(alpha, list)
+                 else {"alpha_11": "alpha", "alpha_22": "alpha", "alpha_12": "alpha"})
+        for old, new in names.items():
+            if msg.startswith(old):
+                msg = new + msg[len(old):]
+                break
         raise CaseError(f"mixture.{msg}") from None
 
 
