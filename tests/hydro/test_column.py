@@ -158,3 +158,33 @@ def test_free_column_sized_by_cooling_number_and_flagged_past_a_breakdown():
     comp = s["composition"]
     assert not comp["within"] and comp["x1_profile_range"][0] < comp["x1_valid_range"][0] and "breakdown" in comp["message"]
     assert max(s["species_totals_drift"]["n1"], s["species_totals_drift"]["n2"]) < 1e-12
+
+
+def _column_pde(N=16):
+    from granhydro.hydro import _pde_compat as compat
+    from granhydro.hydro.column import ColumnPDE, initial_state
+
+    cp = column_parameters(ColumnSetup(Mixture(3, 4.0, 1.5, 0.7, 0.7, 0.7, 0.3), "stochastic", 5.0, 1.0, "fixed", 0.5), N)
+    state = compat.state_collection(compat.bounded_grid_1d(1.0, N), initial_state(cp), ("n1", "n2", "G", "T"))
+    return compat, ColumnPDE(cp), state
+
+
+def test_scipy_solver_polls_stop_requests_inside_solve_ivp():
+    """A stop request (SIGTERM/Ctrl-C) is seen at the next RHS call, not only at the next tracker time."""
+    from granhydro.hydro import runs
+
+    compat, eq, state = _column_pde()
+    y0 = np.array(state.data)
+    flag = runs.StopRequest()
+    flag.signum = 15
+    final, info = compat.solve(eq, state, 1e6, solver="scipy", dt=None, trackers=[], method="BDF", stop=flag)
+    assert compat.was_interrupted(info)
+    assert np.array_equal(np.asarray(final.data), y0)  # stopped before the first step
+
+
+def test_scipy_solver_reports_a_collapsed_step():
+    compat, eq, state = _column_pde()
+    with pytest.raises(compat.StalledSolver, match="time step collapsed"):
+        eq.solve(state, t_range=(0.0, 10.0), dt=None, tracker=[], backend="numba", solver=compat.GuardedScipySolver,
+                 window=3, stall_fraction=10.0, method="BDF")
+    assert issubclass(compat.StalledSolver, compat.SolverFailure)

@@ -42,6 +42,7 @@ from ._kernels import rhs_hcs_1d, rk4_steps
 
 __all__ = ["PDEBase", "PDE_VERSION", "FinishedSimulation", "SolverBase", "SharedKernelRK4", "periodic_grid_1d", "periodic_grid_2d", "bounded_grid_1d",
            "state_collection", "file_storage", "callback_tracker", "progress_tracker", "solve", "trampoline",
+           "GuardedScipySolver", "StalledSolver",
            "trampoline_2d", "trampoline_kernel"]
 
 PDEBase = pde.PDEBase
@@ -183,9 +184,80 @@ class SharedKernelRK4(SolverBase):
         return stepper
 
 
+class StalledSolver(SolverFailure[0]):
+    """scipy's step size collapsed: time stopped advancing between tracker times."""
+
+
+class GuardedScipySolver(pde.solvers.ScipySolver):
+    """py-pde's ``scipy`` solver (scipy.integrate.solve_ivp) with two guards in its RHS wrapper.
+
+    solve_ivp runs from one tracker time to the next without returning, so py-pde's trackers
+    (including :func:`granhydro.hydro.runs.interrupt_tracker`) cannot see a stop request or a
+    collapsing step size until that interval is crossed -- a stiff blow-up could crawl for hours
+    and ignore SIGTERM (measured: a free column with m1/m2 = 100 at t ~ 0).  Here every RHS call
+    (a) raises KeyboardInterrupt once ``stop`` is set (the controller then ends the run as
+    interrupted, state at the last tracker time), and (b) every ``window`` calls checks that t
+    advanced by at least ``stall_fraction`` of the interval; if not it raises
+    :class:`StalledSolver` naming t.  Same call convention and info as py-pde's ScipySolver.
+    """
+
+    name = "granhydro-scipy"
+
+    def __init__(self, pde, backend: str = "auto", *, stop=None, window: int = 5000, stall_fraction: float = 1e-6,
+                 **kwargs):
+        super().__init__(pde, backend=backend, **kwargs)
+        self._stop, self._window, self._stall = stop, int(window), float(stall_fraction)
+
+    def make_stepper(self, state, dt=None):
+        from scipy import integrate
+
+        shape = state.data.shape
+        self.info.update(dt=dt, steps=0, stochastic=False)
+        self._select_backend(state)
+        rhs = self.backend.make_pde_rhs(self.pde, state)
+        stop, window, stall = self._stop, self._window, self._stall
+        span = [1.0]
+        mark = {"calls": 0, "t": -np.inf}
+
+        def rhs_helper(t, y_flat):
+            if stop:
+                raise KeyboardInterrupt(f"signal {stop.signum}")
+            mark["calls"] += 1
+            if mark["calls"] % window == 0:
+                if t - mark["t"] < stall * span[0]:
+                    raise StalledSolver(f"time step collapsed at t = {t:.6g}: t advanced {t - mark['t']:.3g} "
+                                        f"in the last {window} RHS evaluations")
+                mark["t"] = t
+            out = np.broadcast_to(rhs(y_flat.reshape(shape), t), shape).ravel()
+            if np.any(np.isnan(out)):
+                raise RuntimeError(f"Encountered Not-A-Number (NaN) in evolution at t = {t:.6g}")
+            return out
+
+        def stepper(st, t_start, t_end):
+            if dt is not None:
+                self.solver_params["first_step"] = min(t_end - t_start, dt)
+            span[0] = max(t_end - t_start, 1e-300)
+            mark["t"] = t_start
+            sol = integrate.solve_ivp(rhs_helper, t_span=(t_start, t_end), y0=np.ravel(st.data), t_eval=[t_end],
+                                      **self.solver_params)
+            if not sol.success:
+                raise SolverFailure[0](sol.message)
+            self.info["steps"] += sol.nfev
+            st.data[:] = sol.y.reshape(shape)
+            return sol.t[0]
+
+        return stepper
+
+
 def solve(eq, state, t_end: float, *, solver: str, dt: float | None, trackers: list, t_start: float = 0.0,
-          **kwargs):
-    """eq.solve over (t_start, t_end) with the numba backend; returns (final_state, info)."""
+          stop=None, **kwargs):
+    """eq.solve over (t_start, t_end) with the numba backend; returns (final_state, info).
+
+    ``solver="scipy"`` runs :class:`GuardedScipySolver` (``stop``: the flag of
+    :func:`granhydro.hydro.runs.interrupt_guard`, polled inside solve_ivp)."""
     solver_obj = SharedKernelRK4 if solver == SharedKernelRK4.name else solver
+    if solver == "scipy":
+        solver_obj = GuardedScipySolver
+        kwargs["stop"] = stop
     return eq.solve(state, t_range=(float(t_start), float(t_end)), dt=dt, tracker=trackers, backend="numba",
                     solver=solver_obj, ret_info=True, **kwargs)

@@ -281,7 +281,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
                                            t_start=t_start, **spec)
             else:
                 final, info = compat.solve(eq, state, t_end, solver=solver, dt=dt if solver != "scipy" else None,
-                                           trackers=trackers, t_start=t_start, **kwargs)
+                                           trackers=trackers, t_start=t_start, stop=stop, **kwargs)
     except runs.BlowUp as exc:
         status, message, final, info = "blow_up", str(exc), state, dict(getattr(eq, "diagnostics", {}))
     except compat.SolverFailure as exc:

@@ -189,7 +189,7 @@ def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: f
     extra = {"jac": jac} if jacobian == "coloured" else {"jac_sparsity": jacobian_sparsity(N)}
     with runs.interrupt_guard() as stop:
         trackers.append(runs.interrupt_tracker(stop, check_interval))
-        final, sinfo = compat.solve(eq, state, t_max, solver="scipy", dt=None, trackers=trackers, method=method,
+        final, sinfo = compat.solve(eq, state, t_max, solver="scipy", dt=None, trackers=trackers, method=method, stop=stop,
                                     rtol=rtol, atol=atol, t_start=t_start, **extra)
     wall = time.perf_counter() - t0
     if compat.was_interrupted(sinfo):
@@ -266,6 +266,15 @@ def _jsonable(x):
     return x
 
 
+def _scale_heights(setup: ColumnSetup) -> float:
+    """X g~ / min(1, T_top): H over the isothermal scale height T/(X g) of the mean molar mass
+    X = x_1 m_1 + x_2 m_2 at the colder wall (units of column.steady)."""
+    x1 = float(setup.mixture.x_1)
+    X = x1 * float(setup.mixture.mass_ratio) + (1.0 - x1)
+    t_cold = min(1.0, setup.temperature_ratio) if setup.top == "fixed" else 1.0
+    return X * setup.gravity / t_cold
+
+
 def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
                resume: runs.ResumePoint | None = None) -> ColumnRun:
     """The ``column`` scene: integrate to steady state, compare with the BVP, judge the segregation.
@@ -296,11 +305,16 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
             runs.finish_record(out, case, "interrupted", message)
         raise runs.Interrupted(message) from None
     except (runs.BlowUp, FloatingPointError, *compat.SolverFailure, RuntimeError) as exc:  # RuntimeError: py-pde NaN check
-        hint = ("; a steady free-cooling column exists only while conduction carries the bulk cooling: lower the "
-                "cooling number P = (d/2) zeta* K^2/lambda* (here "
-                f"{cooling_number(setup.mixture, setup.particles_per_area, setup.approximation):.3g}; "
-                "scene.particles_per_area = 0 sizes the column by scene.cooling_number)"
-                if setup.driving == "free" else "")
+        hint = ""
+        heights = _scale_heights(setup)
+        if heights > 10.0:
+            hint = (f"; the column spans {heights:.3g} isothermal scale heights of the mean molar mass (density "
+                    f"contrast ~ e^{heights:.0f}, a nearly empty, collisionless top): lower scene.gravity")
+        elif setup.driving == "free":
+            hint = ("; a steady free-cooling column exists only while conduction carries the bulk cooling: lower the "
+                    "cooling number P = (d/2) zeta* K^2/lambda* (here "
+                    f"{cooling_number(setup.mixture, setup.particles_per_area, setup.approximation):.3g}; "
+                    "scene.particles_per_area = 0 sizes the column by scene.cooling_number)")
         message = f"column run failed: {str(exc).splitlines()[0]}{hint}"
         if out is not None:
             runs.write_json_atomic(out / "summary.json", {"scene": "column", "status": "failed", "message": message,
