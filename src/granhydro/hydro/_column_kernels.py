@@ -15,7 +15,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._kernels import _locate, _spline
+from ._kernels import _locate, _spline, face_coefficients
 
 __all__ = ["rhs_column"]
 
@@ -25,13 +25,7 @@ _ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)
 @nb.njit(cache=True)
 def _wall_q(coefs, h, n_int, x1w, Tw, Tc, inward, dz, K, m1, g):  # pragma: no cover - compiled
     x1w = min(max(x1w, 0.0), 1.0)
-    j, t = _locate(x1w, h, n_int)
-    D = _spline(coefs, _D, j, t)
-    Dp = _spline(coefs, _DP, j, t)
-    Dq = _spline(coefs, _DQ, j, t)
-    Dd = _spline(coefs, _DD, j, t)
-    L = _spline(coefs, _L, j, t)
-    lam = _spline(coefs, _LAM, j, t)
+    D, Dp, Dq, _, Dd, L, lam = face_coefficients(coefs, h, n_int, x1w)
     Xw = x1w * m1 + (1.0 - x1w)
     dT = inward * (Tc - Tw) / (0.5 * dz)
     v0 = math.sqrt(2.0 * Tw * (m1 + 1.0) / m1)

@@ -38,6 +38,16 @@ def _spline(coefs, c, j, t):
     return ((coefs[c, 0, j] * t + coefs[c, 1, j]) * t + coefs[c, 2, j]) * t + coefs[c, 3, j]
 
 
+@nb.njit(cache=True, inline="always")
+def face_coefficients(coefs, h, n_int, x1):  # pragma: no cover - compiled
+    """(D*, D_p*, D'*, eta*, D''*, L*, lambda*) at mole fraction x1 from the spline table (rows of
+    granhydro.hydro.tables.COEFFICIENTS; Eqs. 8.18, 8.26, 8.27), shared by the 1D, 2D and column kernels."""
+    j, t = _locate(x1, h, n_int)
+    return (_spline(coefs, _D, j, t), _spline(coefs, _DP, j, t), _spline(coefs, _DQ, j, t),
+            _spline(coefs, _ETA, j, t), _spline(coefs, _DD, j, t), _spline(coefs, _L, j, t),
+            _spline(coefs, _LAM, j, t))
+
+
 @nb.njit(cache=True)
 def rhs_hcs_1d(y, params, coefs):  # pragma: no cover - compiled
     """d y/d tau for the scaled equations (module docstring of equations.py); returns a new array."""
@@ -85,14 +95,8 @@ def _rhs_into(y, params, coefs, out, work):  # pragma: no cover - compiled
         nf_ = n1f + n2f
         Xf = (m1 * n1f + m2 * n2f) / nf_
         sT = math.sqrt(Tf)
-        jj, t = _locate(n1f / nf_, h, n_int)
-        D = _spline(coefs, _D, jj, t)
-        Dp = _spline(coefs, _DP, jj, t)
-        Dq = _spline(coefs, _DQ, jj, t)
-        eta = _spline(coefs, _ETA, jj, t) * Xf * sT
-        Dd = _spline(coefs, _DD, jj, t)
-        L = _spline(coefs, _L, jj, t)
-        lam = _spline(coefs, _LAM, jj, t)
+        D, Dp, Dq, eta, Dd, L, lam = face_coefficients(coefs, h, n_int, n1f / nf_)
+        eta = eta * Xf * sT
         gx1 = (x1[g] - x1[f]) / dx
         pf = nf_ * Tf
         glnp = (y[0, g] + y[1, g]) * y[iT, g] - (y[0, f] + y[1, f]) * y[iT, f]

@@ -14,7 +14,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._kernels import _locate, _spline
+from ._kernels import _locate, _spline, face_coefficients
 
 __all__ = ["rhs_hcs_2d", "rk4_steps_2d"]
 
@@ -77,14 +77,8 @@ def rhs_hcs_2d(y, params, coefs):  # pragma: no cover - compiled
                 Xf = (m1 * n1f + m2 * n2f) / nf
                 sT = math.sqrt(Tf)
                 pf = nf * Tf
-                jj, t = _locate(n1f / nf, h, n_int)
-                D = _spline(coefs, _D, jj, t)
-                Dp = _spline(coefs, _DP, jj, t)
-                Dq = _spline(coefs, _DQ, jj, t)
-                eta = _spline(coefs, _ETA, jj, t) * Xf * sT
-                Dd = _spline(coefs, _DD, jj, t)
-                L = _spline(coefs, _L, jj, t)
-                lam = _spline(coefs, _LAM, jj, t)
+                D, Dp, Dq, eta, Dd, L, lam = face_coefficients(coefs, h, n_int, n1f / nf)
+                eta = eta * Xf * sT
                 gx1 = (x1[i2, j2] - x1[i, j]) / hh
                 glnp = (p[i2, j2] - p[i, j]) / (hh * pf)
                 gT = (y[4, i2, j2] - y[4, i, j]) / hh
