@@ -271,14 +271,17 @@ def _run_column(data: dict, row: StressRow) -> None:
     s = res.summary
     st, seg = s["steady_state"], s["segregation"]
     row.wall_time_s = s["wall_time_s"]["time_dependent"]
-    row.steps = st.get("steps") or st.get("nfev")
+    row.steps = s["solver"].get("rhs_evaluations")  # RHS calls of solve_ivp (BDF/Radau steps are not reported)
     row.error = s.get("route_difference_max")
     row.reference = "steady profiles of the BVP route (granhydro.column.steady)"
     row.metrics = {"steady_reached": st["reached"], "t_steady": st["t"], "x1_bottom": seg["x1_bottom"],
                    "x1_top": seg["x1_top"], "effect": seg["effect"], "theory_effect": seg["theory_effect"],
-                   "bvp_wall_time_s": s["wall_time_s"].get("bvp")}
+                   "bvp_wall_time_s": s["wall_time_s"].get("bvp"), "composition_within": s["composition"]["within"],
+                   "knudsen": s["knudsen"]["knudsen"]}
     row.message = (f"steady {'reached' if st['reached'] else 'NOT reached'} at t = {st['t']:.4g}; x1 bottom "
                    f"{seg['x1_bottom']:.4g}, top {seg['x1_top']:.4g}: {seg['effect']} (theory {seg['theory_effect']})")
+    if not s["composition"]["within"]:
+        row.message += "; profile leaves the valid first-Sonine composition range (flagged)"
     if not st["reached"]:
         row.outcome = "failed"
 
