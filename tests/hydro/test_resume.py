@@ -145,3 +145,35 @@ def test_column_interrupt_then_resume(tmp_path, root):
     assert res.summary["status"] == "ok" and res.summary["steady_state"]["reached"]
     for k in ("n1", "n2", "T"):
         np.testing.assert_allclose(res.profiles[k], ref.profiles[k], rtol=1e-6, atol=1e-9)
+
+
+@pytest.mark.slow
+def test_sigterm_during_a_long_scipy_interval_stops_at_once(tmp_path, root):
+    """The column's BDF runs inside one solve_ivp call between tracker times; SIGTERM must still end the
+    run within a second or two (the stop flag is polled in the RHS), and resuming reproduces the
+    uninterrupted fields to round-off."""
+    sets = ["--set", "scene.n_cells=1024", "output.figures=false", "run.steady_tol=1e-200", "run.t_max=3000"]
+    base = [sys.executable, "-m", "granhydro.cli", "run", str(root / "cases/column_driven.toml")]
+    out, ref = tmp_path / "int", tmp_path / "ref"
+    proc = subprocess.Popen([*base, "--out", str(out), *sets], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        time.sleep(0.3)
+        try:
+            with h5py.File(out / "fields.h5", "r") as f:
+                if f["times"].shape[0] >= 3:
+                    break
+        except (OSError, KeyError):
+            pass
+    t_sig = time.time()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "resume" in err and time.time() - t_sig < 5.0
+    assert subprocess.run([sys.executable, "-m", "granhydro.cli", "run", "--resume", str(out)],
+                          capture_output=True, timeout=600).returncode == 0
+    assert subprocess.run([*base, "--out", str(ref), *sets], capture_output=True, timeout=600).returncode == 0
+    with h5py.File(out / "fields.h5", "r") as fa, h5py.File(ref / "fields.h5", "r") as fb:
+        a, b = fa["data"][-1], fb["data"][-1]
+        assert fa["times"][-1] == fb["times"][-1]
+    for row in (0, 1, 3):  # n1, n2, T (G ~ 1e-18 at steady state)
+        assert np.max(np.abs(a[row] - b[row])) < 1e-10 * np.max(np.abs(b[row]))
