@@ -77,3 +77,12 @@ def test_cooling_number_sizing_gives_a_steady_column_where_fixed_N_has_none():
     N = particles_for_cooling_number(m, 8.0)
     sol = solve_column(m, driving="free", particles_per_area=N, gravity=0.5, temperature_ratio=0.5)
     assert sol.diagnostics.composition["within"] and sol.diagnostics.species_totals_error < 1e-6
+
+
+def test_cooling_number_sizing_is_capped_towards_the_elastic_limit():
+    from granhydro.column.steady import AUTO_DEPTH_MAX
+
+    for alpha in (1.0, 0.99999):
+        m = Mixture(3, 4.0, 1.5, alpha, alpha, alpha, 0.3)
+        N = particles_for_cooling_number(m, 8.0)
+        assert np.isfinite(N) and N * 1.25**2 <= AUTO_DEPTH_MAX + 1e-9

@@ -162,6 +162,7 @@ def coefficient_table(mixture: Mixture, driving: str = "stochastic", approximati
 
 
 DEFAULT_COOLING_NUMBER = 8.0
+AUTO_DEPTH_MAX = 50.0  # mean free paths: cap of the cooling-number sizing (nearly elastic mixtures)
 
 
 def cooling_number(mixture: Mixture, particles_per_area: float, approximation: str = "maxwellian") -> float:
@@ -179,12 +180,15 @@ def particles_for_cooling_number(mixture: Mixture, number: float = DEFAULT_COOLI
     ``number`` (inverse of :func:`cooling_number`): K = sqrt(2 P lambda*/(d zeta*)), N = K/sigma_12^(d-1).
 
     Sizing by P rather than by N keeps one case file valid across mixtures: at fixed N, strongly
-    inelastic or large-sigma_12 mixtures have no steady free-cooling column at all."""
+    inelastic or large-sigma_12 mixtures have no steady free-cooling column at all.  K is capped at
+    ``AUTO_DEPTH_MAX`` mean free paths: towards the elastic limit zeta* -> 0 and no depth reaches P
+    (alpha = 1: every N gives P = 0)."""
     if not number > 0:
         raise ParameterError(f"cooling_number must be > 0, got {number!r}")
     tc = transport_coefficients(mixture, "free", approximation, on_invalid="raise")
-    K = math.sqrt(2.0 * number * float(tc.lambda_star) / (mixture.dim * float(tc.state.zeta_star)))
-    return K / (0.5 * (1.0 + float(mixture.size_ratio))) ** (mixture.dim - 1)
+    zeta = float(tc.state.zeta_star)
+    K = AUTO_DEPTH_MAX if zeta <= 0.0 else math.sqrt(2.0 * number * float(tc.lambda_star) / (mixture.dim * zeta))
+    return min(K, AUTO_DEPTH_MAX) / (0.5 * (1.0 + float(mixture.size_ratio))) ** (mixture.dim - 1)
 
 
 def clamp_range(valid: tuple, x_ref: float, margin: float = BREAKDOWN_MARGIN) -> tuple[float, float]:
