@@ -212,6 +212,8 @@ def test_bad_overrides(root, tmp_path, capsys, override, needle):
     (["scene.particles_per_area=0", "scene.driving='stochastic'"], "needs scene.driving = 'free'"),
     (["scene.cooling_number=0"], "scene.cooling_number must be > 0"),
     (["scene.cooling_numbr=4"], "did you mean 'cooling_number'"),
+    (["mixture.x1=0.0"], "mixture.x1 (the column mean) must lie in (0, 1)"),
+    (["mixture.x1=1"], "mixture.x1 (the column mean) must lie in (0, 1)"),
 ])
 def test_bad_column_sizing(root, tmp_path, capsys, overrides, needle):
     refused(run_set(root, tmp_path, "column_free.toml", overrides), capsys, needle)
