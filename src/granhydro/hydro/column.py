@@ -405,10 +405,10 @@ def _write(out: pathlib.Path, prof, sr, summary, verdict, sol, figures: bool) ->
             w.writerow([f"{v:.12g}" for v in row])
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     if figures:
-        _figures(out, prof, sr, verdict, sol)
+        _figures(out, prof, sr, verdict, sol, summary["composition"])
 
 
-def _figures(out, prof, sr, verdict, sol) -> None:
+def _figures(out, prof, sr, verdict, sol, comp: dict) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -431,6 +431,12 @@ def _figures(out, prof, sr, verdict, sol) -> None:
     if sol is not None:
         ax.plot(sol.x1, sol.z, "-", lw=1, label="x1 (BVP)")
     ax.axvline(verdict.x1_mean, color="k", ls="--", lw=1, label=f"column mean {verdict.x1_mean:.4g}")
+    lo, hi = comp["x1_valid_range"]
+    lim = ax.get_xlim()
+    for a, b in ((min(lim[0], 0.0), lo), (hi, max(lim[1], 1.0))):  # where the first Sonine theory fails
+        if b > a and b > lim[0] and a < lim[1]:
+            ax.axvspan(a, b, color="r", alpha=0.12, lw=0, label="first Sonine invalid" if a < lo else None)
+    ax.set_xlim(lim)
     ax.set_xlabel("x1")
     ax.set_ylabel("z / H")
     ax.set_title(f"{verdict.effect}: species {verdict.enriched_at_top} at top; theory {verdict.theory_effect}",
