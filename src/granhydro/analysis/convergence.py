@@ -34,8 +34,6 @@ whole run: tables, setup, stepping) and ``compile_time_s`` are its own.
 from __future__ import annotations
 
 import copy
-import csv
-import json
 import logging
 import math
 import pathlib
@@ -46,6 +44,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from ..cases import CaseError, validate
+from ._io import write_json_and_csv
 
 __all__ = ["EXPECTED_ORDER", "RunOutcome", "SceneRunner", "RUNNERS", "register_runner", "get_runner",
            "ConvergenceStudy", "check_ladder", "convergence", "observed_order", "write_study", "plot_study", "table_text"]
@@ -395,14 +394,7 @@ def table_text(study: ConvergenceStudy) -> str:
 
 
 def write_study(study: ConvergenceStudy, out_dir) -> dict[str, pathlib.Path]:
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {"json": out / "convergence.json", "csv": out / "convergence.csv", "png": out / "convergence.png"}
-    paths["json"].write_text(json.dumps(study.as_dict(), indent=2))
-    with paths["csv"].open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=CSV_COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(study.rows)
+    paths = write_json_and_csv(out_dir, "convergence", study.as_dict(), study.rows, CSV_COLUMNS)
     plot_study(study, paths["png"])
     return paths
 

@@ -27,8 +27,6 @@ exactly at k_c, e.g. n = 2 in the bundled cases with k_over_kc = 0.5) the relati
 from __future__ import annotations
 
 import copy
-import csv
-import json
 import logging
 import math
 import pathlib
@@ -41,6 +39,7 @@ import numpy as np
 from ..cases import CaseError, mixture_from_section, validate
 from ..kinetic import TransportWarning, transport_coefficients
 from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
+from ._io import write_json_and_csv
 
 __all__ = ["MIN_CELLS_PER_WAVELENGTH", "GrowthSweep", "check_sweep", "sweep", "parse_branch", "write_sweep", "plot_sweep",
            "CSV_COLUMNS"]
@@ -226,14 +225,7 @@ def sweep(case, k_indices, branch=None, *, max_efolds=MAX_EFOLDS,
 
 def write_sweep(result: GrowthSweep, out_dir) -> dict[str, pathlib.Path]:
     """growth.json, growth.csv and growth.png in ``out_dir``; returns the paths."""
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {"json": out / "growth.json", "csv": out / "growth.csv", "png": out / "growth.png"}
-    paths["json"].write_text(json.dumps(result.as_dict(), indent=2))
-    with paths["csv"].open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=CSV_COLUMNS)
-        w.writeheader()
-        w.writerows(result.records)
+    paths = write_json_and_csv(out_dir, "growth", result.as_dict(), result.records, CSV_COLUMNS)
     plot_sweep(result, paths["png"])
     return paths
 
