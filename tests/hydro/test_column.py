@@ -188,3 +188,14 @@ def test_scipy_solver_reports_a_collapsed_step():
         eq.solve(state, t_range=(0.0, 10.0), dt=None, tracker=[], backend="numba", solver=compat.GuardedScipySolver,
                  window=3, stall_fraction=10.0, method="BDF")
     assert issubclass(compat.StalledSolver, compat.SolverFailure)
+
+
+def test_scipy_stall_guard_does_not_fire_on_healthy_runs_with_many_tracker_intervals():
+    """Each tracker interval is its own solve_ivp call; the guard must judge progress inside one interval
+    (the stress suite caught a false 'time step collapsed' when the call count ran across intervals)."""
+    pde = pytest.importorskip("pde")
+    compat, eq, state = _column_pde()
+    tracker = pde.CallbackTracker(lambda s, t: None, interrupts=0.01)
+    final = eq.solve(state, t_range=(0.0, 20.0), dt=None, tracker=[tracker], backend="numba",
+                     solver=compat.GuardedScipySolver, window=200, stall_fraction=1e-6, method="BDF")
+    assert np.all(np.isfinite(final.data))

@@ -237,7 +237,7 @@ class GuardedScipySolver(pde.solvers.ScipySolver):
             if dt is not None:
                 self.solver_params["first_step"] = min(t_end - t_start, dt)
             span[0] = max(t_end - t_start, 1e-300)
-            mark["t"] = t_start
+            mark["t"], mark["calls"] = t_start, 0  # a full window of calls inside this interval before judging
             sol = integrate.solve_ivp(rhs_helper, t_span=(t_start, t_end), y0=np.ravel(st.data), t_eval=[t_end],
                                       **self.solver_params)
             if not sol.success:
