@@ -62,7 +62,7 @@ def test_second_mixture_reuses_the_compiled_kernel():
     _kernels.rk4_steps(np.ones((5, 70)), bp2.params, bp2.table.coefficients, 1e-3, 1)
     second = time.perf_counter() - t0
     assert len(_kernels.rk4_steps.signatures) == n_sig
-    assert second < 0.05, (first, second)
+    assert second < 2.0, (first, second)  # a recompilation takes ~10 s; generous for a loaded CI machine
 
 
 def test_cli_runs_bundled_case_with_overrides(root, tmp_path, capsys):
