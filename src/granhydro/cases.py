@@ -180,9 +180,6 @@ def _validate_hydro(data: dict) -> None:
     _require(sc["driving"] == "free", f"scene.driving must be 'free' for the HCS (Sec. 8), got {sc['driving']!r}")
     n_max = MAX_CELLS[sc["kind"]]
     _require(8 <= sc.get("n_cells", 128) <= n_max, f"scene.n_cells must lie in [8, {n_max}], got {sc.get('n_cells')}")
-    x1 = data["mixture"].get("x1", 0.5)
-    _require(0 < x1 < 1, f"mixture.x1 must lie in (0, 1) for the hydrodynamic scenes (rho = delta x1/x1, "
-             f"Eq. 8.15; a pure species is a one-component gas), got {x1:g}")
     _require(sc.get("length", 0.0) == 0 or 1e-3 <= sc["length"] <= 1e9,
              f"scene.length must be 0 (auto) or lie in [1e-3, 1e9] mean free paths, got {sc.get('length')}")
     _require(sc.get("k_over_kc", 0.5) > 0, f"scene.k_over_kc must be > 0, got {sc.get('k_over_kc')}")

@@ -91,3 +91,23 @@ def test_case_validation_names_the_key(root, override, word):
 def test_bundled_cases_reach_1e_4(root, name, tmp_path):
     case = load_case(root / "cases" / f"{name}.toml")
     assert run_box_1d(case.data, tmp_path).summary["growth"][0]["relative_error"] < 1e-4
+
+
+@pytest.mark.parametrize("x1", [0.0, 1.0])
+@pytest.mark.parametrize("mode", ["transverse", "longitudinal"])
+def test_pure_species_box_is_the_one_component_gas(mode, x1):
+    """x1 = 0 or 1 exactly: the box runs the one-component gas (the absent species stays at round-off,
+    no division by x1), its growth matches the theory, and the theory is the x1 -> 0/1 limit."""
+    mix = {**FIG7, "x1": x1}
+    res = run_box_1d(_case(mode, mixture=mix))
+    g = res.summary["growth"][0]
+    assert g["relative_error"] < 1e-3 and g["relative_error_grid"] < 1e-6
+    c = res.summary["conservation"]
+    assert c["n1_max_relative_drift"] < 1e-13 and c["n2_max_relative_drift"] < 1e-13
+    near = run_box_1d(_case(mode, mixture={**FIG7, "x1": 1e-7 if x1 == 0.0 else 1.0 - 1e-7}))
+    assert g["theory"] == pytest.approx(near.summary["growth"][0]["theory"], rel=1e-5)
+
+
+def test_pure_species_refuses_the_concentration_branch():
+    with pytest.raises(ValueError, match="concentration"):
+        run_box_1d(_case("longitudinal", mixture={**FIG7, "x1": 0.0}, branch=1))

@@ -178,8 +178,6 @@ def test_elastic_has_no_unstable_band():
 def test_bad_input():
     with pytest.raises(ParameterError, match="driving"):
         critical_wavenumbers(transport_coefficients(Mixture.create(**FIG7), driving="gaussian"))
-    with pytest.raises(ParameterError, match="x_1"):
-        longitudinal_modes(_tc(dict(FIG7, x_1=0.0)), 0.5)
     with pytest.raises(ParameterError, match="branch"):
         eigenmode(_tc(FIG7), 0.5, 4)
 
@@ -263,3 +261,20 @@ def test_matrices_against_finite_difference_linearisation(kw, k):
     np.testing.assert_allclose(Mfd[:4, :4], M, atol=1e-8 * np.abs(M).max())  # observed: 2e-11 .. 2e-10
     assert Mfd[4, 4] == pytest.approx(float(transverse_mode(tc, k)), abs=1e-8)
     assert np.max(np.abs(Mfd[4, :4])) < 1e-8 and np.max(np.abs(Mfd[:4, 4])) < 1e-8  # transverse decouples
+
+
+@pytest.mark.parametrize("x1,near", [(0.0, 1e-8), (1.0, 1.0 - 1e-8)])
+def test_pure_species_dispersion_is_the_limit(x1, near):
+    """Eqs. (8.23)-(8.25) at x1 = 0 or 1 exactly (the rho column uses the tracer-limit D_p*/x1, D'*/x1):
+    the four modes equal those at x1 -> 0/1, and one of them is tracer diffusion, s = -D* k^2."""
+    from granhydro.kinetic import Mixture, transport_coefficients
+    from granhydro.linear import longitudinal_modes
+
+    k = np.array([0.1, 0.4, 0.9])
+    a = transport_coefficients(Mixture(3, 4.0, 1.5, 0.9, 0.8, 0.85, x1), "free")
+    b = transport_coefficients(Mixture(3, 4.0, 1.5, 0.9, 0.8, 0.85, near), "free")
+    sa, sb = longitudinal_modes(a, k).eigenvalues, longitudinal_modes(b, k).eigenvalues
+    assert np.all(np.isfinite(sa))
+    assert np.allclose(sa, sb, rtol=1e-6, atol=1e-8)
+    tracer = -float(a.D_star) * k**2
+    assert np.all(np.min(np.abs(sa - tracer[:, None]), axis=1) < 1e-10)

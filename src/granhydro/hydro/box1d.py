@@ -68,7 +68,10 @@ def linear_variables(y: np.ndarray, m1: float, m2: float, x_1H: float) -> np.nda
     """(rho, theta, Pi, w_x[, w_y]) of Eq. (8.15) from a state y = (n1, n2, gx[, gy], T)."""
     n = y[0] + y[1]
     rho_m = m1 * y[0] + m2 * y[1]
-    out = [y[0] / n / x_1H - 1.0, y[-1] - 1.0, n * y[-1] - 1.0, y[2] / rho_m]
+    # x_1H = 0 (pure species 2): n_1 = 0 and rho is undefined; the one-component modes' left
+    # eigenvectors have no rho component there, so 0 loses nothing (see pure_composition_check)
+    rho = y[0] / n / x_1H - 1.0 if x_1H > 0.0 else np.zeros_like(n)
+    out = [rho, y[-1] - 1.0, n * y[-1] - 1.0, y[2] / rho_m]
     if y.shape[0] == 5:
         out.append(y[3] / rho_m)
     return np.array(out)
@@ -131,12 +134,27 @@ def _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation=None
         rho, theta, Pi, wx, wy = np.asarray(perturbation(s), dtype=float)
     else:
         rho, theta, Pi, wx, wy = (amp * rng.standard_normal(N) for _ in range(5))
+    if x1H in (0.0, 1.0):  # a pure species: no composition perturbation exists (x_1 stays 0 or 1)
+        rho = np.zeros(N)
     x1, T = x1H * (1.0 + rho), 1.0 + theta
     n = (1.0 + Pi) / T
     n1, n2 = x1 * n, (1.0 - x1) * n
     r = m1 * n1 + m2 * n2
     rows = [n1, n2, r * wx] + ([r * wy] if transverse else []) + [T]
     return np.array(rows)
+
+
+def _survives_pure_gas(M_h: np.ndarray, s: complex, vec: np.ndarray) -> bool:
+    """At x_1 = 0 or 1 the seeded state has no composition perturbation (rho := 0); True if the mode's
+    vector with rho removed is still an eigenvector of M_h at s (the one-component modes), False for
+    the concentration (tracer diffusion) mode, which a pure gas cannot carry."""
+    v = np.array(vec, dtype=complex)
+    v[0] = 0.0
+    nv = np.linalg.norm(v)
+    scale = np.max(np.abs(M_h)) + abs(s) + 1e-300
+    # rows 1: only -- the rho row is the undefined composition of an absent species 1 at x_1 = 0 (and
+    # decoupled at x_1 = 1); theta, Pi, w must evolve as the mode
+    return bool(nv > 1e-6 and np.linalg.norm((M_h @ v - s * v)[1:]) < 1e-8 * scale * nv)
 
 
 def _stable_dt(mats, L: float, N: int, dx: float, eta: float, cfl: float) -> float:
@@ -176,13 +194,18 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     branch = int(init.get("branch", 0))
     vec, left, records = None, None, []
     if mode == "longitudinal":
-        w_h, V = np.linalg.eig(discrete_matrices(mats, k, dx))
+        M_h = discrete_matrices(mats, k, dx)
+        w_h, V = np.linalg.eig(M_h)
         s_exact = complex(longitudinal_modes(tc, k).eigenvalues[branch])
         j = int(np.argmin(np.abs(w_h - s_exact)))  # the grid branch continuing branch `branch`
         vec = V[:, j] / V[np.argmax(np.abs(V[:, j])), j]
         vec = vec / np.linalg.norm(vec)
         left = np.linalg.inv(V)[j]  # row: left eigenvector, left @ V[:, j] = 1
         theory, theory_grid = s_exact.real, float(w_h[j].real)
+        if bp.x_1H in (0.0, 1.0) and not _survives_pure_gas(M_h, w_h[j], vec):
+            raise ValueError(f"initial.branch = {branch} is the concentration (tracer diffusion) mode, s = "
+                             f"{s_exact.real:.6g}; a pure species (mixture.x1 = {bp.x_1H:g}) has no composition "
+                             f"perturbation to seed it: choose another branch")
     elif mode == "transverse":
         theory = float(transverse_mode(tc, k))
         theory_grid = float(0.5 * bp.zeta_H - tc.eta_star * discrete_wavenumbers(k, dx)[1] ** 2)
@@ -322,8 +345,8 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
         "fit_window": window, "growth": records,
         "compile_time_s": compile_s, "stepping_time_s": stepping_s,
         "conservation": {
-            "n1_max_relative_drift": float(np.max(np.abs(mass_a[:, 0] / mass_a[0, 0] - 1.0))),
-            "n2_max_relative_drift": float(np.max(np.abs(mass_a[:, 1] / mass_a[0, 1] - 1.0))),
+            "n1_max_relative_drift": runs.relative_drift(mass_a[:, 0], mass_a[0].sum()),
+            "n2_max_relative_drift": runs.relative_drift(mass_a[:, 1], mass_a[0].sum()),
             "momentum_max_drift": float(np.max(np.abs(mom_a - mom_a[0]))),
             "momentum_max_drift_relative_to_L1": float(np.max(np.abs(mom_a - mom_a[0])) / max(max(mom_abs), 1e-300)),
             "note": "momentum as int g ds * exp(-zeta_H tau/2), Eq. (2.10) scaled; relative to max int |g| ds",

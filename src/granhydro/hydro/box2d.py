@@ -133,6 +133,8 @@ def initial_state_2d(mode: str, init: dict, bp, N: int, L: float, k_band: float,
         rho, theta, Pi, wx, wy = fields
     else:
         raise ValueError(f"initial.mode must be 'noise' or 'transverse' for scene hcs_2d, got {mode!r}")
+    if x1H in (0.0, 1.0):  # a pure species: no composition perturbation exists (x_1 stays 0 or 1)
+        rho = np.zeros_like(rho)
     x1, T = x1H * (1.0 + rho), 1.0 + theta
     n = (1.0 + Pi) / T
     n1, n2 = x1 * n, (1.0 - x1) * n
@@ -340,8 +342,8 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
     cons = {}
     if n1.size:
         gabs = max(max(hist["g_abs"]), 1e-300)
-        cons = {"n1_max_relative_drift": float(np.max(np.abs(n1 / n1[0] - 1.0))),
-                "n2_max_relative_drift": float(np.max(np.abs(n2 / n2[0] - 1.0))),
+        cons = {"n1_max_relative_drift": runs.relative_drift(n1, n1[0] + n2[0]),
+                "n2_max_relative_drift": runs.relative_drift(n2, n1[0] + n2[0]),
                 "momentum_max_drift": float(np.max(np.abs(g - g[:, :1]))),
                 "momentum_max_drift_relative_to_L1": float(np.max(np.abs(g - g[:, :1])) / gabs),
                 "note": "momentum as int g d^2s * exp(-zeta_H tau/2) (Eq. 2.10 scaled), relative to max int |g|"}

@@ -44,14 +44,30 @@ class ResumePoint:
     history: dict = field(default_factory=dict)
 
 
+ABSENT_SPECIES_ROUNDOFF = 1e-12  # |n_i| below this fraction of n is round-off of a species that is absent
+
+
+def relative_drift(totals: np.ndarray, reference_total: float) -> float:
+    """max |N(t) - N(0)| / N(0), or relative to ``reference_total`` (all particles) when N(0) = 0
+    (a pure gas: the absent species' total must stay at round-off)."""
+    totals = np.asarray(totals, dtype=float)
+    base = totals[0] if totals[0] != 0.0 else reference_total
+    return float(np.max(np.abs(totals - totals[0])) / base)
+
+
 def check_state(y: np.ndarray, t: float, names, spacing) -> None:
-    """Raise :class:`BlowUp` at the first non-finite value, n_i < 0 or T <= 0 of state y (fields first)."""
+    """Raise :class:`BlowUp` at the first non-finite value, n_i < 0 or T <= 0 of state y (fields first).
+
+    n_i counts as negative below -ABSENT_SPECIES_ROUNDOFF n (n = n_1 + n_2): in a pure gas the
+    absent species lives at round-off of either sign and is not a blow-up."""
     spacing = np.atleast_1d(spacing)
+    n_total = y[0] + y[1] if len(names) > 1 and names[0] == "n1" and names[1] == "n2" else None
     for f, name in enumerate(names):
         bad = ~np.isfinite(y[f])
         what = "is not finite"
         if not bad.any() and name in ("n1", "n2"):
-            bad, what = y[f] < 0, "is negative"
+            floor = 0.0 if n_total is None else -ABSENT_SPECIES_ROUNDOFF * np.abs(n_total)
+            bad, what = y[f] < floor, "is negative"
         if not bad.any() and name == "T":
             bad, what = y[f] <= 0, "is not positive"
         if bad.any():

@@ -42,12 +42,13 @@ Only the free-cooling HCS is covered: for driven states the thermostat terms cha
 from __future__ import annotations
 
 import logging
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
-from ..kinetic import ParameterError, TransportCoefficients
+from ..kinetic import ParameterError, TransportCoefficients, TransportWarning, transport_coefficients
 
 __all__ = ["VARIABLES", "DispersionMatrices", "LongitudinalModes", "CriticalWavenumbers", "Eigenmode",
            "dispersion_matrices", "longitudinal_modes", "transverse_mode", "critical_wavenumbers", "eigenmode"]
@@ -124,10 +125,34 @@ def _require_hcs(tc: TransportCoefficients) -> None:
     if tc.state.driving != "free":
         raise ParameterError(f"driving must be 'free' (the HCS of Eqs. 8.22-8.25), got {tc.state.driving!r}")
     x1 = np.asarray(tc.mixture.x_1)
-    if np.any((x1 <= 0) | (x1 >= 1)):
-        bad = x1[(x1 <= 0) | (x1 >= 1)].ravel()[0]
-        raise ParameterError(f"x_1 must lie in (0, 1) for the dispersion relation (rho = delta x_1/x_1, "
-                             f"Eq. 8.15), got {bad:g}")
+    if np.any((x1 < 0) | (x1 > 1)):
+        bad = x1[(x1 < 0) | (x1 > 1)].ravel()[0]
+        raise ParameterError(f"x_1 must lie in [0, 1] for the dispersion relation, got {bad:g}")
+
+
+TRACER_EPS = 1e-9  # x_1 at which the tracer-limit slopes D_p*/x_1, D'*/x_1 are taken for x_1 = 0
+
+
+def _per_x1(tc: TransportCoefficients) -> tuple[np.ndarray, np.ndarray]:
+    """D'*/x_1 and D_p*/x_1 (the rho = delta x_1/x_1 column of Eq. 8.25), finite down to x_1 = 0.
+
+    Both coefficients vanish like x_1 x_2 (Eq. 8.26); at x_1 = 0 exactly the ratio is its tracer
+    limit, evaluated at x_1 = TRACER_EPS (relative error ~ TRACER_EPS; the tracer limit is smooth)."""
+    x1 = np.asarray(tc.mixture.x_1, dtype=float)
+    Dq, Dp = np.asarray(tc.D_prime_star, dtype=float), np.asarray(tc.D_p_star, dtype=float)
+    shape = np.broadcast(x1, Dq).shape
+    x1b = np.broadcast_to(x1, shape)
+    zero = x1b == 0.0
+    rq = np.divide(Dq, x1b, out=np.zeros(shape), where=~zero)
+    rp = np.divide(Dp, x1b, out=np.zeros(shape), where=~zero)
+    if zero.any():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TransportWarning)
+            t0 = transport_coefficients(tc.mixture.with_x_1(np.where(x1b == 0.0, TRACER_EPS, x1b)),
+                                        tc.state.driving, tc.state.approximation, on_invalid="ignore")
+        rq = np.where(zero, t0.D_prime_star / TRACER_EPS, rq)
+        rp = np.where(zero, t0.D_p_star / TRACER_EPS, rp)
+    return rq, rp
 
 
 def dispersion_matrices(tc: TransportCoefficients) -> DispersionMatrices:
@@ -157,8 +182,9 @@ def dispersion_matrices(tc: TransportCoefficients) -> DispersionMatrices:
     M1[..., 3, 2] = -0.5 * mu12 / (x1 * mu + x2)  # = -p/(rho v0^2)
     # Eq. (8.25)
     M2[..., 0, 0] = -D
-    M2[..., 0, 1] = -Dq / x1
-    M2[..., 0, 2] = -Dp / x1
+    Dq_x1, Dp_x1 = _per_x1(tc)  # D'*/x_1, D_p*/x_1: finite at x_1 = 0 (tracer limit)
+    M2[..., 0, 1] = -Dq_x1
+    M2[..., 0, 2] = -Dp_x1
     M2[..., 1, 0] = -x1 * (2.0 / d * Dd - c * D)  # Eq. (8.25.1)
     M2[..., 1, 1] = c * Dq - 2.0 / d * lam  # Eq. (8.25.2)
     M2[..., 1, 2] = -2.0 / d * L + c * Dp  # Eq. (8.25.3)
