@@ -89,6 +89,52 @@ def theta_one_alpha(size_ratio: float) -> float | None:
         return None
 
 
+def _points(recs: list[dict], y_key: str) -> list[dict]:
+    """One record per simulated column: its coordinates, simulated and theory verdicts, diagnostics."""
+    return [{"size_ratio": r["case"]["mixture"]["size_ratio"], y_key: r["case"]["mixture"][y_key],
+             "effect": r["segregation"]["effect"], "theory_effect": r["segregation"]["theory_effect"],
+             "theta_mid": r["segregation"]["theta"]["mid"], "steady": r["steady"], "knudsen": r["knudsen"]}
+            for r in recs]
+
+
+def _agreement(points: list[dict]) -> str:
+    ran = [p for p in points if p["effect"] != "failed"]
+    failed = len(points) - len(ran)
+    agree = sum(p["effect"] == p["theory_effect"] for p in ran)
+    return f"{agree}/{len(ran)}" + (f", {failed} without steady state" if failed else "")
+
+
+def _plot_plane(points: list[dict], y_key: str, line, title: str, path: pathlib.Path, *, ylabel: str,
+                xlog: bool = False, ylog: bool = False, extra=None) -> None:
+    """Simulated BNE/RBNE/none (and failed) markers over the theory's theta = 1 line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    lw = [(x, y) for x, y in line if y is not None]
+    if lw:
+        ax.plot(*zip(*lw), "k-", label="theory theta = 1")
+    if extra is not None:
+        extra(ax)
+    for eff, mk, col in (("BNE", "^", "tab:blue"), ("RBNE", "v", "tab:red"), ("none", "o", "gray"),
+                         ("failed", "x", "k")):
+        sel = [p for p in points if p["effect"] == eff]
+        if sel:
+            ax.scatter([p["size_ratio"] for p in sel], [p[y_key] for p in sel], marker=mk, c=col,
+                       label=f"simulated {eff}")
+    if xlog:
+        ax.set_xscale("log")
+    if ylog:
+        ax.set_yscale("log")
+    ax.set_xlabel("sigma1/sigma2")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def fig8(a, cache: pathlib.Path, out: pathlib.Path) -> None:
     """Review Fig. 8 plane: simulated verdicts on (sigma1/sigma2, alpha), same material, equal volumes."""
     sizes = [float(v) for v in a.fig8_sizes.split(",")]
@@ -98,40 +144,14 @@ def fig8(a, cache: pathlib.Path, out: pathlib.Path) -> None:
         recs = pool.map(run_point, jobs)
     ws = np.geomspace(min(sizes), max(sizes), 41)
     line = [theta_one_alpha(w) for w in ws]
-    points = [{"size_ratio": r["case"]["mixture"]["size_ratio"], "alpha": r["case"]["mixture"]["alpha"],
-               "effect": r["segregation"]["effect"], "theory_effect": r["segregation"]["theory_effect"],
-               "theta_mid": r["segregation"]["theta"]["mid"], "steady": r["steady"], "knudsen": r["knudsen"]}
-              for r in recs]
-    ran = [p for p in points if p["effect"] != "failed"]
-    agree = sum(p["effect"] == p["theory_effect"] for p in ran)
-    failed = len(points) - len(ran)
+    points = _points(recs, "alpha")
+    agreement = _agreement(points)
     summary = {"setting": "Fig. 8: same material m1/m2 = (s1/s2)^3, equal volumes x2/x1 = (s1/s2)^3",
-               "points": points, "agreement": f"{agree}/{len(ran)}" + (f", {failed} without steady state" if failed else ""),
-               "theta_one_line": {"size_ratio": ws.tolist(), "alpha": line}}
+               "points": points, "agreement": agreement, "theta_one_line": {"size_ratio": ws.tolist(), "alpha": line}}
     (out / "phase_diagram_fig8.json").write_text(json.dumps(summary, indent=1))
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    lw = [(w, al) for w, al in zip(ws, line) if al is not None]
-    if lw:
-        ax.plot(*zip(*lw), "k-", label="theory theta = 1")
-    for eff, mk, col in (("BNE", "^", "tab:blue"), ("RBNE", "v", "tab:red"), ("none", "o", "gray"),
-                         ("failed", "x", "k")):
-        sel = [p for p in points if p["effect"] == eff]
-        if sel:
-            ax.scatter([p["size_ratio"] for p in sel], [p["alpha"] for p in sel], marker=mk, c=col,
-                       label=f"simulated {eff}")
-    ax.set_xscale("log")
-    ax.set_xlabel("sigma1/sigma2")
-    ax.set_ylabel("alpha")
-    ax.set_title(f"Fig. 8 setting, driven columns: {agree}/{len(ran)} agree with theory"
-                 + (f", {failed} without steady state" if failed else ""), fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "phase_diagram_fig8.png", dpi=120)
-    print(f"Fig. 8 plane: {agree}/{len(ran)} simulated verdicts agree with theory ({failed} without steady state); "
-          f"wrote {out / 'phase_diagram_fig8.png'}")
+    _plot_plane(points, "alpha", zip(ws, line), f"Fig. 8 setting, driven columns: {agreement} agree with theory",
+                out / "phase_diagram_fig8.png", ylabel="alpha", xlog=True)
+    print(f"Fig. 8 plane: {agreement} simulated verdicts agree with theory; wrote {out / 'phase_diagram_fig8.png'}")
 
 
 def main() -> None:
@@ -164,36 +184,16 @@ def main() -> None:
         recs = pool.map(run_point, jobs)
     ws = np.linspace(min(sizes), max(sizes), 41)
     line = [theta_one_mass_ratio(w, a.alpha, a.x1) for w in ws]
-    points = [{"size_ratio": r["case"]["mixture"]["size_ratio"], "mass_ratio": r["case"]["mixture"]["mass_ratio"],
-               "effect": r["segregation"]["effect"], "theory_effect": r["segregation"]["theory_effect"],
-               "theta_mid": r["segregation"]["theta"]["mid"], "steady": r["steady"], "knudsen": r["knudsen"]}
-              for r in recs]
-    agree = sum(p["effect"] == p["theory_effect"] for p in points)
-    summary = {"alpha": a.alpha, "x1": a.x1 if a.x1 is not None else "equal volumes", "points": points, "agreement": f"{agree}/{len(points)}",
-               "theta_one_line": {"size_ratio": ws.tolist(), "mass_ratio": line}}
+    points = _points(recs, "mass_ratio")
+    agreement = _agreement(points)
+    summary = {"alpha": a.alpha, "x1": a.x1 if a.x1 is not None else "equal volumes", "points": points,
+               "agreement": agreement, "theta_one_line": {"size_ratio": ws.tolist(), "mass_ratio": line}}
     (out / "phase_diagram.json").write_text(json.dumps(summary, indent=1))
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    lw = [(w, m) for w, m in zip(ws, line) if m is not None]
-    if lw:
-        ax.plot(*zip(*lw), "k-", label="theory theta = 1")
-    ax.plot(ws, ws**3, "k:", label="same material m1/m2 = (s1/s2)^3")
-    for eff, mk, col in (("BNE", "^", "tab:blue"), ("RBNE", "v", "tab:red"), ("none", "o", "gray")):
-        sel = [p for p in points if p["effect"] == eff]
-        if sel:
-            ax.scatter([p["size_ratio"] for p in sel], [p["mass_ratio"] for p in sel], marker=mk, c=col,
-                       label=f"simulated {eff}")
-    ax.set_yscale("log")
-    ax.set_xlabel("sigma1/sigma2")
-    ax.set_ylabel("m1/m2")
     comp = "x2/x1 = (s1/s2)^3" if a.x1 is None else f"x1 = {a.x1}"
-    ax.set_title(f"driven columns, alpha = {a.alpha}, {comp} ({summary['agreement']} agree)", fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "phase_diagram.png", dpi=120)
-    print(f"{summary['agreement']} simulated verdicts agree with theory; wrote {out / 'phase_diagram.png'}")
+    _plot_plane(points, "mass_ratio", zip(ws, line), f"driven columns, alpha = {a.alpha}, {comp} ({agreement} agree)",
+                out / "phase_diagram.png", ylabel="m1/m2", ylog=True,
+                extra=lambda ax: ax.plot(ws, ws**3, "k:", label="same material m1/m2 = (s1/s2)^3"))
+    print(f"{agreement} simulated verdicts agree with theory; wrote {out / 'phase_diagram.png'}")
 
 
 if __name__ == "__main__":
