@@ -234,7 +234,7 @@ def _validate_column(data: dict) -> None:
     _require(sc.get("n_cells", 64) >= 8, f"scene.n_cells must be >= 8, got {sc.get('n_cells')}")
     x1 = data["mixture"].get("x1", 0.5)
     _require(0.0 < x1 < 1.0, f"mixture.x1 (the column mean) must lie in (0, 1) for scene column: a pure gas "
-             f"cannot segregate, got {x1}")
+             f"cannot segregate (for an intruder, the tracer limit, give a small x1 such as 1e-4), got {x1}")
     driving = sc.get("driving", "stochastic")
     ppa = sc.get("particles_per_area", 0.0 if driving == "free" else 10.0)
     _require(ppa >= 0, f"scene.particles_per_area must be > 0 (or 0: sized from scene.cooling_number, "

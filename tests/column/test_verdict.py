@@ -111,3 +111,14 @@ def test_figure_script_quick(tmp_path, root):
     spec.loader.exec_module(mod)
     assert mod.main(["--quick", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "column_bvp_profiles.png").stat().st_size > 5000
+
+
+@pytest.mark.parametrize("side", ["BNE", "RBNE"])
+def test_intruder_limit_is_judged_by_relative_enrichment(side):
+    """x1 = 1e-7 (an intruder): |x1_top - x1_bottom| ~ 1e-7 is far below an absolute 1e-6, but the
+    verdict threshold scales with x1 x2, so the intruder's (strong) relative segregation is classified."""
+    m = Mixture.create(3, alpha=0.7, x_1=1e-7, **SIDES[side])
+    sol, v = _run(m)
+    assert abs(v.x1_top - v.x1_bottom) < 1e-6
+    assert v.effect == v.theory_effect == side
+    assert v.threshold < 1e-12

@@ -8,8 +8,9 @@ Definitions (review Sec. 9; "larger" = larger diameter, or larger mass if the di
 
 * enriched_at_top: the species whose mole fraction is larger at the top than at the bottom.
 * effect: "BNE" if the larger species is enriched at the top, "RBNE" if at the bottom,
-  "none" if |x1_top - x1_bottom| < threshold (default 1e-6; raise it to the numerical error
-  of the profiles).  Species equal in size and mass have no "larger" one: larger_species is
+  "none" if |x1_top - x1_bottom| < threshold * x1_mean (1 - x1_mean) (default 1e-6; raise it to
+  the numerical error of the profiles).  Relative to x1_mean x2_mean, so that an intruder (tracer
+  limit, x1_mean ~ 1e-6) is judged by its relative enrichment like any other mixture.  Species equal in size and mass have no "larger" one: larger_species is
   None and effect "undefined" unless below threshold.
 * theta: theta = m_2 T_1/(m_1 T_2) (Eq. 9.10) of the local reference state of the driving,
   at mid-height and its min/max over the profile.
@@ -139,6 +140,8 @@ def segregation_verdict(
     N1, N2 = simpson(n1, x=z), simpson(n2, x=z)
     zcm1, zcm2 = simpson(z * n1, x=z) / N1, simpson(z * n2, x=z) / N2
     dx = float(x1[-1] - x1[0])
+    xbar = N1 / (N1 + N2)
+    threshold = threshold * xbar * (1.0 - xbar)  # relative to the composition scale (see module docstring)
     effect, enriched = _effect(dx, larger, threshold)
 
     # theta (Eq. 9.10) along the profile
