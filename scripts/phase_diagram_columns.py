@@ -11,6 +11,9 @@ Expected run time: ~30-60 s cold for the default 5 x 6 grid on 2 cores, < 2 s ca
 Usage: python scripts/phase_diagram_columns.py [--out DIR] [--cache DIR] [--alpha 0.78] [--sizes 1.25,1.5,...]
        [--x1 0.3]   (a fixed composition instead of equal volumes: Fig. 9/10-like sweeps)
        --fig8       (the review's Fig. 8 plane: sigma1/sigma2 up to 14, through the crossover, vs alpha)
+       --driving free  (bottom-heated free-cooling columns, sized by the cooling number P = 8, gravity 0.5:
+                    the theory is then the sign of Lambda_12 with the local g*, Eqs. 9.5-9.6, per point;
+                    the driven theta = 1 line is drawn for reference only)
 """
 
 from __future__ import annotations
@@ -29,11 +32,18 @@ BASE = {"scene": {"kind": "column", "driving": "stochastic", "top": "fixed", "pa
         "run": {"steady_tol": 1e-8, "rtol": 1e-7, "atol": 1e-10}}
 
 
-def point_case(size_ratio: float, mass_ratio: float, alpha: float, x1: float | None = None) -> dict:
+FREE_SCENE = {"driving": "free", "particles_per_area": 0.0, "cooling_number": 8.0, "gravity": 0.5}
+
+
+def point_case(size_ratio: float, mass_ratio: float, alpha: float, x1: float | None = None,
+               driving: str = "stochastic") -> dict:
     if x1 is None:
         x1 = 1.0 / (1.0 + size_ratio**3)  # equal total volumes: x2/x1 = (sigma1/sigma2)^3
-    return {"mixture": {"dim": 3, "mass_ratio": mass_ratio, "size_ratio": size_ratio, "alpha": alpha, "x1": x1},
+    case = {"mixture": {"dim": 3, "mass_ratio": mass_ratio, "size_ratio": size_ratio, "alpha": alpha, "x1": x1},
             **json.loads(json.dumps(BASE))}
+    if driving == "free":
+        case["scene"].update(FREE_SCENE)
+    return case
 
 
 def case_key(case: dict) -> str:
@@ -49,7 +59,7 @@ def run_point(args) -> dict:
     from granhydro.hydro.column import run_column
     try:
         r = run_column(validate(json.loads(json.dumps(case))), None, figures=False, bvp=False).summary
-    except ArithmeticError as exc:  # no steady column (clean failure): record it, do not abort the sweep
+    except (ArithmeticError, ValueError) as exc:  # no steady column / theory breakdown: record, do not abort
         rec = {"case": case, "segregation": {"effect": "failed", "theory_effect": None, "theta": {"mid": None}},
                "steady": False, "criterion": None, "knudsen": None, "message": str(exc)}
         path.write_text(json.dumps(rec, indent=1))
@@ -105,7 +115,7 @@ def _agreement(points: list[dict]) -> str:
 
 
 def _plot_plane(points: list[dict], y_key: str, line, title: str, path: pathlib.Path, *, ylabel: str,
-                xlog: bool = False, ylog: bool = False, extra=None) -> None:
+                xlog: bool = False, ylog: bool = False, extra=None, line_label: str = "theory theta = 1") -> None:
     """Simulated BNE/RBNE/none (and failed) markers over the theory's theta = 1 line."""
     import matplotlib
     matplotlib.use("Agg")
@@ -113,7 +123,7 @@ def _plot_plane(points: list[dict], y_key: str, line, title: str, path: pathlib.
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
     lw = [(x, y) for x, y in line if y is not None]
     if lw:
-        ax.plot(*zip(*lw), "k-", label="theory theta = 1")
+        ax.plot(*zip(*lw), "k-", label=line_label)
     if extra is not None:
         extra(ax)
     for eff, mk, col in (("BNE", "^", "tab:blue"), ("RBNE", "v", "tab:red"), ("none", "o", "gray"),
@@ -122,6 +132,10 @@ def _plot_plane(points: list[dict], y_key: str, line, title: str, path: pathlib.
         if sel:
             ax.scatter([p["size_ratio"] for p in sel], [p[y_key] for p in sel], marker=mk, c=col,
                        label=f"simulated {eff}")
+    bad = [p for p in points if p["effect"] != "failed" and p["effect"] != p["theory_effect"]]
+    if bad:
+        ax.scatter([p["size_ratio"] for p in bad], [p[y_key] for p in bad], s=120, facecolors="none",
+                   edgecolors="k", label="disagrees with theory")
     if xlog:
         ax.set_xscale("log")
     if ylog:
@@ -170,6 +184,8 @@ def main() -> None:
                          "size ratio through the crossover")
     ap.add_argument("--fig8-sizes", default="2,4,6,8,10,12,14")
     ap.add_argument("--fig8-alphas", default="0.6,0.7,0.78,0.9")
+    ap.add_argument("--driving", choices=("stochastic", "free"), default="stochastic",
+                    help="column driving of the (sigma1/sigma2, m1/m2) sweep (default: stochastic)")
     a = ap.parse_args()
     out, cache = pathlib.Path(a.out), pathlib.Path(a.cache)
     out.mkdir(parents=True, exist_ok=True)
@@ -179,21 +195,27 @@ def main() -> None:
         return
     sizes = [float(v) for v in a.sizes.split(",")]
     masses = [float(v) for v in a.masses.split(",")]
-    jobs = [(point_case(w, mu, a.alpha, a.x1), str(cache)) for w in sizes for mu in masses]
+    jobs = [(point_case(w, mu, a.alpha, a.x1, a.driving), str(cache)) for w in sizes for mu in masses]
     with mp.get_context("spawn").Pool(a.workers) as pool:
         recs = pool.map(run_point, jobs)
     ws = np.linspace(min(sizes), max(sizes), 41)
     line = [theta_one_mass_ratio(w, a.alpha, a.x1) for w in ws]
     points = _points(recs, "mass_ratio")
     agreement = _agreement(points)
-    summary = {"alpha": a.alpha, "x1": a.x1 if a.x1 is not None else "equal volumes", "points": points,
+    summary = {"alpha": a.alpha, "x1": a.x1 if a.x1 is not None else "equal volumes", "driving": a.driving,
+               "theory": ("sign(theta - 1), Eq. 9.10" if a.driving == "stochastic" else
+                          "sign of Lambda_12 with the local g*, Eqs. 9.5-9.6 (theta = 1 line: reference only)"),
+               "points": points,
                "agreement": agreement, "theta_one_line": {"size_ratio": ws.tolist(), "mass_ratio": line}}
-    (out / "phase_diagram.json").write_text(json.dumps(summary, indent=1))
+    stem = "phase_diagram" if a.driving == "stochastic" else "phase_diagram_free"
+    (out / f"{stem}.json").write_text(json.dumps(summary, indent=1))
     comp = "x2/x1 = (s1/s2)^3" if a.x1 is None else f"x1 = {a.x1}"
-    _plot_plane(points, "mass_ratio", zip(ws, line), f"driven columns, alpha = {a.alpha}, {comp} ({agreement} agree)",
-                out / "phase_diagram.png", ylabel="m1/m2", ylog=True,
+    kind = "driven" if a.driving == "stochastic" else "free-cooling"
+    _plot_plane(points, "mass_ratio", zip(ws, line), f"{kind} columns, alpha = {a.alpha}, {comp}\n{agreement} agree with theory",
+                out / f"{stem}.png", ylabel="m1/m2", ylog=True,
+                line_label="theory theta = 1" if a.driving == "stochastic" else "driven theta = 1 (reference)",
                 extra=lambda ax: ax.plot(ws, ws**3, "k:", label="same material m1/m2 = (s1/s2)^3"))
-    print(f"{agreement} simulated verdicts agree with theory; wrote {out / 'phase_diagram.png'}")
+    print(f"{agreement} simulated verdicts agree with theory; wrote {out / (stem + '.png')}")
 
 
 if __name__ == "__main__":

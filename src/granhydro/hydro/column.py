@@ -307,7 +307,11 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
     except (runs.BlowUp, FloatingPointError, *compat.SolverFailure, RuntimeError) as exc:  # RuntimeError: py-pde NaN check
         hint = ""
         heights = _scale_heights(setup)
-        if heights > 10.0:
+        if isinstance(exc, runs.BlowUp) and "is negative" in str(exc):
+            hint = (f"; the central face fluxes lose positivity where a species' drift across one cell beats its "
+                    f"diffusion (cell Peclet number > 2, strong segregation): refine the grid (scene.n_cells = "
+                    f"{cp.n_cells} -> {2 * cp.n_cells}) or lower scene.gravity")
+        elif heights > 10.0:
             hint = (f"; the column spans {heights:.3g} isothermal scale heights of the mean molar mass (density "
                     f"contrast ~ e^{heights:.0f}, a nearly empty, collisionless top): lower scene.gravity")
         elif setup.driving == "free":
