@@ -77,26 +77,26 @@ def _eta_ratio(dim, mu, w, alpha):
     return tc.eta_star / el.eta_star
 
 
-def fig03(out, n):
-    mu = np.linspace(1.0, 10.0, n)
+def _eta_figure(out, x, eta_of, xlabel, title, name):
+    """eta*(alpha)/eta*(1) against one mixture parameter for alpha = 0.9, 0.8, 0.7 (Figs. 3 and 4)."""
     fig, ax = plt.subplots(figsize=(5, 4))
     for a in (0.9, 0.8, 0.7):
-        ax.plot(mu, _eta_ratio(3, mu, 1.0, a), label=rf"$\alpha={a}$")
-    ax.set(xlabel=r"$m_1/m_2$", ylabel=r"$\eta^*(\alpha)/\eta^*(1)$",
-           title=r"Fig. 3: $\sigma_1=\sigma_2$, $x_1=1/2$, Gaussian thermostat")
+        ax.plot(x, eta_of(a), label=rf"$\alpha={a}$")
+    ax.set(xlabel=xlabel, ylabel=r"$\eta^*(\alpha)/\eta^*(1)$", title=title)
     ax.legend(fontsize=8)
-    return _save(fig, out, "fig03_viscosity_mass.png")
+    return _save(fig, out, name)
+
+
+def fig03(out, n):
+    mu = np.linspace(1.0, 10.0, n)
+    return _eta_figure(out, mu, lambda a: _eta_ratio(3, mu, 1.0, a), r"$m_1/m_2$",
+                       r"Fig. 3: $\sigma_1=\sigma_2$, $x_1=1/2$, Gaussian thermostat", "fig03_viscosity_mass.png")
 
 
 def fig04(out, n):
     w = np.linspace(1.0, 5.0, n)
-    fig, ax = plt.subplots(figsize=(5, 4))
-    for a in (0.9, 0.8, 0.7):
-        ax.plot(w, _eta_ratio(3, 4.0, w, a), label=rf"$\alpha={a}$")
-    ax.set(xlabel=r"$\sigma_1/\sigma_2$", ylabel=r"$\eta^*(\alpha)/\eta^*(1)$",
-           title=r"Fig. 4: $m_1/m_2=4$, $x_1=1/2$, Gaussian thermostat")
-    ax.legend(fontsize=8)
-    return _save(fig, out, "fig04_viscosity_size.png")
+    return _eta_figure(out, w, lambda a: _eta_ratio(3, 4.0, w, a), r"$\sigma_1/\sigma_2$",
+                       r"Fig. 4: $m_1/m_2=4$, $x_1=1/2$, Gaussian thermostat", "fig04_viscosity_size.png")
 
 
 def fig05_06(out, n):
