@@ -70,21 +70,26 @@ def test_blow_up_stops_with_time_field_and_location(tmp_path, root):
         assert f["times"].shape[0] >= 1
 
 
+def _wait_for_frames(path, n_frames: int, timeout: float = 120.0) -> None:
+    """Poll a running process's HDF5 output until it holds ``n_frames`` frames (or the timeout)."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        time.sleep(0.3)
+        try:
+            with h5py.File(path, "r") as f:
+                if f["times"].shape[0] >= n_frames:
+                    return
+        except (OSError, KeyError):
+            pass
+
+
 @pytest.mark.slow
 def test_sigterm_in_a_real_process_then_cli_resume(tmp_path, root):
     out = tmp_path / "sig"
     cmd = [sys.executable, "-m", "granhydro.cli", "run", str(root / "cases/hcs_1d_longitudinal.toml"), "--out",
            str(out), "--set", "scene.n_cells=512", "--set", "run.t_end=40.0", "--set", "output.snapshots=40"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        time.sleep(0.5)
-        try:
-            with h5py.File(out / "fields.h5", "r") as f:
-                if f["times"].shape[0] >= 3:
-                    break
-        except (OSError, KeyError):
-            pass
+    _wait_for_frames(out / "fields.h5", 3)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "resume" in err
@@ -156,15 +161,7 @@ def test_sigterm_during_a_long_scipy_interval_stops_at_once(tmp_path, root):
     base = [sys.executable, "-m", "granhydro.cli", "run", str(root / "cases/column_driven.toml")]
     out, ref = tmp_path / "int", tmp_path / "ref"
     proc = subprocess.Popen([*base, "--out", str(out), *sets], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        time.sleep(0.3)
-        try:
-            with h5py.File(out / "fields.h5", "r") as f:
-                if f["times"].shape[0] >= 3:
-                    break
-        except (OSError, KeyError):
-            pass
+    _wait_for_frames(out / "fields.h5", 3)
     t_sig = time.time()
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)

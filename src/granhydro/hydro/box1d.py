@@ -40,7 +40,7 @@ from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_mod
 from . import _pde_compat as compat
 from . import runs
 from .tables import hcs_reference
-from .equations import box_parameters, discrete_matrices, discrete_wavenumbers, field_names
+from .equations import box_parameters, discrete_matrices, discrete_wavenumbers, field_names, state_from_linear
 from .pde_1d import HCSBox1D
 
 __all__ = ["BoxResult", "run_box_1d", "linear_variables", "fit_growth"]
@@ -134,14 +134,7 @@ def _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation=None
         rho, theta, Pi, wx, wy = np.asarray(perturbation(s), dtype=float)
     else:
         rho, theta, Pi, wx, wy = (amp * rng.standard_normal(N) for _ in range(5))
-    if x1H in (0.0, 1.0):  # a pure species: no composition perturbation exists (x_1 stays 0 or 1)
-        rho = np.zeros(N)
-    x1, T = x1H * (1.0 + rho), 1.0 + theta
-    n = (1.0 + Pi) / T
-    n1, n2 = x1 * n, (1.0 - x1) * n
-    r = m1 * n1 + m2 * n2
-    rows = [n1, n2, r * wx] + ([r * wy] if transverse else []) + [T]
-    return np.array(rows)
+    return state_from_linear(x1H, m1, m2, rho, theta, Pi, (wx, wy) if transverse else (wx,))
 
 
 def _survives_pure_gas(M_h: np.ndarray, s: complex, vec: np.ndarray) -> bool:
@@ -214,9 +207,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     y0 = _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation)
     t_start = 0.0
     if resume is not None:
-        if resume.state.shape != y0.shape:
-            raise ValueError(f"cannot resume: stored frame has shape {resume.state.shape}, the case needs {y0.shape}")
-        y0, t_start = np.array(resume.state, dtype=float), float(resume.t)
+        y0, t_start = resume.start(y0)
     state = compat.state_collection(grid, y0, eq.labels)
 
     t_end = float(run.get("t_end", 20.0))

@@ -47,7 +47,7 @@ from . import _pde_compat as compat
 from . import runs
 from . import imex  # noqa: F401  (registers solver "granhydro-imex")
 from .tables import hcs_reference
-from .equations import discrete_matrices
+from .equations import discrete_matrices, state_from_linear
 from .equations_2d import FIELDS_2D, box_parameters_2d
 from .pde_2d import HCSBox2D
 
@@ -133,14 +133,9 @@ def initial_state_2d(mode: str, init: dict, bp, N: int, L: float, k_band: float,
         rho, theta, Pi, wx, wy = fields
     else:
         raise ValueError(f"initial.mode must be 'noise' or 'transverse' for scene hcs_2d, got {mode!r}")
-    if x1H in (0.0, 1.0):  # a pure species: no composition perturbation exists (x_1 stays 0 or 1)
-        rho = np.zeros_like(rho)
-    x1, T = x1H * (1.0 + rho), 1.0 + theta
-    n = (1.0 + Pi) / T
-    n1, n2 = x1 * n, (1.0 - x1) * n
-    r = m1 * n1 + m2 * n2
-    gx, gy = r * wx, r * wy
-    return np.array([n1, n2, gx - gx.mean(), gy - gy.mean(), T])
+    y = state_from_linear(x1H, m1, m2, rho, theta, Pi, (wx, wy))
+    y[2:4] -= y[2:4].mean(axis=(1, 2), keepdims=True)  # zero total momentum
+    return y
 
 
 def _setup(case: dict):
@@ -204,9 +199,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     y0 = initial_state_2d(mode, init, bp, N, L, 2.0 * k_max, rng)
     t_start = 0.0
     if resume is not None:
-        if resume.state.shape != y0.shape:
-            raise ValueError(f"cannot resume: stored frame has shape {resume.state.shape}, the case needs {y0.shape}")
-        y0, t_start = np.array(resume.state, dtype=float), float(resume.t)
+        y0, t_start = resume.start(y0)
     state = compat.state_collection(grid, y0, eq.labels)
     zH = bp.zeta_H
     t_end = float(run.get("t_end", 0.0))

@@ -73,7 +73,7 @@ from ..linear import DispersionMatrices
 from .tables import CoefficientTable, coefficient_table, evaluate_table
 
 __all__ = ["BoxParameters", "box_parameters", "rhs_numpy", "discrete_wavenumbers", "discrete_matrices",
-           "field_names"]
+           "field_names", "state_from_linear"]
 
 
 def field_names(transverse: bool) -> tuple[str, ...]:
@@ -177,3 +177,17 @@ def discrete_matrices(mats: DispersionMatrices, k: float, dx: float) -> np.ndarr
     """M_h(k) = M0 + i k_1 M1 + k_2^2 M2, the semi-discrete counterpart of Eq. (8.28)."""
     k1, k2 = discrete_wavenumbers(k, dx)
     return mats.M0 + 1j * k1 * mats.M1 + k2**2 * mats.M2
+
+
+def state_from_linear(x_1H: float, m1: float, m2: float, rho, theta, Pi, w):
+    """(n1, n2, g..., T) of the scaled box from the linear variables of Eq. (8.15) (any shapes):
+    x_1 = x_1H (1 + rho), T~ = 1 + theta, n~ = (1 + Pi)/(1 + theta), g = rho~ w for each component
+    of ``w`` (a sequence: (w_x,) or (w_x, w_y)).  A pure species (x_1H = 0 or 1) takes no
+    composition perturbation: x_1 stays exactly 0 or 1 (rho is ignored)."""
+    rho = np.zeros_like(np.asarray(theta, dtype=float)) if x_1H in (0.0, 1.0) else rho
+    x1, T = x_1H * (1.0 + rho), 1.0 + theta
+    n = (1.0 + Pi) / T
+    n1, n2 = x1 * n, (1.0 - x1) * n
+    r = m1 * n1 + m2 * n2
+    return np.array([n1, n2, *(r * wc for wc in w), T])
+

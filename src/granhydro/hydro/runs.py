@@ -43,6 +43,12 @@ class ResumePoint:
     state: np.ndarray
     history: dict = field(default_factory=dict)
 
+    def start(self, y0: np.ndarray) -> tuple[np.ndarray, float]:
+        """(initial state, start time) of the resumed run; the stored frame must match the case's shape."""
+        if self.state.shape != y0.shape:
+            raise ValueError(f"cannot resume: stored frame has shape {self.state.shape}, the case needs {y0.shape}")
+        return np.array(self.state, dtype=float), float(self.t)
+
 
 ABSENT_SPECIES_ROUNDOFF = 1e-12  # |n_i| below this fraction of n is round-off of a species that is absent
 
