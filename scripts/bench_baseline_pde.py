@@ -186,6 +186,8 @@ def main(argv=None) -> None:
     }
     pathlib.Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     pathlib.Path(a.out).write_text(json.dumps(out, indent=2))
+    from plot_benchmarks import plot_baseline  # scripts/ is on sys.path when the script runs
+    plot_baseline(out, pathlib.Path(a.out).with_suffix(".png"))
     print(f"speed ratio (baseline/granhydro): total {ratios['total']:.1f}x, stepping {ratios['stepping']:.1f}x, "
           f"compile {ratios['compile']:.0f}x; RHS difference at t=0 {out['rhs_max_abs_difference_at_t0']:.1e}")
     print(f"wrote {a.out}")

@@ -56,6 +56,8 @@ def main(quick: bool = False) -> dict:
         print(rec, flush=True)
     (ROOT / "benchmarks").mkdir(exist_ok=True)
     (ROOT / "benchmarks" / "column.json").write_text(json.dumps(out, indent=2))
+    from plot_benchmarks import plot_column  # scripts/ is on sys.path when the script runs
+    plot_column(out, ROOT / "benchmarks" / "column.png")
     return out
 
 

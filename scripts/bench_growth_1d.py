@@ -108,6 +108,8 @@ def main(argv=None) -> None:
         out["cases"][name] = rows
     pathlib.Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     pathlib.Path(a.out).write_text(json.dumps(out, indent=2))
+    from plot_benchmarks import plot_growth_1d  # scripts/ is on sys.path when the script runs
+    plot_growth_1d(out, pathlib.Path(a.out).with_suffix(".png"))
     print(f"wrote {a.out}")
 
 

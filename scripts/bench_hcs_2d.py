@@ -156,6 +156,8 @@ def main(argv=None):
            "equal_accuracy": acc, "machine": platform.platform(), "python": platform.python_version(),
            "note": "serial numba kernels and scipy.fft(workers=1); wall times exclude compilation"}
     pathlib.Path(a.out).write_text(json.dumps(rec, indent=2))
+    from plot_benchmarks import plot_hcs_2d  # scripts/ is on sys.path when the script runs
+    plot_hcs_2d(rec, pathlib.Path(a.out).with_suffix(".png"))
     print(f"wrote {a.out}")
 
 

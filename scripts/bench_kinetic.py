@@ -58,6 +58,8 @@ def main(argv=None) -> None:
     out = pathlib.Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rec, indent=2))
+    from plot_benchmarks import plot_kinetic_folder  # scripts/ is on sys.path when the script runs
+    plot_kinetic_folder(out.parent)  # kinetic.png from every kinetic*.json there
     print(f"{a.backend}: warm-up {warmup:.2f} s; median {med:.3f} s for {a.points} points "
           f"({a.driving}, {a.approximation}, d={a.dim})")
     print(f"points_per_second: {a.points / med:.0f}")

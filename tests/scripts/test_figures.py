@@ -29,3 +29,14 @@ def test_figure_script_quick(tmp_path, name, expected):
     made = {p.name for p in tmp_path.glob("*.png")}
     assert expected <= made
     assert all((tmp_path / n).stat().st_size > 5000 for n in expected)
+
+
+def test_benchmark_figures_from_committed_results(tmp_path):
+    """scripts/plot_benchmarks.py redraws every benchmark figure from the committed JSON."""
+    import shutil
+
+    for p in (SCRIPTS.parent / "benchmarks").glob("*.json"):
+        shutil.copy(p, tmp_path / p.name)
+    written = _load("plot_benchmarks").plot_all(tmp_path)
+    assert {p.name for p in written} == {"growth_1d.png", "hcs_2d.png", "column.png", "baseline_pde.png", "kinetic.png"}
+    assert all(p.stat().st_size > 10_000 for p in written)
