@@ -29,6 +29,19 @@ def _plt():
     return plt
 
 
+def _finish(fig, path: pathlib.Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _plt().close(fig)
+
+
+def _error_vs_time(ax, rows: list[dict], error_key: str, fmt: str, label: str, note=None) -> None:
+    """log-log error against wall time of ``rows``; ``note(row)`` labels each point."""
+    ax.loglog([r["wall_time_s"] for r in rows], [r[error_key] for r in rows], fmt, label=label)
+    for r in rows if note is not None else ():
+        ax.annotate(note(r), (r["wall_time_s"], r[error_key]), fontsize=7, xytext=(4, 3), textcoords="offset points")
+
+
 def _load(path: pathlib.Path):
     return json.loads(path.read_text()) if path.is_file() else None
 
@@ -37,20 +50,14 @@ def plot_growth_1d(d: dict, path: pathlib.Path) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     for (name, rows), mk in zip(d["cases"].items(), "os^"):
-        rows = [r for r in rows if r.get("reached")]
-        ax.loglog([r["wall_time_s"] for r in rows], [r["relative_error"] for r in rows], mk + "-",
-                  label=name.replace("hcs_1d_", ""))
-        for r in rows:
-            ax.annotate(f"N={r['n_cells']}", (r["wall_time_s"], r["relative_error"]), fontsize=7,
-                        xytext=(4, 3), textcoords="offset points")
+        _error_vs_time(ax, [r for r in rows if r.get("reached")], "relative_error", mk + "-",
+                       name.replace("hcs_1d_", ""), note=lambda r: f"N={r['n_cells']}")
     for t in d["targets"]:
         ax.axhline(t, color="0.8", lw=0.8, zorder=0)
     ax.set(xlabel="wall time of the whole run [s]", ylabel="relative error of Re s",
            title="1D HCS box: error of the growth rate vs run time")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_hcs_2d(d: dict, path: pathlib.Path) -> None:
@@ -58,11 +65,11 @@ def plot_hcs_2d(d: dict, path: pathlib.Path) -> None:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
     sc = d["scaling"]
     N = [r["N"] for r in sc]
-    for key, label in (("rk4_ns_per_cell_step", "granhydro-rk4 (per step)"),
-                       ("imex_ns_per_cell_step", "granhydro-imex (per step)"),
-                       ("scipy_rhs_ns_per_cell_eval", "scipy (per RHS evaluation)")):
+    for key, expo_key, label in (("rk4_ns_per_cell_step", "rk4_step_s", "granhydro-rk4 (per step)"),
+                                 ("imex_ns_per_cell_step", "imex_step_s", "granhydro-imex (per step)"),
+                                 ("scipy_rhs_ns_per_cell_eval", "scipy_rhs_eval_s", "scipy (per RHS evaluation)")):
         if key in sc[0]:
-            expo = d.get("scaling_exponent", {}).get(key.split("_ns")[0] + ("_step_s" if "step" in key else "_eval_s"))
+            expo = d.get("scaling_exponent", {}).get(expo_key)
             a1.loglog(N, [r[key] for r in sc], "o-", label=label + (f", t ~ cells^{expo:.2f}" if expo else ""))
     a1.set(xlabel="N (N x N cells)", ylabel="ns per cell and step", title="2D HCS box: cost per cell")
     a1.legend(fontsize=7)
@@ -71,12 +78,10 @@ def plot_hcs_2d(d: dict, path: pathlib.Path) -> None:
     for r in ea["rows"]:
         by.setdefault(r["solver"], []).append(r)
     for solver, rows in by.items():
-        a2.loglog([r["wall_time_s"] for r in rows], [max(r["error"], 1e-16) for r in rows], "o-", label=solver)
+        _error_vs_time(a2, [{**r, "error": max(r["error"], 1e-16)} for r in rows], "error", "o-", solver)
     a2.set(xlabel="wall time [s]", ylabel="error vs reference", title=f"equal accuracy at {ea['N']}^2")
     a2.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_column(d: dict, path: pathlib.Path) -> None:
@@ -85,18 +90,12 @@ def plot_column(d: dict, path: pathlib.Path) -> None:
     for jac, mk in (("coloured", "o-"), ("sparsity", "s--")):
         rows = [r for r in d["time_dependent"] if r["jacobian"] == jac]
         if rows:
-            ax.loglog([r["wall_time_s"] for r in rows], [r["error_x1"] for r in rows], mk,
-                      label=f"time-dependent, BDF, {jac} Jacobian")
-            for r in rows:
-                ax.annotate(f"{r['n_cells']}", (r["wall_time_s"], r["error_x1"]), fontsize=7, xytext=(4, 3),
-                            textcoords="offset points")
-    ax.loglog([r["wall_time_s"] for r in d["bvp"]], [r["error_x1"] for r in d["bvp"]], "^-",
-              label="solve_bvp (tol ladder)")
+            _error_vs_time(ax, rows, "error_x1", mk, f"time-dependent, BDF, {jac} Jacobian",
+                           note=lambda r: f"{r['n_cells']}")
+    _error_vs_time(ax, d["bvp"], "error_x1", "^-", "solve_bvp (tol ladder)")
     ax.set(xlabel="wall time [s]", ylabel="max |x1 - x1_ref|", title="column: error vs run time (labels: cells)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_baseline(d: dict, path: pathlib.Path) -> None:
@@ -116,9 +115,7 @@ def plot_baseline(d: dict, path: pathlib.Path) -> None:
                  f"{r.get('stepping', 0):.1f}x stepping")
     ax.title.set_fontsize(9)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_kinetic(records: list[tuple[str, dict]], path: pathlib.Path) -> None:
@@ -131,9 +128,7 @@ def plot_kinetic(records: list[tuple[str, dict]], path: pathlib.Path) -> None:
     ax.set(xlabel="parameter points per second (all coefficients, root solve included)",
            title="kinetic core, 10^6 random points")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _finish(fig, path)
 
 
 def plot_kinetic_folder(folder: pathlib.Path) -> pathlib.Path | None:
