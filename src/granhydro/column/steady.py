@@ -137,15 +137,17 @@ def _table_values(mix: Mixture, x: np.ndarray, driving: str, approximation: str)
 
 
 def coefficient_table(mixture: Mixture, driving: str = "stochastic", approximation: str = "maxwellian",
-                      nodes: int = TABLE_NODES) -> CoefficientTable:
+                      nodes: int = TABLE_NODES, valid: tuple | None = None) -> CoefficientTable:
     """Tabulate the coefficient combinations of the column equations once per mixture.
 
-    The mixture's x_1 (the column mean) selects the valid composition interval; raises
+    The mixture's x_1 (the column mean) selects the valid composition interval (``valid``, if the
+    caller already has it from :func:`granhydro.kinetic.valid_composition_range`); raises
     :class:`ParameterError` if the first Sonine solution breaks down at x_1 itself.
     """
     if driving not in DRIVINGS:
         raise ParameterError(f"driving must be one of {', '.join(DRIVINGS)}, got {driving!r}")
-    valid = valid_composition_range(mixture, driving, approximation)
+    if valid is None:
+        valid = valid_composition_range(mixture, driving, approximation)
     lo, hi = clamp_range(valid, float(mixture.x_1))
     k = np.arange(nodes)
     x = lo + (hi - lo) * 0.5 * (1.0 - np.cos(np.pi * (k + 0.5) / nodes))
@@ -165,12 +167,17 @@ DEFAULT_COOLING_NUMBER = 8.0
 AUTO_DEPTH_MAX = 50.0  # mean free paths: cap of the cooling-number sizing (nearly elastic mixtures)
 
 
+def _sigma_12(mixture: Mixture) -> float:
+    """sigma_12 in units of sigma_2."""
+    return 0.5 * (1.0 + float(mixture.size_ratio))
+
+
 def cooling_number(mixture: Mixture, particles_per_area: float, approximation: str = "maxwellian") -> float:
     """P = (d/2) zeta* K^2 / lambda* of the free-cooling theory at the column-mean composition
     (K = N sigma_12^(d-1), :attr:`ColumnSetup.depth`): bulk cooling over conduction across the column
     (Eq. 2.11 with q of Eq. 4.5).  A steady free-cooling column needs P below an O(10-100) bound."""
     tc = transport_coefficients(mixture, "free", approximation, on_invalid="raise")
-    K = float(particles_per_area) * (0.5 * (1.0 + float(mixture.size_ratio))) ** (mixture.dim - 1)
+    K = float(particles_per_area) * _sigma_12(mixture) ** (mixture.dim - 1)
     return float(0.5 * mixture.dim * tc.state.zeta_star * K**2 / tc.lambda_star)
 
 
@@ -188,7 +195,7 @@ def particles_for_cooling_number(mixture: Mixture, number: float = DEFAULT_COOLI
     tc = transport_coefficients(mixture, "free", approximation, on_invalid="raise")
     zeta = float(tc.state.zeta_star)
     K = AUTO_DEPTH_MAX if zeta <= 0.0 else math.sqrt(2.0 * number * float(tc.lambda_star) / (mixture.dim * zeta))
-    return min(K, AUTO_DEPTH_MAX) / (0.5 * (1.0 + float(mixture.size_ratio))) ** (mixture.dim - 1)
+    return min(K, AUTO_DEPTH_MAX) / _sigma_12(mixture) ** (mixture.dim - 1)
 
 
 def clamp_range(valid: tuple, x_ref: float, margin: float = BREAKDOWN_MARGIN) -> tuple[float, float]:
@@ -255,7 +262,7 @@ class ColumnSetup:
     @property
     def sigma_12(self) -> float:
         """sigma_12 in units of sigma_2."""
-        return 0.5 * (1.0 + float(self.mixture.size_ratio))
+        return _sigma_12(self.mixture)
 
     @property
     def depth(self) -> float:
@@ -315,13 +322,13 @@ class ColumnSolution:
 
     def interpolate(self, z) -> dict:
         """Fields at heights z (the solver's C1 cubic interpolant)."""
-        return _fields(np.asarray(z, dtype=float), self._sol.sol(np.asarray(z, dtype=float)), self.setup.depth)
+        return _fields(np.asarray(z, dtype=float), self._sol.sol(np.asarray(z, dtype=float)))
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in ("z", "n1", "n2", "x1", "T", "p", "q", "j1")}
 
 
-def _fields(z, y, depth) -> dict:
+def _fields(z, y) -> dict:
     lnp, s, lnT, q = y[0], y[1], y[2], y[3]
     T, p, x1 = np.exp(lnT), np.exp(lnp), expit(s)
     n = p / T
@@ -491,7 +498,7 @@ def solve_column(
 
 def _package(setup, eq, res, table, tol, n_out, wall, steps) -> ColumnSolution:
     z = np.linspace(0.0, 1.0, n_out)
-    f = _fields(z, res.sol(z), setup.depth)
+    f = _fields(z, res.sol(z))
     K = setup.depth
     # hydrostatic balance at points off the collocation nodes (0.2 and 0.7 of each interval)
     xs = res.x
@@ -507,8 +514,9 @@ def _package(setup, eq, res, table, tol, n_out, wall, steps) -> ColumnSolution:
     tot = max(abs(simpson(f["n1"], x=z) - xbar) / xbar, abs(simpson(f["n2"], x=z) - (1 - xbar)) / (1 - xbar))
     n = f["n1"] + f["n2"]
     mfp = 1.0 / (K * n)  # l/H
-    dlnT = res.sol(z, 1)[2]
-    dlnn = res.sol(z, 1)[0] - dlnT
+    dy = res.sol(z, 1)
+    dlnT = dy[2]
+    dlnn = dy[0] - dlnT
     phi = None
     if setup.height is not None:
         d = setup.mixture.dim

@@ -126,8 +126,7 @@ def segregation_verdict(
             raise ParameterError(f"{name} must be positive and of the same shape as z {z.shape}")
     if not threshold >= 0:
         raise ParameterError(f"threshold must be >= 0, got {threshold!r}")
-    mix = mixture if mixture.shape == () else None
-    if mix is None:
+    if mixture.shape != ():
         raise ParameterError("segregation_verdict needs a scalar mixture")
     if table is None:
         table = coefficient_table(mixture, driving, approximation)
@@ -184,7 +183,7 @@ def segregation_verdict(
     eff94, _ = _effect(float(x1_int[-1] - x1_int[0]), larger, threshold)
 
     return SegregationVerdict(
-        x1_bottom=float(x1[0]), x1_top=float(x1[-1]), x1_mean=float(N1 / (N1 + N2)), z_cm_1=float(zcm1),
+        x1_bottom=float(x1[0]), x1_top=float(x1[-1]), x1_mean=float(xbar), z_cm_1=float(zcm1),
         z_cm_2=float(zcm2), larger_species=larger, enriched_at_top=enriched, effect=effect,
         theta={"mid": theta_mid, "min": float(np.min(theta)), "max": float(np.max(theta))},
         theory_effect=theory_effect, eq_9_4_check=eq94,

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..column.steady import ColumnSetup, solve_column
-from ..column.steady import composition_validity, cooling_number, particles_for_cooling_number
+from ..column.steady import coefficient_table, composition_validity, cooling_number, particles_for_cooling_number
 from ..column.verdict import segregation_verdict
 from . import _pde_compat as compat
 from . import runs
@@ -240,9 +240,9 @@ def knudsen(prof: dict, setup: ColumnSetup) -> dict:
 def compare_routes(prof: dict, bvp) -> dict:
     """Max |time-dependent - BVP| at the cell centres, absolute, per field (BVP interpolant)."""
     ref = bvp.interpolate(prof["z"])
-    out = {k: float(np.max(np.abs(prof[k] - ref[k]))) for k in ("n1", "n2", "x1", "T", "p")}
-    out["max_relative"] = float(max(np.max(np.abs(prof[k] - ref[k])) / np.max(np.abs(ref[k]))
-                                    for k in ("n1", "n2", "x1", "T", "p")))
+    keys = ("n1", "n2", "x1", "T", "p")
+    out = {k: float(np.max(np.abs(prof[k] - ref[k]))) for k in keys}
+    out["max_relative"] = float(max(out[k] / np.max(np.abs(ref[k])) for k in keys))
     return out
 
 
@@ -326,8 +326,11 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
                                                                      "driving": setup.driving, "top": setup.top}})
         raise runs.BlowUp(message) from None
     prof = profiles(sr.y, cp)
+    # one BVP-style table for the verdict and the BVP, on the valid range the hydro table already found
+    steady_table = coefficient_table(setup.mixture, setup.driving, setup.approximation, valid=cp.table.valid_range)
     verdict = segregation_verdict(prof["z"], prof["n1"], prof["n2"], prof["T"], prof["p"], setup.mixture,
-                                  driving=setup.driving, approximation=setup.approximation, gravity=setup.gravity)
+                                  driving=setup.driving, approximation=setup.approximation, gravity=setup.gravity,
+                                  table=steady_table)
     summary = {
         "scene": "column",
         "inputs": {"mixture": setup.mixture.as_dict(), "driving": setup.driving, "top": setup.top,
@@ -367,7 +370,7 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
         try:
             sol = solve_column(setup.mixture, driving=setup.driving, particles_per_area=setup.particles_per_area,
                                gravity=setup.gravity, top=setup.top, temperature_ratio=setup.temperature_ratio,
-                               approximation=setup.approximation, height=setup.height,
+                               approximation=setup.approximation, height=setup.height, table=steady_table,
                                initial_profiles={k: prof[k] for k in ("z", "n1", "n2", "T")})
             summary["bvp"] = {"diagnostics": sol.diagnostics.as_dict(),
                               "segregation_x1_bottom": float(sol.x1[0]), "segregation_x1_top": float(sol.x1[-1]),

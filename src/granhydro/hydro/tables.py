@@ -57,11 +57,6 @@ def hcs_reference(case: dict):
     return mix, tc, approximation, [str(w.message) for w in caught]
 
 
-def _mixture_at(mix: Mixture, x_1) -> Mixture:
-    return Mixture(mix.dim, float(mix.mass_ratio), float(mix.size_ratio), float(mix.alpha_11),
-                   float(mix.alpha_22), float(mix.alpha_12), x_1)
-
-
 def coefficient_table(mix: Mixture, n_points: int = 2049, approximation: str = "maxwellian",
                       driving: str = "free", clamp: tuple = (0.0, 1.0),
                       valid_range: tuple | None = None) -> CoefficientTable:
@@ -83,13 +78,10 @@ def coefficient_table(mix: Mixture, n_points: int = 2049, approximation: str = "
     if n_points < 9:
         raise ParameterError(f"n_points must be >= 9, got {n_points}")
     x = np.linspace(0.0, 1.0, n_points)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", TransportWarning)
-        tc = transport_coefficients(_mixture_at(mix, np.clip(x, *clamp)), driving, approximation,
-                                    on_invalid="ignore")
+    xc = np.clip(x, *clamp)
+    tc = transport_coefficients(mix.with_x_1(xc), driving, approximation, on_invalid="ignore")  # never warns
     vals = np.array([tc.state.zeta_star, tc.D_star, tc.D_p_star, tc.D_prime_star, tc.eta_star,
                      tc.D_dprime_star, tc.L_star, tc.lambda_star], dtype=float)
-    xc = np.clip(x, *clamp)
     if np.any(xc != x):  # D_p*, D'* vanish like x_1 x_2 (Eq. 8.26): keep that factor past the clamp
         scale = np.divide(x * (1.0 - x), xc * (1.0 - xc), out=np.ones_like(x), where=xc != x)
         vals[2:4] *= scale

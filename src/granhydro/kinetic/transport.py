@@ -212,11 +212,9 @@ def valid_composition_range(mixture: Mixture, driving: str = "free", approximati
         raise ParameterError("valid_composition_range needs a single mixture (scalar parameters)")
     x0 = float(mixture.x_1)
 
-    def ok(x):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", TransportWarning)
-            return transport_coefficients(mixture.with_x_1(np.asarray(x, dtype=float)), driving, approximation,
-                                          on_invalid="ignore").valid
+    def ok(x):  # on_invalid="ignore" never warns
+        return transport_coefficients(mixture.with_x_1(np.asarray(x, dtype=float)), driving, approximation,
+                                      on_invalid="ignore").valid
 
     if not bool(ok(x0)):
         raise ParameterError(f"the first Sonine approximation breaks down at the mixture's own composition "
