@@ -70,7 +70,7 @@ def scaling(sizes):
                 v = core.step(v, 1e-3)
 
         t_imex = _best(imex_steps) / k
-        rhs = compat.trampoline_2d(eq.params, eq.coefs)
+        rhs = eq.rhs_dispatcher
         rhs(y0, 0.0)
         t_rhs = _best(lambda: [rhs(y0, 0.0) for _ in range(k)]) / k
         cells = N * N

@@ -23,6 +23,7 @@ py-pde 0.59 facts this module relies on (checked against pde/pdes/base.py, pde/b
 
 from __future__ import annotations
 
+import functools
 import json
 
 import numba as nb
@@ -38,12 +39,11 @@ try:  # the errors py-pde 0.59 raises when a solver gives up (solve_ivp failure,
 except ImportError:  # pragma: no cover - other py-pde versions
     SolverFailure = (RuntimeError,)
 
-from ._kernels import rhs_hcs_1d, rk4_steps
+from ._kernels import rk4_steps
 
 __all__ = ["PDEBase", "PDE_VERSION", "FinishedSimulation", "SolverBase", "SharedKernelRK4", "periodic_grid_1d", "periodic_grid_2d", "bounded_grid_1d",
-           "state_collection", "file_storage", "callback_tracker", "progress_tracker", "solve", "trampoline",
-           "GuardedScipySolver", "StalledSolver",
-           "trampoline_2d", "trampoline_kernel"]
+           "state_collection", "file_storage", "callback_tracker", "progress_tracker", "solve",
+           "GuardedScipySolver", "StalledSolver", "KernelPDE", "trampoline_kernel"]
 
 PDEBase = pde.PDEBase
 PDE_VERSION = pde.__version__
@@ -131,35 +131,31 @@ def callback_tracker(func, interval: float):
     return pde.CallbackTracker(func, interrupts=float(interval))
 
 
-def trampoline(params: np.ndarray, coefs: np.ndarray):
-    """numba dispatcher rhs(state_data, t) -> rhs_hcs_1d(state_data, params, coefs) for py-pde solvers."""
-
-    @nb.njit
-    def rhs(state_data, t):  # pragma: no cover - compiled
-        return rhs_hcs_1d(state_data, params, coefs)
-
-    return rhs
-
-
-def trampoline_2d(params: np.ndarray, coefs: np.ndarray):
-    """Like :func:`trampoline` for the 2D kernel (granhydro.hydro._kernels_2d.rhs_hcs_2d)."""
-    from ._kernels_2d import rhs_hcs_2d
-
-    @nb.njit
-    def rhs(state_data, t):  # pragma: no cover - compiled
-        return rhs_hcs_2d(state_data, params, coefs)
-
-    return rhs
-
-
 def trampoline_kernel(kernel, params: np.ndarray, coefs: np.ndarray):
-    """numba dispatcher rhs(state_data, t) -> kernel(state_data, params, coefs) for any shared kernel."""
+    """numba dispatcher rhs(state_data, t) -> kernel(state_data, params, coefs) for any shared kernel.
+
+    Compiled per mixture (~0.2 s): build it once per PDE (:class:`KernelPDE`) and reuse it."""
 
     @nb.njit
     def rhs(state_data, t):  # pragma: no cover - compiled
         return kernel(state_data, params, coefs)
 
     return rhs
+
+
+class KernelPDE(PDEBase):
+    """A PDE whose compiled RHS is ``rhs_kernel(state_data, params, coefs)`` (a shared module-level
+    kernel): the per-mixture trampoline is built once (:attr:`rhs_dispatcher`), warmed up outside the
+    timed stepping and handed to py-pde's numba backend unchanged (it is already a dispatcher)."""
+
+    rhs_kernel = None  # set by subclasses: staticmethod(kernel)
+
+    @functools.cached_property
+    def rhs_dispatcher(self):
+        return trampoline_kernel(type(self).rhs_kernel, self.params, self.coefs)
+
+    def make_evolution_rate(self, state, backend):  # py-pde 0.59 hook
+        return self.rhs_dispatcher
 
 
 class SharedKernelRK4(SolverBase):

@@ -276,7 +276,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
                       atol=float(run.get("atol", 1e-13)))
         if kwargs["method"] in ("BDF", "Radau"):  # scipy ignores jac_sparsity for LSODA (it warns)
             kwargs["jac_sparsity"] = jacobian_sparsity(len(eq.labels), N)
-        compat.trampoline(eq.params, eq.coefs)(y0, 0.0)
+        eq.rhs_dispatcher(y0, 0.0)  # the dispatcher py-pde's scipy solver will call
     else:
         from ._kernels import rk4_steps
         rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)

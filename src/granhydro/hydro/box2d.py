@@ -287,7 +287,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     if solver == "granhydro-rk4":
         eq.rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
     elif solver == "scipy":
-        compat.trampoline_2d(eq.params, eq.coefs)(y0, 0.0)
+        eq.rhs_dispatcher(y0, 0.0)  # the dispatcher py-pde's scipy solver will call
     compile_s = time.perf_counter() - t0
     status, message, info, final_state = "ok", "", {}, state
     t1 = time.perf_counter()

@@ -55,10 +55,11 @@ DEFAULTS = {"n_cells": 64, "particles_per_area": None, "cooling_number": 8.0, "g
             "atol": 1e-10, "method": "BDF"}
 
 
-class ColumnPDE(compat.PDEBase):
+class ColumnPDE(compat.KernelPDE):
     """d_t (n1, n2, G, T) of Eqs. (2.9)-(2.11) with gravity and fluxes (4.3)-(4.5) in the column (1D)."""
 
     check_implementation = False  # positive fields by construction; py-pde's random test state is not
+    rhs_kernel = staticmethod(rhs_column)
 
     def __init__(self, cp: ColumnParameters):
         super().__init__()
@@ -70,9 +71,6 @@ class ColumnPDE(compat.PDEBase):
         rate = state.copy()
         rate.data[...] = rhs_numpy(np.asarray(state.data), self.cp)
         return rate
-
-    def make_evolution_rate(self, state, backend):  # py-pde 0.59 hook (see _pde_compat)
-        return compat.trampoline_kernel(rhs_column, self.params, self.coefs)
 
     def rate(self, y: np.ndarray) -> np.ndarray:
         """Compiled RHS on a bare (4, N) array."""

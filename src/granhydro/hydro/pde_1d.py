@@ -11,15 +11,17 @@ from __future__ import annotations
 import numpy as np
 
 from . import _pde_compat as compat
+from ._kernels import rhs_hcs_1d
 from .equations import BoxParameters, field_names, rhs_numpy
 
 __all__ = ["HCSBox1D"]
 
 
-class HCSBox1D(compat.PDEBase):
+class HCSBox1D(compat.KernelPDE):
     """d_tau (n1, n2, gx[, gy], T) of Eqs. (2.9)-(2.11) with fluxes (4.3)-(4.5), scaled by Eq. (8.13)."""
 
     check_implementation = False  # fields are positive by construction; py-pde's test state is not
+    rhs_kernel = staticmethod(rhs_hcs_1d)
 
     def __init__(self, box: BoxParameters, transverse: bool = True):
         super().__init__()
@@ -34,5 +36,3 @@ class HCSBox1D(compat.PDEBase):
         rate.data[...] = rhs_numpy(np.asarray(state.data), self.box)
         return rate
 
-    def make_evolution_rate(self, state, backend):  # py-pde 0.59 hook
-        return compat.trampoline(self.params, self.coefs)

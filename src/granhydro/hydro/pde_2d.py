@@ -18,11 +18,12 @@ from .equations_2d import FIELDS_2D, Box2DParameters, reference_diffusivities, r
 __all__ = ["HCSBox2D"]
 
 
-class HCSBox2D(compat.PDEBase):
+class HCSBox2D(compat.KernelPDE):
     """d_tau (n1, n2, gx, gy, T) of Eqs. (2.9)-(2.11) with 2D fluxes (4.3)-(4.5), scaled by Eq. (8.13)."""
 
     check_implementation = False  # fields are positive by construction; py-pde's test state is not
     rk4_steps = staticmethod(rk4_steps_2d)
+    rhs_kernel = staticmethod(rhs_hcs_2d)
 
     def __init__(self, box: Box2DParameters):
         super().__init__()
@@ -37,8 +38,6 @@ class HCSBox2D(compat.PDEBase):
         rate.data[...] = rhs_numpy_2d(np.asarray(state.data), self.box)
         return rate
 
-    def make_evolution_rate(self, state, backend):  # py-pde 0.59 hook
-        return compat.trampoline_2d(self.params, self.coefs)
 
     def explicit_rate(self, y: np.ndarray) -> np.ndarray:
         """Compiled full right-hand side N(y) (the IMEX solver subtracts its implicit part)."""
