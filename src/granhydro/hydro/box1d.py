@@ -40,7 +40,8 @@ from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_mod
 from . import _pde_compat as compat
 from . import runs
 from .tables import hcs_reference
-from .equations import box_parameters, discrete_matrices, discrete_wavenumbers, field_names, state_from_linear
+from .equations import (box_parameters, check_well_posed, discrete_matrices, discrete_wavenumbers, field_names,
+                        state_from_linear)
 from .pde_1d import HCSBox1D
 
 __all__ = ["BoxResult", "run_box_1d", "linear_variables", "fit_growth"]
@@ -152,7 +153,7 @@ def _survives_pure_gas(M_h: np.ndarray, s: complex, vec: np.ndarray) -> bool:
 
 def _stable_dt(mats, L: float, N: int, dx: float, eta: float, cfl: float) -> float:
     km = 2.0 * math.pi * np.arange(1, N // 2 + 1) / L
-    lam = max(float(np.max(np.abs(np.linalg.eigvals(discrete_matrices(mats, kk, dx))))) for kk in km)
+    lam = float(np.max(np.abs(np.linalg.eigvals(discrete_matrices(mats, km[:, None, None], dx)))))
     k2 = discrete_wavenumbers(km[-1], dx)[1]
     lam = max(lam, eta * k2**2)
     return cfl * RK4_RADIUS / lam
@@ -175,15 +176,14 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     s = (np.arange(N) + 0.5) * dx
     k = 2.0 * math.pi * n_mode / L
     mats = dispersion_matrices(tc)
-    eig_nyq = np.linalg.eigvals(discrete_matrices(mats, math.pi / dx, dx))
-    s_nyq = float(np.max(eig_nyq.real))
-    if s_nyq > 1e-9 * float(np.max(np.abs(eig_nyq))):
+    try:
+        check_well_posed(mats, dx, kin_warnings)
+    except ValueError:  # say it again with the critical wavenumbers and the grid spacing that would do
         kc = critical_wavenumbers(tc)
-        raise ValueError(f"a grid-scale mode grows: max Re s_n = {s_nyq:.3g} > 0 at the Nyquist wavenumber pi/dx = "
-                         f"{math.pi / dx:.3g} (k_perp_c = {float(kc.transverse):.3g}, k_par_c = "
-                         f"{float(kc.longitudinal):.3g}); the grid is too coarse for the unstable band (use more cells "
-                         f"or a smaller box, dx < ~{2.0 / max(float(np.nan_to_num(kc.transverse)), float(np.nan_to_num(kc.longitudinal)), 1e-300):.3g}) or the "
-                         f"coefficients are out of range ({'; '.join(kin_warnings) or 'see granhydro transport'})")
+        k_perp, k_par = float(np.nan_to_num(kc.transverse)), float(np.nan_to_num(kc.longitudinal))
+        check_well_posed(mats, dx, kin_warnings, detail=f" (k_perp_c = {float(kc.transverse):.3g}, k_par_c = "
+                         f"{float(kc.longitudinal):.3g});",
+                         advice=f"use more cells or a smaller box, dx < ~{2.0 / max(k_perp, k_par, 1e-300):.3g}")
     branch = int(init.get("branch", 0))
     vec, left, records = None, None, []
     if mode == "longitudinal":

@@ -47,7 +47,7 @@ from . import _pde_compat as compat
 from . import runs
 from . import imex  # noqa: F401  (registers solver "granhydro-imex")
 from .tables import hcs_reference
-from .equations import discrete_matrices, state_from_linear
+from .equations import check_well_posed, state_from_linear
 from .equations_2d import FIELDS_2D, box_parameters_2d
 from .pde_2d import HCSBox2D
 
@@ -153,16 +153,6 @@ def _setup(case: dict):
     return mix, tc, approximation, k_perp, k_par, max(ks), L, N, kin_warnings, init, run
 
 
-def _check_well_posed(tc, dx: float, warnings_: list) -> None:
-    mats = dispersion_matrices(tc)
-    eig = np.linalg.eigvals(discrete_matrices(mats, math.pi / dx, dx))
-    s = float(np.max(eig.real))
-    if s > 1e-9 * float(np.max(np.abs(eig))):
-        raise ValueError(f"a grid-scale mode grows: max Re s_n = {s:.3g} > 0 at the Nyquist wavenumber pi/dx = "
-                         f"{math.pi / dx:.3g}: the grid is too coarse for the unstable band (use more cells) or the "
-                         f"coefficients are out of range ({'; '.join(warnings_) or 'see granhydro transport'})")
-
-
 def rk4_dt(eq: HCSBox2D, y: np.ndarray, cfl: float) -> float:
     """cfl * 2.78 / (kappa_max (4/dx^2 + 4/dy^2) + c sqrt(1/dx^2 + 1/dy^2) + zeta-like O(1))."""
     dx, dy = eq.spacing
@@ -182,7 +172,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     """
     (mix, tc, approximation, k_perp, k_par, k_max, L, N, kin_warnings, init, run) = _setup(case)
     dx = L / N
-    _check_well_posed(tc, dx, kin_warnings)
+    check_well_posed(dispersion_matrices(tc), dx, kin_warnings)
     if k_max > 10.0 * math.pi / dx:
         raise ValueError(f"the linearised equations have growing modes up to beyond the grid scale for this mixture "
                          f"(k_perp_c = {k_perp:.3g}, k_par_c = {k_par:.3g} > 10 pi/dx = {10 * math.pi / dx:.3g}); "

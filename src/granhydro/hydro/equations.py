@@ -64,6 +64,7 @@ State layout (py-pde FieldCollection of ScalarFields on a periodic CartesianGrid
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,7 +74,7 @@ from ..linear import DispersionMatrices
 from .tables import CoefficientTable, coefficient_table, evaluate_table
 
 __all__ = ["BoxParameters", "box_parameters", "rhs_numpy", "discrete_wavenumbers", "discrete_matrices",
-           "field_names", "state_from_linear"]
+           "field_names", "state_from_linear", "check_well_posed"]
 
 
 def field_names(transverse: bool) -> tuple[str, ...]:
@@ -177,6 +178,19 @@ def discrete_matrices(mats: DispersionMatrices, k: float, dx: float) -> np.ndarr
     """M_h(k) = M0 + i k_1 M1 + k_2^2 M2, the semi-discrete counterpart of Eq. (8.28)."""
     k1, k2 = discrete_wavenumbers(k, dx)
     return mats.M0 + 1j * k1 * mats.M1 + k2**2 * mats.M2
+
+
+def check_well_posed(mats: DispersionMatrices, dx: float, kinetic_warnings: list, *, detail: str = ":",
+                     advice: str = "use more cells") -> None:
+    """Raise ValueError if a grid-scale (Nyquist, k = pi/dx) mode of M_h grows: the grid cannot
+    resolve the unstable band, or the coefficients are out of range.  ``detail`` follows the
+    wavenumber in the message (with its punctuation), ``advice`` says what to change."""
+    eig = np.linalg.eigvals(discrete_matrices(mats, math.pi / dx, dx))
+    s = float(np.max(eig.real))
+    if s > 1e-9 * float(np.max(np.abs(eig))):
+        raise ValueError(f"a grid-scale mode grows: max Re s_n = {s:.3g} > 0 at the Nyquist wavenumber pi/dx = "
+                         f"{math.pi / dx:.3g}{detail} the grid is too coarse for the unstable band ({advice}) or the "
+                         f"coefficients are out of range ({'; '.join(kinetic_warnings) or 'see granhydro transport'})")
 
 
 def state_from_linear(x_1H: float, m1: float, m2: float, rho, theta, Pi, w):
