@@ -224,7 +224,7 @@ class GuardedScipySolver(pde.solvers.ScipySolver):
                     raise StalledSolver(f"time step collapsed at t = {t:.6g}: t advanced {t - mark['t']:.3g} "
                                         f"in the last {window} RHS evaluations")
                 mark["t"] = t
-            out = np.broadcast_to(rhs(y_flat.reshape(shape), t), shape).ravel()
+            out = rhs(y_flat.reshape(shape), t).ravel()  # the kernels return the full state shape
             if np.any(np.isnan(out)):
                 raise RuntimeError(f"Encountered Not-A-Number (NaN) in evolution at t = {t:.6g}")
             return out

@@ -84,6 +84,7 @@ class SBDF2:
 
     def update_kappa(self, u, safety: float = 1.0) -> np.ndarray:
         self.kappa = safety * np.asarray(self.kappa_fn(u), dtype=float)
+        self._kl = self.kappa[:, None, None] * self.lam  # kappa_f * symbol(Delta_h), fixed until the next update
         return self.kappa
 
     def reset(self) -> None:
@@ -94,7 +95,7 @@ class SBDF2:
         if self.kappa is None:
             self.update_kappa(u)
         shape = u.shape[-2:]
-        kl = self.kappa[:, None, None] * self.lam  # kappa_f * symbol(Delta_h)
+        kl = self._kl
         U = self._f(u)
         Nn = self._f(self.rhs(u))
         self.n_rhs += 1

@@ -42,13 +42,13 @@ Only the free-cooling HCS is covered: for driven states the thermostat terms cha
 from __future__ import annotations
 
 import logging
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
-from ..kinetic import ParameterError, TransportCoefficients, TransportWarning, transport_coefficients
+from ..kinetic import ParameterError, TransportCoefficients, transport_coefficients
+from ..kinetic.relations import TRACER_X  # x_1 standing in for the tracer limit (shared with Eqs. 6.2-6.3)
 
 __all__ = ["VARIABLES", "DispersionMatrices", "LongitudinalModes", "CriticalWavenumbers", "Eigenmode",
            "dispersion_matrices", "longitudinal_modes", "transverse_mode", "critical_wavenumbers", "eigenmode"]
@@ -130,14 +130,11 @@ def _require_hcs(tc: TransportCoefficients) -> None:
         raise ParameterError(f"x_1 must lie in [0, 1] for the dispersion relation, got {bad:g}")
 
 
-TRACER_EPS = 1e-9  # x_1 at which the tracer-limit slopes D_p*/x_1, D'*/x_1 are taken for x_1 = 0
-
-
 def _per_x1(tc: TransportCoefficients) -> tuple[np.ndarray, np.ndarray]:
     """D'*/x_1 and D_p*/x_1 (the rho = delta x_1/x_1 column of Eq. 8.25), finite down to x_1 = 0.
 
     Both coefficients vanish like x_1 x_2 (Eq. 8.26); at x_1 = 0 exactly the ratio is its tracer
-    limit, evaluated at x_1 = TRACER_EPS (relative error ~ TRACER_EPS; the tracer limit is smooth)."""
+    limit, evaluated at x_1 = TRACER_X (relative error ~ TRACER_X; the tracer limit is smooth)."""
     x1 = np.asarray(tc.mixture.x_1, dtype=float)
     Dq, Dp = np.asarray(tc.D_prime_star, dtype=float), np.asarray(tc.D_p_star, dtype=float)
     shape = np.broadcast(x1, Dq).shape
@@ -146,12 +143,10 @@ def _per_x1(tc: TransportCoefficients) -> tuple[np.ndarray, np.ndarray]:
     rq = np.divide(Dq, x1b, out=np.zeros(shape), where=~zero)
     rp = np.divide(Dp, x1b, out=np.zeros(shape), where=~zero)
     if zero.any():
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", TransportWarning)
-            t0 = transport_coefficients(tc.mixture.with_x_1(np.where(x1b == 0.0, TRACER_EPS, x1b)),
-                                        tc.state.driving, tc.state.approximation, on_invalid="ignore")
-        rq = np.where(zero, t0.D_prime_star / TRACER_EPS, rq)
-        rp = np.where(zero, t0.D_p_star / TRACER_EPS, rp)
+        t0 = transport_coefficients(tc.mixture.with_x_1(np.where(x1b == 0.0, TRACER_X, x1b)),
+                                    tc.state.driving, tc.state.approximation, on_invalid="ignore")  # never warns
+        rq = np.where(zero, t0.D_prime_star / TRACER_X, rq)
+        rp = np.where(zero, t0.D_p_star / TRACER_X, rp)
     return rq, rp
 
 
