@@ -118,22 +118,14 @@ def validate(data: dict) -> dict:
             raise CaseError(f"[{sec}] must be a table (section), got {sec} = {data[sec]!r}")
     if "mixture" not in data:
         raise CaseError("missing section [mixture]")
-    mix = data["mixture"]
-    for key, value in mix.items():
-        if key not in MIXTURE_KEYS:
-            raise CaseError(f"unknown key mixture.{key}{_suggest(key, MIXTURE_KEYS)}")
-        mix[key] = _check_type(f"mixture.{key}", value, MIXTURE_KEYS[key])
-    mixture_from_section(mix)
+    mixture_from_section(_section(data, "mixture", MIXTURE_KEYS))
     scene = data.setdefault("scene", {"kind": "transport"})
     kind = scene.get("kind", "transport")
     if not isinstance(kind, str):
         raise CaseError(f"scene.kind must be a string, got {kind!r}")
     if kind not in SCENES:
         raise CaseError(f"scene.kind {kind!r} is not known{_suggest(str(kind), SCENES)}")
-    for key, value in scene.items():
-        if key not in SCENES[kind]:
-            raise CaseError(f"unknown key scene.{key}{_suggest(key, SCENES[kind])}")
-        scene[key] = _check_type(f"scene.{key}", value, SCENES[kind][key])
+    _section(data, "scene", SCENES[kind])
     scene.setdefault("kind", kind)
     scene.setdefault("driving", "free")
     scene.setdefault("approximation", "maxwellian")
@@ -149,11 +141,7 @@ def validate(data: dict) -> dict:
     elif "initial" in data or "run" in data:
         raise CaseError(f"sections [initial] and [run] need a hydrodynamic scene (scene.kind = 'hcs_1d'), "
                         f"not {kind!r}")
-    out = data.setdefault("output", {})
-    for key, value in out.items():
-        if key not in OUTPUT_KEYS:
-            raise CaseError(f"unknown key output.{key}{_suggest(key, OUTPUT_KEYS)}")
-        out[key] = _check_type(f"output.{key}", value, OUTPUT_KEYS[key])
+    out = _section(data, "output", OUTPUT_KEYS)
     _require(1 <= out.get("snapshots", 1) <= 10**5, f"output.snapshots must lie in [1, 100000], got {out.get('snapshots')}")
     if "stress" in data:
         _section(data, "stress", STRESS_KEYS)

@@ -161,12 +161,8 @@ def dispersion_record(mix: Mixture, approximation: str, k_spec: tuple[float, flo
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", TransportWarning)
         tc = transport_coefficients(mix, "free", approximation)
-    try:
-        s = longitudinal_modes(tc, k).eigenvalues
-        kc = critical_wavenumbers(tc)
-    except ParameterError as exc:
-        msg = str(exc)
-        _fail("--x1" + msg[len("x_1"):] if msg.startswith("x_1") else msg)
+    s = longitudinal_modes(tc, k).eigenvalues  # free driving and a validated mixture: always defined
+    kc = critical_wavenumbers(tc)
     return {
         "inputs": {**mix.as_dict(), "driving": "free", "approximation": approximation,
                    "k": {"start": k_spec[0], "stop": k_spec[1], "num": k_spec[2]}},
@@ -279,11 +275,10 @@ def cmd_run(a) -> int:
             _fail("--resume DIR takes no case file and no --set: the case is read from DIR/run.json")
         case, resume = _resume_point(a)
         out = pathlib.Path(a.resume)
-        runners = {"hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d, "column": _run_column}
-        if case.scene["kind"] not in runners:
+        if case.scene["kind"] not in SCENE_RUNNERS:
             _fail(f"--resume is not supported for scene kind {case.scene['kind']!r}")
         print(f"resuming {out} from tau = {resume.t:.6g}")
-        runners[case.scene["kind"]](case, out, resume)
+        SCENE_RUNNERS[case.scene["kind"]](case, out, resume)
         return 0
     if not a.case:
         _fail("give a case file (or --resume DIR)")
@@ -304,12 +299,8 @@ def cmd_run(a) -> int:
         (out / "transport.txt").write_text(table + "\n")
         print(table)
         print(f"\nwrote {out / 'summary.json'} and {out / 'transport.txt'}")
-    elif scene["kind"] == "hcs_1d":
-        _run_hcs_1d(case, out)
-    elif scene["kind"] == "hcs_2d":
-        _run_hcs_2d(case, out)
-    elif scene["kind"] == "column":
-        _run_column(case, out)
+    else:
+        SCENE_RUNNERS[scene["kind"]](case, out)
     return 0
 
 
@@ -499,6 +490,10 @@ def _add_case_output_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="extend", nargs="+", default=[], metavar="SECTION.KEY=VALUE",
                    help="override case keys (values parsed as TOML); repeat the flag or list several after one")
     p.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
+
+
+# the simulated scenes (run and resume); scene "transport" is handled in cmd_run itself
+SCENE_RUNNERS = {"hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d, "column": _run_column}
 
 
 def _settle_case_and_overrides(args: argparse.Namespace) -> None:

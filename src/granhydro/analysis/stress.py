@@ -39,7 +39,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..cases import SCENES, CaseError, apply_overrides, load_case, validate
+from ..cases import CaseError, apply_overrides, load_case, mixture_from_section, validate
 from ..kinetic import Mixture, RootError, TransportWarning, transport_coefficients
 
 __all__ = ["StressRow", "discover", "run_case", "run_suite", "write_report", "one_component_reference",
@@ -124,9 +124,7 @@ def _kinetic_row(name: str, data: dict, variant: str) -> StressRow:
     scene = data["scene"]
     row = StressRow(case=name, scene="transport", solver=f"kinetic ({scene['approximation']}, {scene['driving']})",
                     variant=variant, steps=1)
-    mix = Mixture.create(**{"dim": data["mixture"].get("dim", 3), "mass_ratio": data["mixture"].get("mass_ratio", 1.0),
-                            "size_ratio": data["mixture"].get("size_ratio", 1.0), "x_1": data["mixture"].get("x1", 0.5),
-                            **_alphas(data["mixture"])})
+    mix = mixture_from_section(data["mixture"])
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", TransportWarning)
@@ -167,11 +165,6 @@ def _kinetic_row(name: str, data: dict, variant: str) -> StressRow:
         row.error = max(abs(got[k] - v) / abs(v) for k, v in {**ref, "D": D_ref}.items() if k in got)
         row.reference = "one-component closed forms (mechanically equivalent species)"
     return row
-
-
-def _alphas(sec: dict) -> dict:
-    a = sec.get("alpha", 1.0)
-    return dict(alpha_11=a[0], alpha_22=a[1], alpha_12=a[2]) if isinstance(a, list) else dict(alpha=a)
 
 
 # ---- hydrodynamic runs -------------------------------------------------------------------------
@@ -254,7 +247,7 @@ def _run_2d(data: dict, row: StressRow) -> None:
         L, N = s["grid"]["length"], s["grid"]["n_cells"][0]
         dx = L / N
         k = 2 * math.pi * int(data["initial"].get("n", 1)) / L
-        mix_tc = transport_coefficients(_mixture(data), "free", data["scene"]["approximation"], on_invalid="ignore")
+        mix_tc = transport_coefficients(mixture_from_section(data["mixture"]), "free", data["scene"]["approximation"], on_invalid="ignore")
         theory = float(transverse_mode(mix_tc, k))
         theory_grid = 0.5 * float(mix_tc.state.zeta_star) - float(mix_tc.eta_star) * (2 * math.sin(k * dx / 2) / dx) ** 2
         row.error, row.error_grid = abs(sim - theory) / abs(theory), abs(sim - theory_grid) / abs(theory_grid)
@@ -284,11 +277,6 @@ def _run_column(data: dict, row: StressRow) -> None:
         row.message += "; profile leaves the valid first-Sonine composition range (flagged)"
     if not st["reached"]:
         row.outcome = "failed"
-
-
-def _mixture(data: dict) -> Mixture:
-    from ..cases import mixture_from_section
-    return mixture_from_section(data["mixture"])
 
 
 # ---- the suite ---------------------------------------------------------------------------------
@@ -371,10 +359,6 @@ def run_suite(paths, quick: bool = False, progress=None) -> list[StressRow]:
     return rows
 
 
-def column_registered() -> bool:
-    return any("column" in k for k in SCENES)
-
-
 def _fmt(v, spec=".3g") -> str:
     if v is None:
         return "-"
@@ -409,8 +393,6 @@ def write_report(rows: list[StressRow], out, meta: dict | None = None) -> dict:
           "one evaluation).  steps: RK4/IMEX time steps; scipy: right-hand-side evaluations (py-pde counts nfev).",
           "error: relative to the reference (eigenvalue of M(k) for mode runs, one-component closed forms for "
           "pure species); error (grid): against the semi-discrete eigenvalue.", ""]
-    if not column_registered():
-        md += ["Column scene: not registered in granhydro.cases yet, hot/cold column cases skipped.", ""]
     md.append(table_markdown(rows))
     (out / "stress.md").write_text("\n".join(md) + "\n")
     rec = {"meta": meta or {}, "counts": counts, "rows": [asdict(r) for r in rows]}
