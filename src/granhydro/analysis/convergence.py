@@ -150,12 +150,12 @@ class HCS1DRunner:
         return [cfl, cfl / 4]
 
     def configure(self, case: dict, grid: int, tolerance: float) -> dict:
-        from ..hydro.box1d import _setup
+        from ..hydro.box1d import box_length
 
         data = copy.deepcopy(case)
         sc, run = data["scene"], data.setdefault("run", {})
         if float(sc.get("length", 0.0)) <= 0.0:
-            sc["length"] = float(_setup(data)[7])  # the auto length does not depend on n_cells
+            sc["length"] = box_length(data)  # the auto length does not depend on n_cells
         sc["n_cells"] = int(grid)
         if self.tolerance_name(data) == "rtol":
             if not tolerance > 0:
@@ -220,12 +220,12 @@ class HCS2DRunner:
         return [0.05, 0.0125]
 
     def configure(self, case: dict, grid: int, tolerance: float) -> dict:
-        from ..hydro.box2d import _setup
+        from ..hydro.box2d import box_length
 
         data = copy.deepcopy(case)
         sc, run = data["scene"], data.setdefault("run", {})
         if float(sc.get("length", 0.0)) <= 0.0:
-            sc["length"] = float(_setup(data)[6])  # the auto length does not depend on n_cells
+            sc["length"] = box_length(data)  # the auto length does not depend on n_cells
         sc["n_cells"] = int(grid)
         if not tolerance > 0:
             raise CaseError(f"--tolerances: must be > 0, got {tolerance}")

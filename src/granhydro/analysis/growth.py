@@ -36,8 +36,8 @@ from typing import Callable
 
 import numpy as np
 
-from ..cases import CaseError, mixture_from_section, validate
-from ..kinetic import TransportWarning, transport_coefficients
+from ..cases import CaseError, validate
+from ..kinetic import Mixture, TransportWarning, transport_coefficients
 from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
 from ._io import write_json_and_csv
 
@@ -132,12 +132,6 @@ def _prepare(data: dict, branch) -> tuple[dict, str | int]:
     return data, branch
 
 
-def _box_length(data: dict) -> float:
-    from ..hydro.box1d import _setup  # same sizing rule as the runner (scene.length = 0: auto)
-
-    return float(_setup(data)[7])
-
-
 def _theory(tc, branch, k: np.ndarray) -> np.ndarray:
     if branch == "transverse":
         return np.asarray(transverse_mode(tc, k), dtype=float)
@@ -181,17 +175,13 @@ def sweep(case, k_indices, branch=None, *, max_efolds=MAX_EFOLDS,
     ``branch``: None (the case's own mode), ``"transverse"`` or a longitudinal index 0..3.
     Raises :class:`CaseError` for a non-mode initial condition or n > n_cells/8.
     """
-    from ..hydro.box1d import run_box_1d
+    from ..hydro.box1d import _setup, run_box_1d
 
     data, branch, indices = check_sweep(case, k_indices, branch)
     n_cells = int(data["scene"].get("n_cells", 128))
-    L = _box_length(data)
+    # the runner's own setup: its HCS reference state and its box length (scene.length = 0: auto)
+    mix, tc, approximation, *_, L = _setup(data)[:8]
     data["scene"]["length"] = L
-    mix = mixture_from_section(data["mixture"])
-    approximation = data["scene"].get("approximation", "maxwellian")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", TransportWarning)
-        tc = transport_coefficients(mix, "free", approximation)
     kc = critical_wavenumbers(tc)
     k_c = float(kc.transverse if branch == "transverse" else kc.longitudinal)
     t_case = float(data.get("run", {}).get("t_end", 20.0))
@@ -238,10 +228,7 @@ def plot_sweep(result: GrowthSweep, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    mix = mixture_from_section({"dim": result.mixture["dim"], "mass_ratio": result.mixture["mass_ratio"],
-                                "size_ratio": result.mixture["size_ratio"], "x1": result.mixture["x_1"],
-                                "alpha": [result.mixture["alpha_11"], result.mixture["alpha_22"],
-                                          result.mixture["alpha_12"]]})
+    mix = Mixture(**result.mixture)  # Mixture.as_dict of the swept mixture
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TransportWarning)
         tc = transport_coefficients(mix, "free", result.approximation)

@@ -44,7 +44,7 @@ from .equations import (box_parameters, check_well_posed, discrete_matrices, dis
                         state_from_linear)
 from .pde_1d import HCSBox1D
 
-__all__ = ["BoxResult", "run_box_1d", "linear_variables", "fit_growth"]
+__all__ = ["BoxResult", "run_box_1d", "box_length", "linear_variables", "fit_growth"]
 
 log = logging.getLogger(__name__)
 
@@ -120,6 +120,11 @@ def _setup(case: dict):
                              f"use a moderate k_over_kc (e.g. 0.1-0.9)")
     dx = L / N
     return mix, tc, approximation, mode, n_mode, N, transverse, L, dx, kin_warnings, init, run
+
+
+def box_length(case: dict) -> float:
+    """The box length L [mean free paths] the runner uses for a validated case (scene.length = 0: auto)."""
+    return float(_setup(case)[7])
 
 
 def _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation=None):

@@ -153,6 +153,11 @@ def _setup(case: dict):
     return mix, tc, approximation, k_perp, k_par, max(ks), L, N, kin_warnings, init, run
 
 
+def box_length(case: dict) -> float:
+    """The box length L [mean free paths] the runner uses for a validated case (scene.length = 0: auto)."""
+    return float(_setup(case)[6])
+
+
 def rk4_dt(eq: HCSBox2D, y: np.ndarray, cfl: float) -> float:
     """cfl * 2.78 / (kappa_max (4/dx^2 + 4/dy^2) + c sqrt(1/dx^2 + 1/dy^2) + zeta-like O(1))."""
     dx, dy = eq.spacing
