@@ -41,11 +41,10 @@ import pde
 
 from granhydro.cases import load_case
 from granhydro.hydro import _pde_compat as compat
-from granhydro.hydro.box1d import _initial_state, _stable_dt
+from granhydro.hydro.box1d import _initial_state, _setup, _stable_dt
 from granhydro.hydro.equations import box_parameters
 from granhydro.hydro.pde_1d import HCSBox1D
 from granhydro.hydro.tables import COEFFICIENTS, evaluate_table
-from granhydro.kinetic import transport_coefficients
 from granhydro.linear import dispersion_matrices, transverse_mode
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -98,12 +97,6 @@ def _wy_amplitude(data: np.ndarray, m1: float, m2: float, k: float, s: np.ndarra
     return float(abs(np.mean(data[3] / rho * np.exp(-1j * k * s))))
 
 
-def timed(fn) -> float:
-    t0 = time.perf_counter()
-    fn()
-    return time.perf_counter() - t0
-
-
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--n-cells", type=int, default=256)
@@ -113,8 +106,6 @@ def main(argv=None) -> None:
     a = ap.parse_args(argv)
 
     case = load_case(ROOT / "cases" / "hcs_1d_transverse.toml", [f"scene.n_cells={a.n_cells}"]).data
-    from granhydro.hydro.box1d import _setup
-
     mix, tc, approximation, mode, n_mode, N, transverse, L, dx, _, init, _ = _setup(case)
     bp = box_parameters(mix, dx, approximation=approximation)
     mats = dispersion_matrices(tc)

@@ -20,6 +20,7 @@ benchmarks/growth_1d.json; prints a summary.  Not a timed test; ~30 s on 2 cores
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import math
 import pathlib
@@ -40,7 +41,7 @@ CFLS = (0.9, 0.5)
 
 
 def predicted_error(case: dict, N: int) -> float:
-    data = json.loads(json.dumps(case))
+    data = copy.deepcopy(case)
     data["scene"]["n_cells"] = N
     mix, tc, _, mode, n_mode, _, _, L, dx, _, init, _ = _setup(data)
     branch = "transverse" if mode == "transverse" else int(init.get("branch", 0))
@@ -50,7 +51,7 @@ def predicted_error(case: dict, N: int) -> float:
 
 
 def run(case: dict, N: int, cfl: float) -> dict:
-    data = json.loads(json.dumps(case))
+    data = copy.deepcopy(case)
     data["scene"]["n_cells"], data["run"]["cfl"], data["run"]["dt"] = N, cfl, 0.0
     t0 = time.perf_counter()
     res = run_box_1d(data, None)

@@ -19,6 +19,7 @@ Usage: python scripts/phase_diagram_columns.py [--out DIR] [--cache DIR] [--alph
 from __future__ import annotations
 
 import argparse
+import copy
 import hashlib
 import json
 import multiprocessing as mp
@@ -40,7 +41,7 @@ def point_case(size_ratio: float, mass_ratio: float, alpha: float, x1: float | N
     if x1 is None:
         x1 = 1.0 / (1.0 + size_ratio**3)  # equal total volumes: x2/x1 = (sigma1/sigma2)^3
     case = {"mixture": {"dim": 3, "mass_ratio": mass_ratio, "size_ratio": size_ratio, "alpha": alpha, "x1": x1},
-            **json.loads(json.dumps(BASE))}
+            **copy.deepcopy(BASE)}
     if driving == "free":
         case["scene"].update(FREE_SCENE)
     return case
@@ -58,7 +59,7 @@ def run_point(args) -> dict:
     from granhydro.cases import validate
     from granhydro.hydro.column import run_column
     try:
-        r = run_column(validate(json.loads(json.dumps(case))), None, figures=False, bvp=False).summary
+        r = run_column(validate(copy.deepcopy(case)), None, figures=False, bvp=False).summary
     except (ArithmeticError, ValueError) as exc:  # no steady column / theory breakdown: record, do not abort
         rec = {"case": case, "segregation": {"effect": "failed", "theory_effect": None, "theta": {"mid": None}},
                "steady": False, "criterion": None, "knudsen": None, "message": str(exc)}

@@ -40,7 +40,7 @@ from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_mod
 from . import _pde_compat as compat
 from . import runs
 from .tables import hcs_reference
-from .equations import (box_parameters, check_well_posed, discrete_matrices, discrete_wavenumbers, field_names,
+from .equations import (box_parameters, check_well_posed, discrete_matrices, discrete_wavenumbers,
                         state_from_linear)
 from .pde_1d import HCSBox1D
 
