@@ -507,7 +507,7 @@ def _settle_case_and_overrides(args: argparse.Namespace) -> None:
     for item in args.set:
         if "=" in item:
             keep.append(item)
-        elif getattr(args, "case", "") is None:
+        elif args.case is None:  # every subcommand with --set has a case positional
             args.case = item
         else:
             _fail(f"--set expects section.key=value, got {item!r} (e.g. --set mixture.alpha=0.8 scene.n_cells=128)")
