@@ -135,6 +135,21 @@ def _fourier_resample(a: np.ndarray, n_out: int) -> np.ndarray:
     return np.real(ah @ np.exp(2j * math.pi * np.outer(m, x_out)))
 
 
+def _on_grid(case: dict, grid: int, box_length) -> tuple[dict, dict]:
+    """A copy of ``case`` on ``grid`` cells (per side) with the box length fixed first (the auto length
+    does not depend on n_cells, so every rung simulates the same box); returns (data, its [run])."""
+    data = copy.deepcopy(case)
+    sc = data["scene"]
+    if float(sc.get("length", 0.0)) <= 0.0:
+        sc["length"] = box_length(data)
+    sc["n_cells"] = int(grid)
+    return data, data.setdefault("run", {})
+
+
+def _spacing(case: dict) -> float:
+    return float(case["scene"]["length"]) / int(case["scene"]["n_cells"])
+
+
 class HCS1DRunner:
     """Scene ``hcs_1d`` (granhydro.hydro.box1d): periodic 1D box around the HCS."""
 
@@ -152,11 +167,7 @@ class HCS1DRunner:
     def configure(self, case: dict, grid: int, tolerance: float) -> dict:
         from ..hydro.box1d import box_length
 
-        data = copy.deepcopy(case)
-        sc, run = data["scene"], data.setdefault("run", {})
-        if float(sc.get("length", 0.0)) <= 0.0:
-            sc["length"] = box_length(data)  # the auto length does not depend on n_cells
-        sc["n_cells"] = int(grid)
+        data, run = _on_grid(case, grid, box_length)
         if self.tolerance_name(data) == "rtol":
             if not tolerance > 0:
                 raise CaseError(f"--tolerances: scipy rtol must be > 0, got {tolerance}")
@@ -168,8 +179,7 @@ class HCS1DRunner:
             run["cfl"], run["dt"] = float(tolerance), 0.0
         return validate(data)
 
-    def spacing(self, case: dict) -> float:
-        return float(case["scene"]["length"]) / int(case["scene"]["n_cells"])
+    spacing = staticmethod(_spacing)
 
     def run(self, case: dict) -> RunOutcome:
         from ..hydro.box1d import run_box_1d
@@ -222,11 +232,7 @@ class HCS2DRunner:
     def configure(self, case: dict, grid: int, tolerance: float) -> dict:
         from ..hydro.box2d import box_length
 
-        data = copy.deepcopy(case)
-        sc, run = data["scene"], data.setdefault("run", {})
-        if float(sc.get("length", 0.0)) <= 0.0:
-            sc["length"] = box_length(data)  # the auto length does not depend on n_cells
-        sc["n_cells"] = int(grid)
+        data, run = _on_grid(case, grid, box_length)
         if not tolerance > 0:
             raise CaseError(f"--tolerances: must be > 0, got {tolerance}")
         if self.tolerance_name(data) == "cfl":
@@ -238,8 +244,7 @@ class HCS2DRunner:
         data.setdefault("output", {})["figures"] = False
         return validate(data)
 
-    def spacing(self, case: dict) -> float:
-        return float(case["scene"]["length"]) / int(case["scene"]["n_cells"])
+    spacing = staticmethod(_spacing)
 
     def run(self, case: dict) -> RunOutcome:
         from ..hydro.box2d import run_box_2d
