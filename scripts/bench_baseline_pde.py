@@ -1,6 +1,6 @@
 """Benchmark: granhydro's compiled 1D HCS box against the same problem as a plain py-pde expression PDE.
 
-Problem: the scaled Navier-Stokes equations of granhydro.hydro.equations (Eqs. 2.9-2.11 with the
+Problem: the scaled Navier-Stokes equations of granhydro.hydro.finite_volume.equations_1d (Eqs. 2.9-2.11 with the
 fluxes 4.3-4.5, scaled by Eq. 8.13) for the review's Fig. 7 mixture (d = 3, m1/m2 = 4,
 sigma1/sigma2 = 1, alpha = 0.9, x1 = 0.2), rows n1, n2, gx, gy, T on a periodic grid, seeded
 with the transverse (shear) mode n = 1 of cases/hcs_1d_transverse.toml.
@@ -41,9 +41,9 @@ import pde
 
 from granhydro.cases import load_case
 from granhydro.hydro import _pde_compat as compat
-from granhydro.hydro.box1d import _initial_state, _setup, _stable_dt
-from granhydro.hydro.equations import box_parameters
-from granhydro.hydro.pde_1d import HCSBox1D
+from granhydro.hydro.scenes.box1d import _initial_state, _setup, _stable_dt
+from granhydro.hydro.finite_volume.equations_1d import box_parameters
+from granhydro.hydro.finite_volume.pde_1d import HCSBox1D
 from granhydro.hydro.tables import COEFFICIENTS, evaluate_table
 from granhydro.linear import dispersion_matrices, transverse_mode
 
@@ -59,7 +59,7 @@ def spline_derivatives(table, x: float) -> tuple[float, float]:
 
 
 def expression_pde(bp) -> tuple[pde.PDE, dict]:
-    """The scaled equations (granhydro.hydro.equations docstring) as py-pde string expressions."""
+    """The scaled equations (granhydro.hydro.finite_volume.equations_1d docstring) as py-pde string expressions."""
     dx, zH, m1, m2, d = (float(v) for v in bp.params[:5])
     x1H = bp.x_1H
     vals = dict(zip(COEFFICIENTS, (float(v) for v in evaluate_table(bp.table, x1H))))

@@ -15,8 +15,8 @@ import time
 import numpy as np
 
 from granhydro.column.steady import ColumnSetup, solve_column
-from granhydro.hydro.column import integrate_to_steady
-from granhydro.hydro.column_equations import column_parameters, profiles
+from granhydro.hydro.scenes.column import integrate_to_steady
+from granhydro.hydro.finite_volume.equations_column import column_parameters, profiles
 from granhydro.kinetic import Mixture
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

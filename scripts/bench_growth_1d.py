@@ -32,7 +32,7 @@ import numpy as np
 
 from granhydro.analysis.growth import _theory, theory_grid_curve
 from granhydro.cases import load_case
-from granhydro.hydro.box1d import _setup, run_box_1d
+from granhydro.hydro.scenes.box1d import _setup, run_box_1d
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TARGETS = (1e-3, 1e-4, 1e-5)

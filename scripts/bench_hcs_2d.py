@@ -28,10 +28,10 @@ import time
 import numpy as np
 
 from granhydro.hydro import _pde_compat as compat
-from granhydro.hydro.box2d import initial_state_2d, rk4_dt
-from granhydro.hydro.equations_2d import box_parameters_2d
+from granhydro.hydro.scenes.box2d import initial_state_2d, rk4_dt
+from granhydro.hydro.finite_volume.equations_2d import box_parameters_2d
 from granhydro.hydro.imex import SBDF2
-from granhydro.hydro.pde_2d import HCSBox2D
+from granhydro.hydro.finite_volume.pde_2d import HCSBox2D
 from granhydro.kinetic import Mixture
 
 MIX = dict(dim=2, mass_ratio=4.0, size_ratio=1.0, alpha=0.8, x_1=0.2)

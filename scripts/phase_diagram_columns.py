@@ -3,7 +3,7 @@
 Setting: spheres (d = 3), equal total volumes of the two species, x2/x1 = (sigma1/sigma2)^3, common
 alpha = 0.78, stochastic driving (theta = m2 T1/(m1 T2), Eq. 9.10; D' = 0 so the theory says BNE
 iff theta > 1).  Each grid point (size ratio, mass ratio) is a time-dependent column run
-(granhydro.hydro.column, 24 cells, BVP skipped) in a pool of 2 workers; results are cached as
+(granhydro.hydro.scenes.column, 24 cells, BVP skipped) in a pool of 2 workers; results are cached as
 JSON under --cache (default out/phase_cache), keyed by a hash of the case, so reruns are cheap.
 The same-material line m1/m2 = (sigma1/sigma2)^3 is drawn too.
 
@@ -57,7 +57,7 @@ def run_point(args) -> dict:
     if path.is_file():
         return json.loads(path.read_text())
     from granhydro.cases import validate
-    from granhydro.hydro.column import run_column
+    from granhydro.hydro.scenes.column import run_column
     try:
         r = run_column(validate(copy.deepcopy(case)), None, figures=False, bvp=False).summary
     except (ArithmeticError, ValueError) as exc:  # no steady column / theory breakdown: record, do not abort

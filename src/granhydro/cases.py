@@ -25,13 +25,13 @@ class CaseError(ValueError):
 MIXTURE_KEYS = {"dim": int, "mass_ratio": float, "size_ratio": float, "alpha": (float, list), "x1": float}
 SCENES = {
     "transport": {"kind": str, "driving": str, "approximation": str},
-    # periodic 1D box around the HCS (granhydro.hydro.box1d); length in mean free paths, 0 = auto
+    # periodic 1D box around the HCS (granhydro.hydro.scenes.box1d); length in mean free paths, 0 = auto
     "hcs_1d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
                "k_over_kc": float, "transverse": bool},
-    # fully periodic square 2D box around the HCS (granhydro.hydro.box2d); length 0 = boxes * 2 pi/min(k_c)
+    # fully periodic square 2D box around the HCS (granhydro.hydro.scenes.box2d); length 0 = boxes * 2 pi/min(k_c)
     "hcs_2d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
                "boxes": float, "efolds": float, "max_mach": float},
-    # vertical column under gravity (granhydro.hydro.column); inputs as in granhydro.column.steady
+    # vertical column under gravity (granhydro.hydro.scenes.column); inputs as in granhydro.column.steady
     "column": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "particles_per_area": float,
                "cooling_number": float, "gravity": float, "top": str, "temperature_ratio": float, "height": float},
 }
@@ -163,7 +163,7 @@ def _require(cond: bool, message: str) -> None:
 
 
 def _validate_hydro(data: dict) -> None:
-    """Ranges of the hcs_1d keys (defaults are filled in by granhydro.hydro.box1d)."""
+    """Ranges of the hcs_1d keys (defaults are filled in by granhydro.hydro.scenes.box1d)."""
     sc = data["scene"]
     _require(sc["driving"] == "free", f"scene.driving must be 'free' for the HCS (Sec. 8), got {sc['driving']!r}")
     n_max = MAX_CELLS[sc["kind"]]
@@ -217,7 +217,7 @@ def _validate_hydro(data: dict) -> None:
 
 
 def _validate_column(data: dict) -> None:
-    """Ranges of the column keys (defaults are filled in by granhydro.hydro.column)."""
+    """Ranges of the column keys (defaults are filled in by granhydro.hydro.scenes.column)."""
     sc = data["scene"]
     _require(sc.get("n_cells", 64) >= 8, f"scene.n_cells must be >= 8, got {sc.get('n_cells')}")
     x1 = data["mixture"].get("x1", 0.5)

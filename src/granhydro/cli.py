@@ -322,9 +322,9 @@ def _scene_call(out: pathlib.Path, func, *args, **kwargs):
 
 
 def _run_column(case, out: pathlib.Path, resume=None) -> None:
-    """Scene column (granhydro.hydro.column): steady profiles, BVP cross-check, segregation verdict."""
+    """Scene column (granhydro.hydro.scenes.column): steady profiles, BVP cross-check, segregation verdict."""
     try:
-        from .hydro.column import run_column
+        from .hydro.scenes.column import run_column
     except ImportError as exc:
         _fail(f"scene column needs the optional dependencies py-pde and numba ({exc})")
     res = _scene_call(out, run_column, case.data, out, figures=case.data.get("output", {}).get("figures", True),
@@ -359,7 +359,7 @@ def _run_column(case, out: pathlib.Path, resume=None) -> None:
 def _run_hcs_1d(case, out: pathlib.Path, resume=None) -> None:
     """Scene hcs_1d (needs py-pde and numba; imported here so the rest of the CLI stays light)."""
     try:
-        from .hydro.box1d import run_box_1d
+        from .hydro.scenes.box1d import run_box_1d
     except ImportError as exc:
         _fail(f"scene hcs_1d needs the optional dependencies py-pde and numba ({exc})")
     res = _scene_call(out, run_box_1d, case.data, out, resume=resume)
@@ -440,9 +440,9 @@ def cmd_convergence(a) -> int:
 
 
 def _run_hcs_2d(case, out: pathlib.Path, resume=None) -> None:
-    """Scene hcs_2d (granhydro.hydro.box2d); a blow-up exits 1 with a one-line message."""
+    """Scene hcs_2d (granhydro.hydro.scenes.box2d); a blow-up exits 1 with a one-line message."""
     try:
-        from .hydro.box2d import run_box_2d
+        from .hydro.scenes.box2d import run_box_2d
     except ImportError as exc:
         _fail(f"scene hcs_2d needs the optional dependencies py-pde and numba ({exc})")
     res = _scene_call(out, run_box_2d, case.data, out, progress=sys.stderr.isatty(), resume=resume)

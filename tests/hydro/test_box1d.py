@@ -11,9 +11,9 @@ pytest.importorskip("numba")
 
 from granhydro.cases import CaseError, load_case  # noqa: E402
 from granhydro.cli import main  # noqa: E402
-from granhydro.hydro import _kernels  # noqa: E402
-from granhydro.hydro.box1d import run_box_1d  # noqa: E402
-from granhydro.hydro.equations import box_parameters  # noqa: E402
+from granhydro.hydro.finite_volume import _kernels_1d as _kernels  # noqa: E402
+from granhydro.hydro.scenes.box1d import run_box_1d  # noqa: E402
+from granhydro.hydro.finite_volume.equations_1d import box_parameters  # noqa: E402
 from granhydro.kinetic import Mixture  # noqa: E402
 
 FIG7 = {"dim": 3, "mass_ratio": 4.0, "size_ratio": 1.0, "alpha": 0.9, "x1": 0.2}

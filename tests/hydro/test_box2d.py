@@ -11,11 +11,11 @@ pytest.importorskip("pde")
 pytest.importorskip("numba")
 
 from granhydro.cli import main  # noqa: E402
-from granhydro.hydro._kernels import rhs_hcs_1d  # noqa: E402
-from granhydro.hydro._kernels_2d import rhs_hcs_2d, rk4_steps_2d  # noqa: E402
-from granhydro.hydro.box2d import BlowUp, check_state, initial_state_2d, run_box_2d  # noqa: E402
-from granhydro.hydro.equations import box_parameters  # noqa: E402
-from granhydro.hydro.equations_2d import box_parameters_2d, rhs_numpy_2d  # noqa: E402
+from granhydro.hydro.finite_volume._kernels_1d import rhs_hcs_1d  # noqa: E402
+from granhydro.hydro.finite_volume._kernels_2d import rhs_hcs_2d, rk4_steps_2d  # noqa: E402
+from granhydro.hydro.scenes.box2d import BlowUp, check_state, initial_state_2d, run_box_2d  # noqa: E402
+from granhydro.hydro.finite_volume.equations_1d import box_parameters  # noqa: E402
+from granhydro.hydro.finite_volume.equations_2d import box_parameters_2d, rhs_numpy_2d  # noqa: E402
 from granhydro.kinetic import Mixture, transport_coefficients  # noqa: E402
 from granhydro.linear import critical_wavenumbers, transverse_mode  # noqa: E402
 

@@ -1,4 +1,4 @@
-"""Time-dependent column (granhydro.hydro.column): scheme, conservation, steady-state limits, BVP agreement."""
+"""Time-dependent column (granhydro.hydro.scenes.column): scheme, conservation, steady-state limits, BVP agreement."""
 
 import json
 import subprocess
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from granhydro.column.steady import ColumnSetup
-from granhydro.hydro.column import integrate_to_steady, run_column
-from granhydro.hydro.column_equations import (column_parameters, jacobian_fd, jacobian_sparsity, rate_scales,
+from granhydro.hydro.scenes.column import integrate_to_steady, run_column
+from granhydro.hydro.finite_volume.equations_column import (column_parameters, jacobian_fd, jacobian_sparsity, rate_scales,
                                               rhs_numpy)
-from granhydro.hydro._column_kernels import rhs_column
+from granhydro.hydro.finite_volume._kernels_column import rhs_column
 from granhydro.kinetic import Mixture
 
 RBNE = dict(mass_ratio=4.0, size_ratio=1.5)  # stochastic, alpha 0.7: theta ~ 0.47 < 1
@@ -162,7 +162,7 @@ def test_free_column_sized_by_cooling_number_and_flagged_past_a_breakdown():
 
 def _column_pde(N=16):
     from granhydro.hydro import _pde_compat as compat
-    from granhydro.hydro.column import ColumnPDE, initial_state
+    from granhydro.hydro.scenes.column import ColumnPDE, initial_state
 
     cp = column_parameters(ColumnSetup(Mixture(3, 4.0, 1.5, 0.7, 0.7, 0.7, 0.3), "stochastic", 5.0, 1.0, "fixed", 0.5), N)
     state = compat.state_collection(compat.bounded_grid_1d(1.0, N), initial_state(cp), ("n1", "n2", "G", "T"))

@@ -8,8 +8,8 @@ import pytest
 pytest.importorskip("pde")
 pytest.importorskip("numba")
 
-from granhydro.hydro._kernels import rhs_hcs_1d, rk4_steps  # noqa: E402
-from granhydro.hydro.equations import box_parameters, discrete_matrices, rhs_numpy  # noqa: E402
+from granhydro.hydro.finite_volume._kernels_1d import rhs_hcs_1d, rk4_steps  # noqa: E402
+from granhydro.hydro.finite_volume.equations_1d import box_parameters, discrete_matrices, rhs_numpy  # noqa: E402
 from granhydro.hydro.tables import coefficient_table, evaluate_table  # noqa: E402
 from granhydro.kinetic import Mixture, transport_coefficients  # noqa: E402
 from granhydro.linear import dispersion_matrices, transverse_mode  # noqa: E402
@@ -122,7 +122,7 @@ def test_linearisation_reduces_to_eqs_8_17_to_8_28(mix):
 def test_pde_class_numpy_and_numba_backends_agree(rng):
     """HCSBox1D through py-pde: evolution_rate (numpy) vs make_pde_rhs(backend='numba')."""
     from granhydro.hydro import _pde_compat as compat
-    from granhydro.hydro.pde_1d import HCSBox1D
+    from granhydro.hydro.finite_volume.pde_1d import HCSBox1D
 
     mix = MIXTURES[0]
     N, L = 40, 12.0

@@ -9,10 +9,10 @@ pytest.importorskip("pde")
 pytest.importorskip("numba")
 
 from granhydro.hydro import _pde_compat as compat  # noqa: E402
-from granhydro.hydro._kernels_2d import rk4_steps_2d  # noqa: E402
-from granhydro.hydro.equations_2d import box_parameters_2d  # noqa: E402
+from granhydro.hydro.finite_volume._kernels_2d import rk4_steps_2d  # noqa: E402
+from granhydro.hydro.finite_volume.equations_2d import box_parameters_2d  # noqa: E402
 from granhydro.hydro.imex import SBDF2, IMEXSolver, laplacian_symbol  # noqa: E402
-from granhydro.hydro.pde_2d import HCSBox2D  # noqa: E402
+from granhydro.hydro.finite_volume.pde_2d import HCSBox2D  # noqa: E402
 from granhydro.kinetic import Mixture  # noqa: E402
 
 MIX = Mixture.create(dim=2, mass_ratio=4.0, size_ratio=1.0, alpha=0.8, x_1=0.2)

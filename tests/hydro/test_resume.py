@@ -15,7 +15,7 @@ pde = pytest.importorskip("pde")
 
 from granhydro.cases import load_case  # noqa: E402
 from granhydro.hydro import runs  # noqa: E402
-from granhydro.hydro.box1d import run_box_1d  # noqa: E402
+from granhydro.hydro.scenes.box1d import run_box_1d  # noqa: E402
 
 SETS = ["scene.n_cells=64", "run.t_end=12.0", "run.n_samples=120", "output.snapshots=12"]
 
@@ -103,7 +103,7 @@ def test_sigterm_in_a_real_process_then_cli_resume(tmp_path, root):
 def test_2d_interrupt_then_resume(tmp_path, root, solver, tol):
     """Fixed-step RK4 resumes exactly; adaptive SBDF2 restarts its multistep history, so it agrees
     to its time-discretisation error (measured 2.8e-4 relative at this resolution)."""
-    from granhydro.hydro.box2d import run_box_2d
+    from granhydro.hydro.scenes.box2d import run_box_2d
 
     sets = ["scene.n_cells=32", "run.t_end=6.0", "run.n_samples=24", "output.snapshots=6", "output.figures=false",
             f"run.solver='{solver}'"]
@@ -123,12 +123,12 @@ def test_2d_interrupt_then_resume(tmp_path, root, solver, tol):
 
 
 def test_column_interrupt_then_resume(tmp_path, root):
-    from granhydro.hydro.column import run_column
+    from granhydro.hydro.scenes.column import run_column
 
     case = load_case(root / "cases/column_driven.toml", ["scene.n_cells=24", "output.figures=false"]).data
     ref = run_column(case, tmp_path / "ref", figures=False, bvp=False)
     out = tmp_path / "cut"
-    from granhydro.hydro import column as col
+    from granhydro.hydro.scenes import column as col
 
     orig = col.integrate_to_steady
     with pytest.raises(runs.Interrupted, match="resume"):

@@ -24,7 +24,7 @@ Observed order: least-squares slope of log(error) vs log(dx) over the rows at th
 tolerance whose error lies more than 10 x above their non-spatial floor (``error_grid`` for mode
 runs).  For reference runs the slope is fitted to ``difference_to_next_grid`` (||u_h - u_h'||, h'
 the next finer grid), which unlike the error against the finest run is not biased near the
-reference.  Expected: 2 (second-order central finite volumes, :mod:`granhydro.hydro.equations`).
+reference.  Expected: 2 (second-order central finite volumes, :mod:`granhydro.hydro.finite_volume.equations_1d`).
 
 Timing: before the ladder, the coarsest configuration is run once untimed (``warm_up``: loading
 the disk-cached kernels, or compiling them on a cold cache), so each row's ``wall_time_s`` (the
@@ -151,7 +151,7 @@ def _spacing(case: dict) -> float:
 
 
 class HCS1DRunner:
-    """Scene ``hcs_1d`` (granhydro.hydro.box1d): periodic 1D box around the HCS."""
+    """Scene ``hcs_1d`` (granhydro.hydro.scenes.box1d): periodic 1D box around the HCS."""
 
     kind = "hcs_1d"
 
@@ -165,7 +165,7 @@ class HCS1DRunner:
         return [cfl, cfl / 4]
 
     def configure(self, case: dict, grid: int, tolerance: float) -> dict:
-        from ..hydro.box1d import box_length
+        from ..hydro.scenes.box1d import box_length
 
         data, run = _on_grid(case, grid, box_length)
         if self.tolerance_name(data) == "rtol":
@@ -182,7 +182,7 @@ class HCS1DRunner:
     spacing = staticmethod(_spacing)
 
     def run(self, case: dict) -> RunOutcome:
-        from ..hydro.box1d import run_box_1d
+        from ..hydro.scenes.box1d import run_box_1d
 
         ini = case.get("initial", {})
         perturbation = None
@@ -210,7 +210,7 @@ register_runner(HCS1DRunner())
 # ---- scene hcs_2d ---------------------------------------------------------------------------
 
 class HCS2DRunner:
-    """Scene ``hcs_2d`` (granhydro.hydro.box2d): the nonlinear 2D HCS from seeded noise.
+    """Scene ``hcs_2d`` (granhydro.hydro.scenes.box2d): the nonlinear 2D HCS from seeded noise.
 
     No exact answer: the error is the relative L2 difference of the final fields from the finest
     run, after spectral restriction; the seeded noise is grid-independent (same Fourier
@@ -230,7 +230,7 @@ class HCS2DRunner:
         return [0.05, 0.0125]
 
     def configure(self, case: dict, grid: int, tolerance: float) -> dict:
-        from ..hydro.box2d import box_length
+        from ..hydro.scenes.box2d import box_length
 
         data, run = _on_grid(case, grid, box_length)
         if not tolerance > 0:
@@ -247,7 +247,7 @@ class HCS2DRunner:
     spacing = staticmethod(_spacing)
 
     def run(self, case: dict) -> RunOutcome:
-        from ..hydro.box2d import run_box_2d
+        from ..hydro.scenes.box2d import run_box_2d
 
         t0 = time.perf_counter()
         res = run_box_2d(case, None)

@@ -142,7 +142,7 @@ def theory_grid_curve(tc, branch, k: np.ndarray, dx: float) -> np.ndarray:
     """Re s of the semi-discrete operator at the modified wavenumbers (what the scheme converges to
     at fixed dx), for a continuous k array; longitudinal: eigenvalue of M_h(k) nearest the
     continuum branch (as the runner matches it)."""
-    from ..hydro.equations import discrete_matrices, discrete_wavenumbers
+    from ..hydro.finite_volume.equations_1d import discrete_matrices, discrete_wavenumbers
 
     k = np.asarray(k, dtype=float)
     if branch == "transverse":
@@ -175,7 +175,7 @@ def sweep(case, k_indices, branch=None, *, max_efolds=MAX_EFOLDS,
     ``branch``: None (the case's own mode), ``"transverse"`` or a longitudinal index 0..3.
     Raises :class:`CaseError` for a non-mode initial condition or n > n_cells/8.
     """
-    from ..hydro.box1d import _setup, run_box_1d
+    from ..hydro.scenes.box1d import _setup, run_box_1d
 
     data, branch, indices = check_sweep(case, k_indices, branch)
     n_cells = int(data["scene"].get("n_cells", 128))

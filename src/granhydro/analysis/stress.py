@@ -209,7 +209,7 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _run_1d(data: dict, row: StressRow) -> None:
-    from ..hydro.box1d import run_box_1d
+    from ..hydro.scenes.box1d import run_box_1d
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -226,7 +226,7 @@ def _run_1d(data: dict, row: StressRow) -> None:
 
 
 def _run_2d(data: dict, row: StressRow) -> None:
-    from ..hydro.box2d import run_box_2d
+    from ..hydro.scenes.box2d import run_box_2d
     from ..linear import transverse_mode
 
     with warnings.catch_warnings():
@@ -256,7 +256,7 @@ def _run_2d(data: dict, row: StressRow) -> None:
 
 
 def _run_column(data: dict, row: StressRow) -> None:
-    from ..hydro.column import run_column
+    from ..hydro.scenes.column import run_column
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -39,7 +39,7 @@ try:  # the errors py-pde 0.59 raises when a solver gives up (solve_ivp failure,
 except ImportError:  # pragma: no cover - other py-pde versions
     SolverFailure = (RuntimeError,)
 
-from ._kernels import rk4_steps
+from .finite_volume._kernels_1d import rk4_steps
 
 __all__ = ["PDEBase", "PDE_VERSION", "FinishedSimulation", "SolverBase", "SharedKernelRK4", "periodic_grid_1d", "periodic_grid_2d", "bounded_grid_1d",
            "state_collection", "file_storage", "callback_tracker", "progress_tracker", "solve",

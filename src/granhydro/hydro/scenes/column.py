@@ -36,13 +36,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..column.steady import ColumnSetup, solve_column
-from ..column.steady import coefficient_table, composition_validity, cooling_number, particles_for_cooling_number
-from ..column.verdict import segregation_verdict
-from . import _pde_compat as compat
-from . import runs
-from ._column_kernels import rhs_column
-from .column_equations import (FIELD_NAMES, ColumnParameters, column_parameters, jacobian_fd, jacobian_sparsity,
+from ...column.steady import ColumnSetup, solve_column
+from ...column.steady import coefficient_table, composition_validity, cooling_number, particles_for_cooling_number
+from ...column.verdict import segregation_verdict
+from .. import _pde_compat as compat
+from .. import runs
+from ..finite_volume._kernels_column import rhs_column
+from ..finite_volume.equations_column import (FIELD_NAMES, ColumnParameters, column_parameters, jacobian_fd, jacobian_sparsity,
                                profiles, rate_scales, rhs_numpy, steady_rate)
 
 __all__ = ["ColumnPDE", "SteadyRun", "ColumnRun", "setup_from_case", "initial_state", "integrate_to_steady",
@@ -79,7 +79,7 @@ class ColumnPDE(compat.KernelPDE):
 
 def setup_from_case(case: dict) -> tuple[ColumnSetup, dict]:
     """(ColumnSetup, run options with defaults filled in) from a validated case dict."""
-    from ..cases import mixture_from_section
+    from ...cases import mixture_from_section
     sc, run = case["scene"], case.get("run", {})
     opts = {k: sc.get(k, run.get(k, v)) for k, v in DEFAULTS.items()}
     driving = sc.get("driving", "stochastic")

@@ -36,13 +36,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
-from . import _pde_compat as compat
-from . import runs
-from .tables import hcs_reference
-from .equations import (box_parameters, check_well_posed, discrete_matrices, discrete_wavenumbers,
+from ...linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
+from .. import _pde_compat as compat
+from .. import runs
+from ..tables import hcs_reference
+from ..finite_volume.equations_1d import (box_parameters, check_well_posed, discrete_matrices, discrete_wavenumbers,
                         state_from_linear)
-from .pde_1d import HCSBox1D
+from ..finite_volume.pde_1d import HCSBox1D
 
 __all__ = ["BoxResult", "run_box_1d", "box_length", "linear_variables", "fit_growth"]
 
@@ -283,7 +283,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
             kwargs["jac_sparsity"] = jacobian_sparsity(len(eq.labels), N)
         eq.rhs_dispatcher(y0, 0.0)  # the dispatcher py-pde's scipy solver will call
     else:
-        from ._kernels import rk4_steps
+        from ..finite_volume._kernels_1d import rk4_steps
         rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
     compile_s = time.perf_counter() - t0
     t1 = time.perf_counter()

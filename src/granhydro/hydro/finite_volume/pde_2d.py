@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _pde_compat as compat
+from .. import _pde_compat as compat
 from ._kernels_2d import rhs_hcs_2d, rk4_steps_2d
 from .equations_2d import FIELDS_2D, Box2DParameters, reference_diffusivities, rhs_numpy_2d
 

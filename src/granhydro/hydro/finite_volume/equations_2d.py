@@ -47,9 +47,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinetic import Mixture
-from .equations import BoxParameters, box_parameters
-from .tables import evaluate_table
+from ...kinetic import Mixture
+from .equations_1d import BoxParameters, box_parameters
+from ..tables import evaluate_table
 
 __all__ = ["FIELDS_2D", "Box2DParameters", "box_parameters_2d", "rhs_numpy_2d", "reference_diffusivities"]
 

@@ -59,9 +59,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import csr_matrix, diags, kron
 
-from ..column.steady import ColumnSetup, clamp_range
-from ..kinetic import ParameterError, valid_composition_range
-from .tables import CoefficientTable, coefficient_table, evaluate_table
+from ...column.steady import ColumnSetup, clamp_range
+from ...kinetic import ParameterError, valid_composition_range
+from ..tables import CoefficientTable, coefficient_table, evaluate_table
 
 __all__ = ["FIELD_NAMES", "ColumnParameters", "column_parameters", "column_table", "rhs_numpy",
            "jacobian_sparsity", "profiles", "rate_scales", "steady_rate", "jacobian_fd"]

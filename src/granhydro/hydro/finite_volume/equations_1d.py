@@ -69,9 +69,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinetic import Mixture
-from ..linear import DispersionMatrices
-from .tables import CoefficientTable, coefficient_table, evaluate_table
+from ...kinetic import Mixture
+from ...linear import DispersionMatrices
+from ..tables import CoefficientTable, coefficient_table, evaluate_table
 
 __all__ = ["BoxParameters", "box_parameters", "rhs_numpy", "discrete_wavenumbers", "discrete_matrices",
            "field_names", "state_from_linear", "check_well_posed"]

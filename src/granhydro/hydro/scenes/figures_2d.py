@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _pde_compat as compat
+from .. import _pde_compat as compat
 
 __all__ = ["plot_snapshots", "plot_history"]
 

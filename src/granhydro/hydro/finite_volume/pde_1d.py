@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _pde_compat as compat
-from ._kernels import rhs_hcs_1d
-from .equations import BoxParameters, field_names, rhs_numpy
+from .. import _pde_compat as compat
+from ._kernels_1d import rhs_hcs_1d
+from .equations_1d import BoxParameters, field_names, rhs_numpy
 
 __all__ = ["HCSBox1D"]
 

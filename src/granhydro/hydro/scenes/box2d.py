@@ -42,14 +42,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..linear import critical_wavenumbers, dispersion_matrices
-from . import _pde_compat as compat
-from . import runs
-from . import imex  # noqa: F401  (registers solver "granhydro-imex")
-from .tables import hcs_reference
-from .equations import check_well_posed, state_from_linear
-from .equations_2d import FIELDS_2D, box_parameters_2d
-from .pde_2d import HCSBox2D
+from ...linear import critical_wavenumbers, dispersion_matrices
+from .. import _pde_compat as compat
+from .. import runs
+from .. import imex  # noqa: F401  (registers solver "granhydro-imex")
+from ..tables import hcs_reference
+from ..finite_volume.equations_1d import check_well_posed, state_from_linear
+from ..finite_volume.equations_2d import FIELDS_2D, box_parameters_2d
+from ..finite_volume.pde_2d import HCSBox2D
 
 __all__ = ["BlowUp", "Box2DResult", "run_box_2d", "diagnostics_2d", "initial_state_2d"]
 
