@@ -52,8 +52,11 @@ def _compile():
 
     njit = numba.njit(cache=True, nogil=True)
     integrals = _load_copy("_collision_integrals", {"_JIT": {"njit": njit}})
+    msa_integrals = _load_copy("_msa_integrals", {"_JIT": {"njit": njit}})
     col = _load_copy("collision", {"_JIT": {"integrals": integrals, "njit": njit}})
-    fs = _load_copy("first_sonine", {"_JIT": {"collision": col, "njit": njit}})
+    msa = _load_copy("modified_sonine", {"_JIT": {"integrals": integrals, "msa_integrals": msa_integrals,
+                                                  "njit": njit}})
+    fs = _load_copy("first_sonine", {"_JIT": {"collision": col, "modified_sonine": msa, "njit": njit}})
     state_functions = col.state_functions
     transport_kernel = fs.transport_kernel
     H = 1e-30
@@ -104,7 +107,8 @@ def _compile():
         return t
 
     @numba.njit(cache=True, parallel=True)
-    def evaluate_all(dim, drv, son, x1, mu, s1, s2, a11, a22, a12, out):
+    def evaluate_all(dim, drv, approx, x1, mu, s1, s2, a11, a22, a12, out):
+        son = approx > 0  # sonine and modified_sonine share the cumulant homogeneous state
         for k in prange(x1.shape[0]):
             x = x1[k]
             t = root(dim, drv, False, x, mu[k], s1[k], s2[k], a11[k], a22[k], a12[k], 0.0, 1.0)
@@ -123,7 +127,7 @@ def _compile():
             dz = (sx[1].imag + dtdx * st[1].imag) / H
             dc1 = (sx[6].imag + dtdx * st[6].imag) / H
             dc2 = (sx[7].imag + dtdx * st[7].imag) / H
-            res = transport_kernel(dim, drv, son, x, mu[k], s1[k], s2[k], a11[k], a22[k], a12[k], g, g1, g2, z, z1,
+            res = transport_kernel(dim, drv, approx, x, mu[k], s1[k], s2[k], a11[k], a22[k], a12[k], g, g1, g2, z, z1,
                                    z2, c1, c2, dg, dz, dc1, dc2)
             state = (g, g1, g2, z, z1, z2, c1, c2, dg, dz, dc1, dc2)
             for j in range(12):
@@ -134,8 +138,11 @@ def _compile():
     return evaluate_all
 
 
-def evaluate(mixture, driving_code: int, sonine: bool) -> np.ndarray:
-    """Per-point state and coefficients, shape mixture.shape + (23,):
+def evaluate(mixture, driving_code: int, approximation_code: int) -> np.ndarray:
+    """Per-point state and coefficients, shape mixture.shape + (23,).
+
+    ``approximation_code``: 0 maxwellian, 1 sonine, 2 modified_sonine
+    (:data:`granhydro.kinetic.mixture.APPROXIMATION_CODES`):
 
     [gamma, gamma_1, gamma_2, zeta*, zeta_1*, zeta_2*, c_1, c_2, dgamma/dx1, dzeta*/dx1, dc_1/dx1,
      dc_2/dx1, D*, D_p*, D'*, eta*, D''*, L*, lambda*, nu_D*, heat margin, viscosity margin,
@@ -148,5 +155,5 @@ def evaluate(mixture, driving_code: int, sonine: bool) -> np.ndarray:
     arrays = [np.ascontiguousarray(np.ravel(np.broadcast_to(a, m.shape)), dtype=float)
               for a in (m.x_1, m.mu_12, m.sigma_1, m.sigma_2, m.alpha_11, m.alpha_22, m.alpha_12)]
     out = np.empty((arrays[0].size, N_OUT))
-    _COMPILED(m.dim, driving_code, bool(sonine), *arrays, out)
+    _COMPILED(m.dim, driving_code, int(approximation_code), *arrays, out)
     return out.reshape(m.shape + (N_OUT,))

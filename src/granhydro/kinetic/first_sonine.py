@@ -13,6 +13,10 @@ thermostat (4.16.3) shifts the V, R and S projections by zeta/2, zeta_i and 3 ze
 an extra zeta_i a_i source; the stochastic one (4.16.4) only adds zeta_i a_i.
 (T d_T + p d_p) acts on a coefficient ~ T^a p^b as a + b, which with the explicit shifts of
 (4.13)-(4.15) gives the factors e_X = 3/2, 5/2, 1 on b^A, b^B, b^C in free cooling.
+
+``approx`` = 2 (modified Sonine, :mod:`granhydro.kinetic.modified_sonine`) replaces nu_D, tau_ij,
+Gamma_ij and Omega_ij by their f^(0)-weighted, cumulant-linear forms; nothing else changes,
+since every other term is an exact relation between the projected moments.
 """
 
 from __future__ import annotations
@@ -20,16 +24,19 @@ from __future__ import annotations
 import numpy as np
 
 from . import collision
+from . import modified_sonine
 
 _JIT = globals().get("_JIT")
 if _JIT is not None:
     collision = _JIT["collision"]  # noqa: F811 (the compiled copy)
+    modified_sonine = _JIT["modified_sonine"]  # noqa: F811
     kernel = _JIT["njit"]
 else:
     def kernel(f):
         return f
 
 FREE, GAUSSIAN, STOCHASTIC = 0, 1, 2
+MAXWELLIAN, SONINE, MODIFIED_SONINE = 0, 1, 2  # the ``approx`` codes
 
 
 @kernel
@@ -47,10 +54,12 @@ def _eig2_min_real(a11, a12, a21, a22):
 
 
 @kernel
-def transport_kernel(dim, driving, sonine, x1, mu12, sigma_1, sigma_2, alpha_11, alpha_22, alpha_12,
+def transport_kernel(dim, driving, approx, x1, mu12, sigma_1, sigma_2, alpha_11, alpha_22, alpha_12,
                      g, g1, g2, zeta, z1, z2, c1, c2, dg, dzeta, dc1, dc2):
     """All seven first-Sonine coefficients at one homogeneous state.
 
+    ``approx``: 0 maxwellian, 1 sonine (c_i only through the state and the sources; the caller
+    passes c_i = 0 for maxwellian), 2 modified_sonine (also the collision frequencies).
     Inputs: temperature ratio g and gamma_i, zeta*, zeta_i*, cumulants c_i, and the branch
     derivatives dg = d gamma/dx1, dzeta = (d zeta*/dx1)_{p,T}, dc_i.  Returns
     (D*, D_p*, D'*, eta*, D''*, L*, lambda*, nu_D*, heat margin, viscosity margin, mass margin).
@@ -70,7 +79,8 @@ def transport_kernel(dim, driving, sonine, x1, mu12, sigma_1, sigma_2, alpha_11,
     P = collision.pairs(d, x1, mu12, sigma_1, sigma_2, alpha_11, alpha_22, alpha_12, g1, g2)
 
     # ---- mass flux: j_1 = XA grad x1 + XB grad p + XC grad T, projected on m_1 V ----
-    nu = collision.nu_D(P)
+    msa = approx == MODIFIED_SONINE
+    nu = modified_sonine.nu_D(P, c1, c2) if msa else collision.nu_D(P)
     den = x1 * g + x2
     dx1g1 = (g + x1 * x2 * dg) / (den * den)  # d(x_1 gamma_1)/dx_1
     XB, XC = _solve2(nu - 1.5 * cz - tV, -(T / p) * cz, (p / (2.0 * T)) * cz, nu - tV,
@@ -81,7 +91,7 @@ def transport_kernel(dim, driving, sonine, x1, mu12, sigma_1, sigma_2, alpha_11,
     D_prime = -rho * T * XC / (m1 * m2)
 
     # ---- shear viscosity: sum_j [tau_ij - delta_ij (c_zeta/2 + t_i)] eta_j = x_i gamma_i m1 m2/(2 rho) ----
-    t11, t12, t21, t22 = collision.tau_matrix(P)
+    t11, t12, t21, t22 = modified_sonine.tau_matrix(P, c1, c2) if msa else collision.tau_matrix(P)
     te1 = z1 if gauss else 0.0 * z1
     te2 = z2 if gauss else 0.0 * z2
     e1, e2 = _solve2(t11 - 0.5 * cz - te1, t12, t21, t22 - 0.5 * cz - te2,
@@ -89,7 +99,10 @@ def transport_kernel(dim, driving, sonine, x1, mu12, sigma_1, sigma_2, alpha_11,
     eta = e1 + e2
 
     # ---- heat flux, unknowns beta_i = x_i b_i, alpha_i = x_i a_i ----
-    G11, G12, G21, G22, W11, W12, W21, W22 = collision.heat_matrices(P)
+    if msa:
+        G11, G12, G21, G22, W11, W12, W21, W22 = modified_sonine.heat_matrices(P, c1, c2)
+    else:
+        G11, G12, G21, G22, W11, W12, W21, W22 = collision.heat_matrices(P)
     zero = 0.0 * z1
     ta1, ta2 = (zero, zero) if free else (z1, z2)
     tb1, tb2 = (1.5 * z1, 1.5 * z2) if gauss else (zero, zero)

@@ -18,6 +18,8 @@ Two readings of the distribution Phi_i (Eq. 3.4, with the erratum theta_i^2 v*^4
     J_ij, zeta_i = zeta_i^0 + sum_k Z_ik c_k.  The species' own zeta_i (not the mixture's zeta)
     is used in species i's equation: an equally valid O(c) choice, fixed here.  The corrected
     zeta_i enter the gamma condition, zeta*, and (d zeta*/d x_1)_{p,T}.
+  * ``"modified_sonine"``: the same homogeneous state as ``"sonine"`` (it differs only in the
+    transport collision frequencies, :mod:`granhydro.kinetic.modified_sonine`).
 
 (d zeta*/d x_1)_{p,T} (needed by Eq. 8.23 and the free-cooling transport equations) is the
 total derivative along the branch F(gamma, x_1) = 0, evaluated by complex-step
@@ -32,7 +34,7 @@ import numpy as np
 
 from . import collision
 from ._roots import RootError, bracketed_root
-from .mixture import APPROXIMATIONS, DRIVINGS, Mixture, ParameterError
+from .mixture import APPROXIMATIONS, CUMULANT_APPROXIMATIONS, DRIVINGS, Mixture, ParameterError
 
 __all__ = ["HomogeneousState", "homogeneous_state", "RootError"]
 
@@ -73,7 +75,7 @@ _KEYS = ("F", "zeta", "gamma_1", "gamma_2", "zeta_1", "zeta_2", "c_1", "c_2")
 
 def _local(mix: _Par, x_1, t, driving: str, approximation: str) -> dict:
     """Explicit state functions at composition x_1 and ln(gamma) = t (complex-safe)."""
-    out = collision.state_functions(mix.dim, collision.DRIVING_CODES[driving], approximation == "sonine", x_1, t,
+    out = collision.state_functions(mix.dim, collision.DRIVING_CODES[driving], approximation in CUMULANT_APPROXIMATIONS, x_1, t,
                                     mix.mu_12, mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22, mix.alpha_12)
     res = dict(zip(_KEYS, out))
     res["gamma"] = np.exp(t)
@@ -127,7 +129,7 @@ def homogeneous_state(mixture: Mixture, driving: str = "free", approximation: st
     """Solve for the homogeneous state of ``mixture`` (vectorised over its arrays).
 
     driving: ``"free"`` (HCS, Eq. 3.3.1), ``"gaussian"`` (Eq. 3.5; same gamma and c_i as the
-    HCS) or ``"stochastic"`` (Eq. 3.7).  approximation: ``"maxwellian"`` or ``"sonine"``.
+    HCS) or ``"stochastic"`` (Eq. 3.7).  approximation: ``"maxwellian"``, ``"sonine"`` or ``"modified_sonine"`` (same state as sonine).
     Raises RootError (naming the parameters) where no temperature ratio exists.
     """
     _check_options(driving, approximation)
@@ -139,7 +141,7 @@ def homogeneous_state(mixture: Mixture, driving: str = "free", approximation: st
     def cond(t, idx):
         return _local(par.take(idx), x[idx], t, driving, approximation)["F"]
 
-    if approximation == "sonine":
+    if approximation in CUMULANT_APPROXIMATIONS:
         # the cumulant-corrected condition can have spurious far roots and poles (where the
         # linear cumulant system turns singular): follow the branch that continues the
         # Maxwellian root, i.e. the sign change nearest to it

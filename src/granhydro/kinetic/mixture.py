@@ -18,10 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Mixture", "ParameterError", "DRIVINGS", "APPROXIMATIONS"]
+__all__ = ["Mixture", "ParameterError", "DRIVINGS", "APPROXIMATIONS", "CUMULANT_APPROXIMATIONS", "APPROXIMATION_CODES"]
 
 DRIVINGS = ("free", "gaussian", "stochastic")
-APPROXIMATIONS = ("maxwellian", "sonine")
+APPROXIMATIONS = ("maxwellian", "sonine", "modified_sonine")
+# approximations whose homogeneous state carries the Sonine cumulants c_i (Eq. 3.4)
+CUMULANT_APPROXIMATIONS = ("sonine", "modified_sonine")
+APPROXIMATION_CODES = {"maxwellian": 0, "sonine": 1, "modified_sonine": 2}
 
 
 class ParameterError(ValueError):

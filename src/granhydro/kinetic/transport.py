@@ -32,7 +32,7 @@ import numpy as np
 from . import first_sonine
 from .collision import DRIVING_CODES
 from .homogeneous import HomogeneousState, homogeneous_state
-from .mixture import Mixture, ParameterError
+from .mixture import APPROXIMATION_CODES, Mixture, ParameterError
 
 __all__ = ["TransportCoefficients", "TransportWarning", "transport_coefficients", "valid_composition_range",
            "DimensionalCoefficients",
@@ -121,7 +121,7 @@ def transport_coefficients(
     mix = state.mixture
     with np.errstate(divide="ignore", invalid="ignore"):
         out = first_sonine.transport_kernel(
-            mix.dim, DRIVING_CODES[state.driving], state.approximation == "sonine", mix.x_1, mix.mu_12,
+            mix.dim, DRIVING_CODES[state.driving], APPROXIMATION_CODES[state.approximation], mix.x_1, mix.mu_12,
             mix.sigma_1, mix.sigma_2, mix.alpha_11, mix.alpha_22, mix.alpha_12, state.temperature_ratio,
             state.gamma_1, state.gamma_2, state.zeta_star, state.zeta_1_star, state.zeta_2_star, state.c_1,
             state.c_2, state.dgamma_dx1, state.dzeta_star_dx1, state.dc_1_dx1, state.dc_2_dx1)
@@ -133,7 +133,7 @@ def _numba_path(mix: Mixture, driving: str, approximation: str, on_invalid: str)
     from .homogeneous import RootError, _check_options
 
     _check_options(driving, approximation)
-    out = np.moveaxis(fast.evaluate(mix, DRIVING_CODES[driving], approximation == "sonine"), -1, 0)
+    out = np.moveaxis(fast.evaluate(mix, DRIVING_CODES[driving], APPROXIMATION_CODES[approximation]), -1, 0)
     if np.isnan(out[0]).any():
         bad = np.isnan(out[0])
         raise RootError(_invalid_message(mix, bad, "has no temperature ratio (|ln T1/T2| < 64)"))
