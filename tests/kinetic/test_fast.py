@@ -16,7 +16,7 @@ def test_numba_matches_numpy(dim, rng):
     m = Mixture(dim, np.exp(rng.uniform(-2, 2, n)), np.exp(rng.uniform(-1, 1, n)), rng.uniform(0.5, 1, n),
                 rng.uniform(0.5, 1, n), rng.uniform(0.5, 1, n), rng.uniform(0, 1, n))
     for drv in ("free", "gaussian", "stochastic"):
-        for approx in ("maxwellian", "sonine"):
+        for approx in ("maxwellian", "sonine", "modified_sonine"):
             a = transport_coefficients(m, drv, approx, on_invalid="ignore")
             b = transport_coefficients(m, drv, approx, on_invalid="ignore", backend="numba")
             np.testing.assert_allclose(b.state.temperature_ratio, a.state.temperature_ratio, rtol=1e-11)

@@ -17,7 +17,7 @@ mixtures = st.builds(
     st.floats(0.2, 1.0), st.one_of(st.floats(0.0, 1.0), st.sampled_from([0.0, 1.0, 1e-4, 1 - 1e-4])),
 )
 drivings = st.sampled_from(["free", "gaussian", "stochastic"])
-approximations = st.sampled_from(["maxwellian", "sonine"])
+approximations = st.sampled_from(["maxwellian", "sonine", "modified_sonine"])
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])

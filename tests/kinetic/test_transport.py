@@ -10,7 +10,7 @@ from granhydro.kinetic import (Mixture, TransportWarning, homogeneous_state, tra
 from granhydro.kinetic import collision
 
 DRIVINGS = ("free", "gaussian", "stochastic")
-APPROX = ("maxwellian", "sonine")
+APPROX = ("maxwellian", "sonine", "modified_sonine")
 KEYS = ("D_star", "D_p_star", "D_prime_star", "eta_star", "D_dprime_star", "L_star", "lambda_star")
 
 

@@ -47,15 +47,17 @@ else:
     def kernel(f):
         return f
 
-__all__ = ["nu_D", "tau_matrix", "heat_matrices", "GRAM_SS", "GRAM_VS", "GRAM_RR"]
+__all__ = ["nu_D", "tau_matrix", "heat_matrices", "gram_ss", "gram_vs", "GRAM_RR"]
 
 
-def GRAM_SS(d):
+@kernel
+def gram_ss(d):
     """<S|f0 S>/N - 1 per unit c: (d+8)/4."""
     return 0.25 * (d + 8)
 
 
-def GRAM_VS(d):
+@kernel
+def gram_vs(d):
     """<V|f0 S>/<V|f0 V> per unit c: (d+2)/4."""
     return 0.25 * (d + 2)
 
@@ -106,7 +108,7 @@ def tau_matrix(P, c1, c2):
     t12 = m12 + norm * P.th2**2 * (P.m1 / P.m2) * P.x1 * q12
     t21 = m21 + norm * P.th1**2 * (P.m2 / P.m1) * P.x2 * q21
     # Gram: the trial coefficient is the moment over (d-1)(d+2) n_j T_j^2 (1 + c_j/2)
-    h1, h2 = GRAM_RR * c1, GRAM_RR * c2
+    h1, h2 = 0.5 * c1, 0.5 * c2  # GRAM_RR
     return t11 - h1 * m11, t12 - h2 * m12, t21 - h1 * m21, t22 - h2 * m22
 
 
@@ -146,7 +148,7 @@ def heat_matrices(P, c1, c2):
     W12 = mW12 + p1 * P.x1 * q * (c1 * H12 + c2 * K12)
     W21 = mW21 + p2 * P.x2 * q * (c2 * H21 + c1 * K21)
     # Gram of f_j^(0) on (V, S_j): column j of (G, W) acts on (b_j, a_j)
-    gs, gv = GRAM_SS(d), GRAM_VS(d)
+    gs, gv = gram_ss(d), gram_vs(d)
     return (G11 - c1 * (gs * mG11 + gv * mW11), G12 - c2 * (gs * mG12 + gv * mW12),
             G21 - c1 * (gs * mG21 + gv * mW21), G22 - c2 * (gs * mG22 + gv * mW22),
             W11 - 0.5 * c1 * mG11, W12 - 0.5 * c2 * mG12, W21 - 0.5 * c1 * mG21, W22 - 0.5 * c2 * mG22)
