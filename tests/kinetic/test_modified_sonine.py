@@ -245,3 +245,28 @@ def test_msa_moves_coefficients_by_a_cumulant_sized_amount():
     b = transport_coefficients(m, "free", "modified_sonine")
     for k in KEYS:
         assert abs(getattr(b, k) / getattr(a, k) - 1) < 0.05, k
+
+
+# ------------------------------------------------------------------ property tests
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_mixtures = st.builds(
+    lambda d, lmu, lw, a11, a22, a12, x: Mixture(d, 10.0**lmu, 10.0**lw, a11, a22, a12, x),
+    st.sampled_from([2, 3]), st.floats(-1, 1), st.floats(-0.3, 0.5), st.floats(0.5, 1.0), st.floats(0.5, 1.0),
+    st.floats(0.5, 1.0), st.one_of(st.floats(0.0, 1.0), st.sampled_from([0.0, 1.0, 1e-4, 1 - 1e-4])),
+)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_mixtures, st.sampled_from(DRIVINGS))
+def test_msa_relabelling_everywhere(mix, drv):
+    a = transport_coefficients(mix, drv, "modified_sonine", on_invalid="ignore")
+    b = transport_coefficients(mix.swapped(), drv, "modified_sonine", on_invalid="ignore")
+    if b.valid != a.valid:  # only on a breakdown boundary
+        assert min(abs(float(a.lambda_star)), abs(float(a.heat_flux_margin))) < 1e-9
+        return
+    if not a.valid:
+        return
+    for k, sign in zip(KEYS, (1, -1, -1, 1, -1, 1, 1)):
+        assert getattr(b, k) == pytest.approx(sign * getattr(a, k), rel=1e-7, abs=1e-9), k
