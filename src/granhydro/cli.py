@@ -96,7 +96,10 @@ def _add_mixture_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--alpha12", type=float, default=None)
     p.add_argument("--x1", type=float, default=0.5, help="mole fraction of species 1")
     p.add_argument("--driving", choices=DRIVINGS, default="free")
-    p.add_argument("--approximation", choices=APPROXIMATIONS, default="maxwellian")
+    p.add_argument("--approximation", choices=APPROXIMATIONS, default="maxwellian",
+                   help="maxwellian: c_i = 0; sonine: Sonine cumulants c_i in the homogeneous state and the "
+                        "sources; modified_sonine: also f_i^(0)-weighted collision frequencies (Garzo, Vega Reyes "
+                        "& Montanero 2009)")
 
 
 def _mixture_from_args(a) -> Mixture:

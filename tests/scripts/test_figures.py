@@ -20,6 +20,7 @@ def _load(name):
                      "fig04_viscosity_size.png", "fig05_06_einstein_first_sonine.png", "fig08_bne_same_material.png",
                      "fig09_bne_composition.png", "fig10_bne_inelasticity.png"}),
     ("fig_usf", {"fig11_usf_temperature_ratio.png", "fig12_usf_pressure.png", "fig13_usf_viscosity.png"}),
+    ("fig_approximations", {"fig_approx_kc.png", "fig_approx_bne.png"}),
 ])
 def test_figure_script_quick(tmp_path, name, expected):
     import numpy as np

@@ -1,0 +1,192 @@
+"""How much the kinetic approximation moves what users compute (issue 8, part 3).
+
+Side by side for approximation = maxwellian, sonine and modified_sonine:
+
+* fig_approx_kc.png: the HCS critical wavenumbers k_perp_c (Eq. 8.21) and k_par_c (max Re s_n = 0,
+  Eq. 8.28) against alpha for the review's Fig. 7 mixture (d = 3, x1 = 0.2, sigma1/sigma2 = 1,
+  m1/m2 = 4, one alpha for all pairs, free cooling); lower panel: relative change against sonine.
+* fig_approx_bne.png: the BNE/RBNE boundary in the review's Fig. 8 plane (same material,
+  m1/m2 = (sigma1/sigma2)^3, equal volumes x1 = 1/(1 + (sigma1/sigma2)^3), d = 3):
+  left, theta = 1 (Eq. 9.10) under the stochastic thermostat, which at this order is the sign of
+  Lambda_12 (D' = 0); right, Lambda_12 = 0 (Eq. 9.5) with free-cooling coefficients at g* = -1,
+  where D' != 0 and the collision frequencies enter.
+* approximations_table.md / .json: the numbers, and the relative shifts.
+
+Where an approximation flags its coefficients invalid (granhydro transport's ``valid``), the curve
+is drawn dashed and the table marks the value with '*'.  Run time: ~10 s (--quick: ~3 s).
+
+Usage: python scripts/fig_approximations.py [--out figures] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import pathlib
+import warnings
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy.optimize import brentq  # noqa: E402
+
+from granhydro.kinetic import (APPROXIMATIONS, Mixture, TransportWarning, homogeneous_state,  # noqa: E402
+                               thermal_diffusion_factor, transport_coefficients)
+from granhydro.linear import critical_wavenumbers  # noqa: E402
+
+log = logging.getLogger("fig_approximations")
+FIG7 = dict(dim=3, mass_ratio=4.0, size_ratio=1.0, x_1=0.2)
+STYLE = {"maxwellian": ("C0", "Maxwellian"), "sonine": ("C1", "first Sonine"),
+         "modified_sonine": ("C2", "modified Sonine")}
+G_STAR = -1.0
+TABLE_ALPHAS = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95)
+
+
+def critical_k(alpha: np.ndarray, approx: str):
+    mix = Mixture.create(alpha=alpha, **FIG7)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TransportWarning)
+        tc = transport_coefficients(mix, "free", approx, on_invalid="ignore")
+    kc = critical_wavenumbers(tc)
+    return np.asarray(kc.transverse), np.asarray(kc.longitudinal), np.asarray(tc.valid)
+
+
+def fig8_mixture(w, alpha):
+    return Mixture(3, w**3, w, alpha, alpha, alpha, 1.0 / (1.0 + w**3))
+
+
+def theta_minus_one(w, alpha, approx):
+    return np.asarray(homogeneous_state(fig8_mixture(w, alpha), "stochastic", approx).theta_bne) - 1.0
+
+
+def lambda12(w, alpha, approx):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TransportWarning)
+        return np.asarray(thermal_diffusion_factor(fig8_mixture(w, alpha), G_STAR, "free", approx,
+                                                   on_invalid="ignore"))
+
+
+def boundary(f, alpha, approx, w_grid, refine=True):
+    """The smallest sigma1/sigma2 on w_grid where f changes sign (brentq-refined), or nan."""
+    vals = f(np.asarray(w_grid), alpha, approx)  # one vectorised evaluation
+    idx = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]
+    if idx.size == 0:
+        return float("nan")
+    i = idx[0]
+    if not refine:  # log-linear interpolation (quick mode)
+        t = vals[i] / (vals[i] - vals[i + 1])
+        return float(w_grid[i] * (w_grid[i + 1] / w_grid[i]) ** t)
+    return float(brentq(lambda w: float(f(w, alpha, approx)), w_grid[i], w_grid[i + 1], xtol=1e-10))
+
+
+def main(argv=None) -> list[pathlib.Path]:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="figures")
+    ap.add_argument("--quick", action="store_true", help="coarse grids (for tests)")
+    a = ap.parse_args(argv)
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    n = 12 if a.quick else 60
+    alphas = np.linspace(0.5, 0.99, n)
+    w_grid = np.geomspace(1.0005, 20.0, 16 if a.quick else 200)
+    b_alphas = np.linspace(0.3, 0.99, 6 if a.quick else 24)
+
+    # ---- Fig. 7 mixture: critical wavenumbers --------------------------------------------
+    kc = {ap_: critical_k(alphas, ap_) for ap_ in APPROXIMATIONS}
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True, gridspec_kw=dict(height_ratios=(3, 2)))
+    for j, (name, label) in enumerate(((0, r"$k_\perp^c$"), (1, r"$k_\parallel^c$"))):
+        ax, bx = axes[0, j], axes[1, j]
+        ref = kc["sonine"][name]
+        for ap_ in APPROXIMATIONS:
+            col, lab = STYLE[ap_]
+            y, ok = kc[ap_][name], kc[ap_][2]
+            ax.plot(alphas, np.where(ok, y, np.nan), color=col, label=lab)
+            ax.plot(alphas, np.where(ok, np.nan, y), color=col, ls="--")
+            bx.plot(alphas, 100 * (y / ref - 1), color=col, label=lab)
+        ax.set(ylabel=label, title=f"{label}, Fig. 7 mixture (d=3, $x_1$=0.2, $m_1/m_2$=4), free cooling")
+        bx.set(xlabel=r"$\alpha$", ylabel=f"{label} vs first Sonine [%]")
+        bx.axhline(0, color="0.5", lw=0.6)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    p1 = out / "fig_approx_kc.png"
+    fig.savefig(p1, dpi=120)
+    plt.close(fig)
+
+    # ---- Fig. 8 plane: BNE/RBNE boundaries --------------------------------------------------
+    bnd = {"theta": {}, "lambda": {}}
+    for ap_ in APPROXIMATIONS:
+        bnd["theta"][ap_] = [boundary(theta_minus_one, al, ap_, w_grid, not a.quick) for al in b_alphas]
+        bnd["lambda"][ap_] = [boundary(lambda12, al, ap_, w_grid, not a.quick) for al in b_alphas]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    titles = {"theta": r"$\theta=1$ (stochastic thermostat; = sign $\Lambda_{12}$)",
+              "lambda": rf"$\Lambda_{{12}}=0$ (free cooling, $g^*={G_STAR:g}$)"}
+    for ax, key in zip(axes, ("theta", "lambda")):
+        for ap_ in APPROXIMATIONS:
+            col, lab = STYLE[ap_]
+            ls = ":" if ap_ == "modified_sonine" else "-"
+            ax.plot(bnd[key][ap_], b_alphas, color=col, ls=ls, lw=1.6, label=lab)
+        ax.set(xscale="log", xlabel=r"$\sigma_1/\sigma_2$", title=titles[key], xlim=(1, 20))
+        ax.text(1.15, 0.45, "RBNE", fontsize=10)
+        ax.text(6, 0.35, "BNE", fontsize=10)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel(r"$\alpha$")
+    fig.suptitle("Fig. 8 plane: same material, equal volumes, d = 3", fontsize=10)
+    fig.tight_layout()
+    p2 = out / "fig_approx_bne.png"
+    fig.savefig(p2, dpi=120)
+    plt.close(fig)
+
+    # ---- table ----------------------------------------------------------------------------
+    ta = np.array(TABLE_ALPHAS)
+    tab_k = {ap_: critical_k(ta, ap_) for ap_ in APPROXIMATIONS}
+    tb_alpha = (0.3, 0.5, 0.7, 0.9)
+    tab_b = {key: {ap_: [boundary(f, al, ap_, w_grid, not a.quick) for al in tb_alpha] for ap_ in APPROXIMATIONS}
+             for key, f in (("theta", theta_minus_one), ("lambda", lambda12))}
+    rec = {"fig7_mixture": {**FIG7, "driving": "free"}, "alpha": list(ta),
+           "k_perp_c": {k: v[0].tolist() for k, v in tab_k.items()},
+           "k_par_c": {k: v[1].tolist() for k, v in tab_k.items()},
+           "valid": {k: v[2].tolist() for k, v in tab_k.items()},
+           "fig8_boundary_alpha": list(tb_alpha), "g_star": G_STAR,
+           "fig8_boundary_size_ratio_theta_stochastic": tab_b["theta"],
+           "fig8_boundary_size_ratio_lambda_free": tab_b["lambda"]}
+    (out / "approximations_table.json").write_text(json.dumps(rec, indent=2))
+
+    def cell(v, ok=True, ref=None):
+        s = f"{v:.5f}" + ("" if ok else "*")
+        if ref is not None and np.isfinite(ref) and np.isfinite(v):
+            s += f" ({100 * (v / ref - 1):+.2f} %)"
+        return s
+
+    lines = ["# How the approximation moves downstream numbers", "",
+             "Fig. 7 mixture (d = 3, x1 = 0.2, sigma1/sigma2 = 1, m1/m2 = 4), free cooling. In brackets: "
+             "change against first Sonine; * = flagged invalid.", "",
+             "| alpha | quantity | maxwellian | sonine | modified_sonine |", "|---|---|---|---|---|"]
+    for i, al in enumerate(ta):
+        for qn, qi in (("k_perp_c", 0), ("k_par_c", 1)):
+            ref = tab_k["sonine"][qi][i]
+            lines.append(f"| {al:g} | {qn} | " + " | ".join(
+                cell(tab_k[ap_][qi][i], tab_k[ap_][2][i], None if ap_ == "sonine" else ref)
+                for ap_ in APPROXIMATIONS) + " |")
+    lines += ["", f"Fig. 8 plane (same material, equal volumes, d = 3): sigma1/sigma2 of the BNE/RBNE boundary.", "",
+              "| alpha | criterion | maxwellian | sonine | modified_sonine |", "|---|---|---|---|---|"]
+    for i, al in enumerate(tb_alpha):
+        for key, lab in (("theta", "theta = 1 (stochastic)"), ("lambda", f"Lambda_12 = 0 (free, g* = {G_STAR:g})")):
+            ref = tab_b[key]["sonine"][i]
+            lines.append(f"| {al:g} | {lab} | " + " | ".join(
+                cell(tab_b[key][ap_][i], True, None if ap_ == "sonine" else ref) for ap_ in APPROXIMATIONS) + " |")
+    lines += ["", "Under the stochastic thermostat D' = 0 and sign Lambda_12 = sign(theta - 1) at this order, and "
+              "theta depends only on the homogeneous state, which sonine and modified_sonine share: the MSA cannot "
+              "move that boundary (nan: no sign change for sigma1/sigma2 in (1, 20])."]
+    (out / "approximations_table.md").write_text("\n".join(lines) + "\n")
+    log.info("wrote %s, %s and the table", p1, p2)
+    return [p1, p2]
+
+
+if __name__ == "__main__":
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    logging.getLogger("matplotlib").setLevel(logging.WARNING)
+    for p in main():
+        print(p)
