@@ -106,10 +106,12 @@ def main(argv=None) -> list[pathlib.Path]:
             ax.plot(alphas, np.where(ok, y, np.nan), color=col, label=lab)
             ax.plot(alphas, np.where(ok, np.nan, y), color=col, ls="--")
             bx.plot(alphas, 100 * (y / ref - 1), color=col, label=lab)
-        ax.set(ylabel=label, title=f"{label}, Fig. 7 mixture (d=3, $x_1$=0.2, $m_1/m_2$=4), free cooling")
+        ax.set(ylabel=label, title=f"{label} (HCS, free cooling)")
         bx.set(xlabel=r"$\alpha$", ylabel=f"{label} vs first Sonine [%]")
         bx.axhline(0, color="0.5", lw=0.6)
         ax.legend(fontsize=8)
+    fig.suptitle(r"Fig. 7 mixture: $d=3$, $x_1=0.2$, $\sigma_1/\sigma_2=1$, $m_1/m_2=4$ (dashed: flagged invalid)",
+                 fontsize=10)
     fig.tight_layout()
     p1 = out / "fig_approx_kc.png"
     fig.savefig(p1, dpi=120)
