@@ -113,6 +113,18 @@ def main(argv=None) -> int:
                            "invalid_x1": [float(x[~ok].min()), float(x[~ok].max())] if (~ok).any() else None}
         variants[str(alpha)] = row
     out["column_free_alpha_variants"] = variants
+    # a heavy, small species 1 (tests/column/test_composition_range.py), where free columns break down
+    heavy = {}
+    for alpha in (0.73, 0.6, 0.5):
+        m = Mixture(3, 9.113, 0.578, alpha, alpha, alpha, 0.9)
+        row = {}
+        for approx in APPROXIMATIONS:
+            lo, hi = valid_composition_range(m, "free", approx, n_points=201 if a.quick else 2001)
+            tc = transport_coefficients(m.with_x_1(np.asarray(max(lo - 1e-3, 0.0))), "free", approx,
+                                        on_invalid="ignore")
+            row[approx] = {"range": [lo, hi], "reasons_below": [k for k, v in reasons(tc).items() if bool(v)]}
+        heavy[str(alpha)] = row
+    out["heavy_small_species_1"] = {"mass_ratio": 9.113, "size_ratio": 0.578, "dim": 3, "by_alpha": heavy}
     (a.out / "msa_breakdown.json").write_text(json.dumps(out, indent=2))
     lines = ["# First-Sonine breakdown flags under each approximation (free cooling)", "",
              f"{n} mixtures per dimension; {out['sampling']}; ranges {RANGES}.", "",
@@ -143,6 +155,13 @@ def main(argv=None) -> int:
             span = "none" if r["invalid_x1"] is None else f"[{r['invalid_x1'][0]:.3f}, {r['invalid_x1'][1]:.3f}]"
             cells.append(f"{span} ({100 * r['valid_fraction_of_x1']:.1f} % valid)")
         lines.append(f"| {alpha} | " + " | ".join(cells) + " |")
+    lines += ["", "Heavy, small species 1 (d = 3, m1/m2 = 9.113, sigma1/sigma2 = 0.578), free cooling: valid x1 range "
+              "[and the flags just below it]:", "", "| alpha | " + " | ".join(APPROXIMATIONS) + " |",
+              "|---|" + "---|" * len(APPROXIMATIONS)]
+    for alpha, row in heavy.items():
+        lines.append(f"| {alpha} | " + " | ".join(
+            f"[{r['range'][0]:.4f}, {r['range'][1]:.4f}] ({'; '.join(r['reasons_below']) or '-'})"
+            for r in row.values()) + " |")
     (a.out / "msa_breakdown.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
