@@ -270,3 +270,19 @@ def test_msa_relabelling_everywhere(mix, drv):
         return
     for k, sign in zip(KEYS, (1, -1, -1, 1, -1, 1, 1)):
         assert getattr(b, k) == pytest.approx(sign * getattr(a, k), rel=1e-7, abs=1e-9), k
+
+
+@pytest.mark.parametrize("d", DIMS)
+@pytest.mark.parametrize("drv", DRIVINGS)
+def test_tracer_D_equals_f0_weighted_first_order_tracer_theory(d, drv):
+    """Cross-implementation check (active once granhydro.kinetic.tracer_diffusion, issue 8 part 1,
+    is merged): the MSA mutual D* at x1 = 0 is the order-1 tracer D with f^(0)-weighted trial
+    and gas cumulant inside the collision integral (same closure, independent integrals)."""
+    import granhydro.kinetic as K
+
+    if not hasattr(K, "tracer_diffusion"):
+        pytest.skip("tracer_diffusion (issue 8 part 1) not on this branch")
+    for mu, w, a12, a22 in ((4.0, 1.0, 0.7, 0.7), (0.5, 1.5, 0.8, 0.6), (10.0, 2.0, 0.6, 0.9)):
+        m = Mixture(d, mu, w, 0.8, a22, a12, 0.0)
+        ref = K.tracer_diffusion(m, drv, order=1, gas_cumulant=True, trial_weight="reference").D
+        assert transport_coefficients(m, drv, "modified_sonine").D_star == pytest.approx(float(ref), rel=1e-10)
