@@ -8,8 +8,10 @@ Side by side for approximation = maxwellian, sonine and modified_sonine:
 * fig_approx_bne.png: the BNE/RBNE boundary in the review's Fig. 8 plane (same material,
   m1/m2 = (sigma1/sigma2)^3, equal volumes x1 = 1/(1 + (sigma1/sigma2)^3), d = 3):
   left, theta = 1 (Eq. 9.10) under the stochastic thermostat, which at this order is the sign of
-  Lambda_12 (D' = 0); right, Lambda_12 = 0 (Eq. 9.5) with free-cooling coefficients at g* = -1,
-  where D' != 0 and the collision frequencies enter.
+  Lambda_12 (D' = 0; the same holds for the Gaussian thermostat), so the MSA cannot move it;
+  right, Lambda_12 = 0 (Eq. 9.5) with free-cooling coefficients at g* = -1, where D' != 0 and the
+  collision frequencies enter, with the edge of the region each approximation flags invalid
+  (dashed): most of this plane (a large, heavy minority species 1) is flagged in free cooling.
 * approximations_table.md / .json: the numbers, and the relative shifts.
 
 Where an approximation flags its coefficients invalid (granhydro transport's ``valid``), the curve
@@ -34,7 +36,7 @@ import numpy as np  # noqa: E402
 from scipy.optimize import brentq  # noqa: E402
 
 from granhydro.kinetic import (APPROXIMATIONS, Mixture, TransportWarning, homogeneous_state,  # noqa: E402
-                               thermal_diffusion_factor, transport_coefficients)
+                               transport_coefficients)
 from granhydro.linear import critical_wavenumbers  # noqa: E402
 
 log = logging.getLogger("fig_approximations")
@@ -63,16 +65,21 @@ def theta_minus_one(w, alpha, approx):
 
 
 def lambda12(w, alpha, approx):
+    """Lambda_12 (Eq. 9.5, = thermal_diffusion_factor) at g* = G_STAR, free cooling; nan where the
+    approximation flags its coefficients invalid (there Lambda_12 changes sign through poles)."""
+    mix = fig8_mixture(w, alpha)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TransportWarning)
-        return np.asarray(thermal_diffusion_factor(fig8_mixture(w, alpha), G_STAR, "free", approx,
-                                                   on_invalid="ignore"))
+        tc = transport_coefficients(mix, "free", approx, on_invalid="ignore")
+    x = np.asarray(mix.x_1)
+    lam = (tc.D_prime_star - tc.D_p_star * G_STAR) / (x * (1.0 - x) * tc.D_star)
+    return np.where(tc.valid, lam, np.nan)
 
 
 def boundary(f, alpha, approx, w_grid, refine=True):
     """The smallest sigma1/sigma2 on w_grid where f changes sign (brentq-refined), or nan."""
     vals = f(np.asarray(w_grid), alpha, approx)  # one vectorised evaluation
-    idx = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]
+    idx = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]  # nan (invalid) never counts
     if idx.size == 0:
         return float("nan")
     i = idx[0]
@@ -91,8 +98,8 @@ def main(argv=None) -> list[pathlib.Path]:
     out.mkdir(parents=True, exist_ok=True)
     n = 12 if a.quick else 60
     alphas = np.linspace(0.5, 0.99, n)
-    w_grid = np.geomspace(1.0005, 20.0, 16 if a.quick else 200)
-    b_alphas = np.linspace(0.3, 0.99, 6 if a.quick else 24)
+    w_grid = np.geomspace(1.0005, 20.0, 16 if a.quick else 120)
+    b_alphas = np.linspace(0.3, 0.99, 8 if a.quick else 70)
 
     # ---- Fig. 7 mixture: critical wavenumbers --------------------------------------------
     kc = {ap_: critical_k(alphas, ap_) for ap_ in APPROXIMATIONS}
@@ -118,22 +125,32 @@ def main(argv=None) -> list[pathlib.Path]:
     plt.close(fig)
 
     # ---- Fig. 8 plane: BNE/RBNE boundaries --------------------------------------------------
-    bnd = {"theta": {}, "lambda": {}}
-    for ap_ in APPROXIMATIONS:
-        bnd["theta"][ap_] = [boundary(theta_minus_one, al, ap_, w_grid, not a.quick) for al in b_alphas]
-        bnd["lambda"][ap_] = [boundary(lambda12, al, ap_, w_grid, not a.quick) for al in b_alphas]
+    W, A = np.meshgrid(w_grid, b_alphas)
+    fields = {"theta": {ap_: theta_minus_one(W, A, ap_) for ap_ in APPROXIMATIONS},
+              "lambda": {ap_: lambda12(W, A, ap_) for ap_ in APPROXIMATIONS}}
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
     titles = {"theta": r"$\theta=1$ (stochastic thermostat; = sign $\Lambda_{12}$)",
               "lambda": rf"$\Lambda_{{12}}=0$ (free cooling, $g^*={G_STAR:g}$)"}
     for ax, key in zip(axes, ("theta", "lambda")):
+        ref = fields[key]["sonine"]
+        ax.contourf(W, A, np.where(np.isfinite(ref), ref > 0, np.nan), levels=[-0.5, 0.5, 1.5],
+                    colors=["#f4d7c4", "#c9ddf2"], alpha=0.6)
         for ap_ in APPROXIMATIONS:
             col, lab = STYLE[ap_]
             ls = ":" if ap_ == "modified_sonine" else "-"
-            ax.plot(bnd[key][ap_], b_alphas, color=col, ls=ls, lw=1.6, label=lab)
+            f = fields[key][ap_]
+            if np.any(np.isfinite(f)) and np.nanmin(f) < 0 < np.nanmax(f):
+                ax.contour(W, A, f, levels=[0.0], colors=col, linestyles=ls, linewidths=1.6)
+            if key == "lambda":  # edge of the region the approximation flags invalid
+                ax.contour(W, A, np.isfinite(f).astype(float), levels=[0.5], colors=col, linestyles="--",
+                           linewidths=0.9)
+            ax.plot([], [], color=col, ls=ls, label=lab)
         ax.set(xscale="log", xlabel=r"$\sigma_1/\sigma_2$", title=titles[key], xlim=(1, 20))
-        ax.text(1.15, 0.45, "RBNE", fontsize=10)
-        ax.text(6, 0.35, "BNE", fontsize=10)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper left")
+    axes[0].text(1.15, 0.45, "RBNE", fontsize=10)
+    axes[0].text(8, 0.35, "BNE", fontsize=10)
+    axes[1].text(6, 0.45, "white: flagged invalid (first Sonine)\ndashed: edge of the flagged region\n"
+                 r"solid/dotted: $\Lambda_{12}=0$", fontsize=8, ha="center")
     axes[0].set_ylabel(r"$\alpha$")
     fig.suptitle("Fig. 8 plane: same material, equal volumes, d = 3", fontsize=10)
     fig.tight_layout()
