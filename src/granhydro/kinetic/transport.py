@@ -20,6 +20,7 @@ the linearised operators L_i, M_i.  Free cooling: c_zeta = zeta, F_i^(0) = 0; dr
 c_zeta = 0 and F_i^(0) from Eq. (4.16.3) (Gaussian) or (4.16.4) (stochastic).  The
 ``sonine`` reading changes gamma, zeta*, (d zeta*/d x_1) and the f^(0)-moment sources of the
 heat flux only (see :func:`transport_coefficients`); collision frequencies stay Maxwellian.
+``modified_sonine`` also replaces the collision frequencies by their f^(0)-weighted forms.
 """
 
 from __future__ import annotations
@@ -112,6 +113,12 @@ def transport_coefficients(
     heat-flux sources s^A_i = -d ln gamma_i/dx_1 - (c_i/2) d ln(x_i gamma_i^2)/dx_1 - (1/2)
     dc_i/dx_1, s^B_i = -c_i/(2p), s^C_i = -(1 + c_i/2)/T (projections of Eqs. 4.17-4.19 on
     S_i).  The mass-flux and viscosity sources do not depend on c_i.
+
+    ``approximation="modified_sonine"`` (Garzo, Vega Reyes & Montanero, J. Fluid Mech. 623, 387
+    (2009); Garzo, Santos & Montanero, Physica A 376, 94 (2007) for one component): the same state
+    and sources as ``"sonine"``, and in addition the collision frequencies nu_D, tau_ij, Gamma_ij,
+    Omega_ij with f_i^(0)-weighted trial functions and f_j^(0) collision partners, linear in c_i
+    (:mod:`granhydro.kinetic.modified_sonine`).  All three drivings; same validity flags.
     """
     if backend == "numba" and not isinstance(mixture, HomogeneousState):
         return _numba_path(mixture, driving, approximation, on_invalid)
