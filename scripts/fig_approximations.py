@@ -15,7 +15,7 @@ Side by side for approximation = maxwellian, sonine and modified_sonine:
 * approximations_table.md / .json: the numbers, and the relative shifts.
 
 Where an approximation flags its coefficients invalid (granhydro transport's ``valid``), the curve
-is drawn dashed and the table marks the value with '*'.  Run time: ~10 s (--quick: ~3 s).
+is drawn dashed and the table marks the value with '*'.  Run time: ~10-60 s (--quick: ~5 s).
 
 Usage: python scripts/fig_approximations.py [--out figures] [--quick]
 """
@@ -67,7 +67,10 @@ def theta_minus_one(w, alpha, approx):
 def lambda12(w, alpha, approx):
     """Lambda_12 (Eq. 9.5, = thermal_diffusion_factor) at g* = G_STAR, free cooling; nan where the
     approximation flags its coefficients invalid (there Lambda_12 changes sign through poles)."""
-    mix = fig8_mixture(w, alpha)
+    return lambda12_mix(fig8_mixture(w, alpha), approx)
+
+
+def lambda12_mix(mix, approx):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TransportWarning)
         tc = transport_coefficients(mix, "free", approx, on_invalid="ignore")
@@ -196,9 +199,24 @@ def main(argv=None) -> list[pathlib.Path]:
             ref = tab_b[key]["sonine"][i]
             lines.append(f"| {al:g} | {lab} | " + " | ".join(
                 cell(tab_b[key][ap_][i], True, None if ap_ == "sonine" else ref) for ap_ in APPROXIMATIONS) + " |")
-    lines += ["", "Under the stochastic thermostat D' = 0 and sign Lambda_12 = sign(theta - 1) at this order, and "
-              "theta depends only on the homogeneous state, which sonine and modified_sonine share: the MSA cannot "
-              "move that boundary (nan: no sign change for sigma1/sigma2 in (1, 20])."]
+    lines += ["", "nan: no sign change for sigma1/sigma2 in (1, 20] (free cooling: none inside the region the "
+              "approximation accepts; Lambda_12 < 0 wherever the coefficients are valid in this plane).",
+              "Under the stochastic (and Gaussian) thermostat D' = 0 and sign Lambda_12 = sign(theta - 1) at this "
+              "order, and theta depends only on the homogeneous state, which sonine and modified_sonine share: the "
+              "MSA cannot move that boundary."]
+    # the bundled free column's mixture (cases/column_free.toml), Lambda_12 at g* = G_STAR
+    col_alpha = (0.95, 0.8, 0.6)
+    lam_col = {ap_: [float(lambda12_mix(Mixture(3, 4.0, 1.5, al, al, al, 0.3), ap_)) for al in col_alpha]
+               for ap_ in APPROXIMATIONS}
+    rec["column_free_mixture_lambda12"] = {"alpha": list(col_alpha), "g_star": G_STAR, "values": lam_col}
+    (out / "approximations_table.json").write_text(json.dumps(rec, indent=2))
+    lines += ["", f"Free column mixture (cases/column_free.toml: d = 3, m1/m2 = 4, sigma1/sigma2 = 1.5, x1 = 0.3), "
+              f"free cooling: Lambda_12 at g* = {G_STAR:g}.", "",
+              "| alpha | maxwellian | sonine | modified_sonine |", "|---|---|---|---|"]
+    for i, al in enumerate(col_alpha):
+        ref = lam_col["sonine"][i]
+        lines.append(f"| {al:g} | " + " | ".join(cell(lam_col[ap_][i], True, None if ap_ == "sonine" else ref)
+                                                 for ap_ in APPROXIMATIONS) + " |")
     (out / "approximations_table.md").write_text("\n".join(lines) + "\n")
     log.info("wrote %s, %s and the table", p1, p2)
     return [p1, p2]
