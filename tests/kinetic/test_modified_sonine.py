@@ -286,3 +286,94 @@ def test_tracer_D_equals_f0_weighted_first_order_tracer_theory(d, drv):
         m = Mixture(d, mu, w, 0.8, a22, a12, 0.0)
         ref = K.tracer_diffusion(m, drv, order=1, gas_cumulant=True, trial_weight="reference").D
         assert transport_coefficients(m, drv, "modified_sonine").D_star == pytest.approx(float(ref), rel=1e-10)
+
+
+# ---------------------------------------------- assembly check from the definitions
+class _Exact:
+    """Stand-in for an estimate: an exact generic integral (verified against quadrature above)."""
+
+    def __init__(self, value):
+        self.mean, self.se = float(value), 0.0
+
+
+def _pair_integrals(d, ti, tk, c):
+    """For a pair (particle 1 of species i at theta_i, particle 2 of species k at theta_k): the
+    weighted integrals E[(psi, weight, particle carrying the Sonine factor)] the MSA needs."""
+    names = {("S", "S1", 1): "S_Ss_0", ("S", "S1", 2): "S_S_s", ("S", "S2", 1): "S_s_S", ("S", "S2", 2): "S_0_Ss",
+             ("S", "V1", 1): "S_Vs_0", ("S", "V1", 2): "S_V_s", ("S", "V2", 1): "S_s_V", ("S", "V2", 2): "S_0_Vs",
+             ("R", "R1", 1): "R_Rs_0", ("R", "R1", 2): "R_R_s", ("R", "R2", 1): "R_s_R", ("R", "R2", 2): "R_0_Rs"}
+    return {k: _Exact(TABLE[(d, n)](ti, tk, c)) for k, n in names.items()}
+
+
+@pytest.mark.parametrize("d", DIMS)
+def test_msa_assembly_from_definitions(d):
+    """d(Gamma_ij, Omega_ij, tau_ij)/dc_m assembled here from the definitions (L_i, M_i of Eqs.
+    4.n3-4.n4 with f^(0) = f_M(1 + c s/4) on the trial and the partners, normalised by N_i or
+    (d-1)(d+2)n_jT_j^2, species by species), against modified_sonine (Gram part removed).
+    Mechanically different species and c_1 != c_2: catches a c_1 <-> c_2 or pair mix-up that the
+    one-component and relabelling tests cannot see."""
+    m = Mixture(d, 3.0, 1.6, 0.7, 0.8, 0.6, 0.35)
+    st = homogeneous_state(m, "free", "sonine")
+    P = st.pairs
+    th = {1: float(P.th1), 2: float(P.th2)}
+    x = {1: float(P.x1), 2: float(P.x2)}
+    mass = {1: float(P.m1), 2: float(P.m2)}
+    w = {(1, 1): float(P.w11), (2, 2): float(P.w22), (1, 2): 1.0, (2, 1): 1.0}
+    cc = {(1, 1): float(P.c11), (1, 2): float(P.c12), (2, 1): float(P.c21), (2, 2): float(P.c22)}
+    E = {pair: _pair_integrals(d, th[pair[0]], th[pair[1]], cc[pair]) for pair in cc}
+    N = {i: x[i] * d * (d + 2) / (4 * th[i]) for i in (1, 2)}
+
+    def dK(i, k, psi, w_, mcoef):
+        """d/dc_m of <psi_i|J_ik[F, G]> / (n_i n_k sigma_ik^(d-1)): s-factor 1/4 on the particles of species m."""
+        e, se = 0.0, 0.0
+        for s_on, species in ((1, i), (2, k)):
+            if species == mcoef:
+                r = E[(i, k)][(psi, w_, s_on)]
+                e, se = e + 0.25 * r.mean, math.hypot(se, 0.25 * r.se)
+        return e, se
+
+    ref, err = {}, {}
+    for mcoef in (1, 2):
+        for i in (1, 2):
+            j = 3 - i
+            # heat: Gamma_ii from L_i f_i S_i, Gamma_ij from M_i f_j S_j; scaled G_ij = x_i Gamma_ij / x_j
+            for name, wt in (("G", "S"), ("W", "V")):
+                a = [dK(i, i, "S", wt + "1", mcoef), dK(i, i, "S", wt + "2", mcoef), dK(i, j, "S", wt + "1", mcoef)]
+                diag = -(x[i] * x[i] * w[(i, i)] * (a[0][0] + a[1][0]) + x[i] * x[j] * a[2][0]) / N[i]
+                sd = math.hypot(x[i] * x[i] * w[(i, i)] * math.hypot(a[0][1], a[1][1]), x[i] * x[j] * a[2][1]) / N[i]
+                off, so = dK(i, j, "S", wt + "2", mcoef)
+                ref[(name, i, i, mcoef)], err[(name, i, i, mcoef)] = diag, sd
+                ref[(name, i, j, mcoef)] = -(x[i] * x[j] * off / N[i]) * x[i] / x[j]
+                err[(name, i, j, mcoef)] = abs(x[i] * x[j] * so / N[i]) * x[i] / x[j]
+            # viscosity: tau_ii, tau_ij (R_i = m_i(vv - v^2 I/d), T_j = m_j/(2 theta_j))
+            norm = {k: (d - 1) * (d + 2) * x[k] * mass[k] ** 2 / (4 * th[k] ** 2) for k in (1, 2)}
+            a = [dK(i, i, "R", "R1", mcoef), dK(i, i, "R", "R2", mcoef), dK(i, j, "R", "R1", mcoef)]
+            ref[("t", i, i, mcoef)] = -mass[i] ** 2 * (x[i] ** 2 * w[(i, i)] * (a[0][0] + a[1][0])
+                                                     + x[i] * x[j] * a[2][0]) / norm[i]
+            err[("t", i, i, mcoef)] = mass[i] ** 2 * math.hypot(x[i] ** 2 * w[(i, i)] * math.hypot(a[0][1], a[1][1]),
+                                                                x[i] * x[j] * a[2][1]) / norm[i]
+            off, so = dK(i, j, "R", "R2", mcoef)
+            ref[("t", i, j, mcoef)] = -mass[i] * mass[j] * x[i] * x[j] * off / norm[j]
+            err[("t", i, j, mcoef)] = mass[i] * mass[j] * x[i] * x[j] * so / norm[j]
+
+    # the code: linear in c, so the derivative is a difference; add back the Gram terms
+    def code(c1, c2):
+        h = modified_sonine.heat_matrices(P, c1, c2)
+        t = modified_sonine.tau_matrix(P, c1, c2)
+        return {**{("G",) + ij: float(v) for ij, v in zip(((1, 1), (1, 2), (2, 1), (2, 2)), h[:4])},
+                **{("W",) + ij: float(v) for ij, v in zip(((1, 1), (1, 2), (2, 1), (2, 2)), h[4:])},
+                **{("t",) + ij: float(v) for ij, v in zip(((1, 1), (1, 2), (2, 1), (2, 2)), t)}}
+    base = code(0.0, 0.0)
+    gs, gv = modified_sonine.gram_ss(d), modified_sonine.gram_vs(d)
+    bad = {}
+    for mcoef, args in ((1, (1.0, 0.0)), (2, (0.0, 1.0))):
+        got = code(*args)
+        for (name, i, j), v in got.items():
+            deriv = v - base[(name, i, j)]
+            if j == mcoef:  # undo the Gram correction of column j
+                deriv += {"G": gs * base[("G", i, j)] + gv * base[("W", i, j)], "W": 0.5 * base[("G", i, j)],
+                          "t": 0.5 * base[("t", i, j)]}[name]
+            key = (name, i, j, mcoef)
+            if abs(deriv - ref[key]) > 1e-10 * (abs(ref[key]) + 1e-3):
+                bad[key] = (deriv, ref[key], err[key])
+    assert not bad
