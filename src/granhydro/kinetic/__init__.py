@@ -11,6 +11,7 @@ from .relations import (EinsteinRatios, OnsagerCoefficients, bne_control_paramet
                         onsager_coefficients, segregation_effect, thermal_diffusion_factor)
 from .transport import (DimensionalCoefficients, TransportCoefficients, TransportWarning, dimensional_coefficients,
                         transport_coefficients, valid_composition_range)
+from .tracer import TracerDiffusion, tracer_diffusion
 
 __all__ = [
     "APPROXIMATIONS", "DRIVINGS", "DimensionalCoefficients", "EinsteinRatios", "HomogeneousState", "Mixture",
@@ -18,4 +19,5 @@ __all__ = [
     "bne_control_parameter", "dimensional_coefficients", "einstein_ratios", "homogeneous_state",
     "onsager_coefficients", "segregation_effect", "thermal_diffusion_factor", "transport_coefficients",
     "valid_composition_range",
+    "TracerDiffusion", "tracer_diffusion",
 ]
