@@ -129,9 +129,14 @@ def test_second_order_reduces_to_first_when_coupling_is_switched_off(d, driving)
     np.testing.assert_allclose(r0.D, r1.D, rtol=1e-12)
     np.testing.assert_allclose(r0.chi, r1.chi, rtol=1e-12)
     np.testing.assert_allclose(r0.eps, r1.eps, rtol=1e-12)
-    # continuously, and quadratically in the coupling (the correction is a product of two couplings)
-    dD = [tracer_diffusion(mix, driving, 2, sonine_coupling=s).D - r1.D for s in (1e-2, 2e-2)]
+    # continuously: with c_1 = 0 the correction is a product of two couplings (quadratic); the
+    # c_1 source adds a term linear in the coupling, which is all of eps - 1 (thermostats)
+    r1m = tracer_diffusion(mix, driving, 1, tracer_cumulant=False)
+    dD = [tracer_diffusion(mix, driving, 2, sonine_coupling=s, tracer_cumulant=False).D - r1m.D for s in (1e-2, 2e-2)]
     np.testing.assert_allclose(dD[1] / dD[0], 4.0, rtol=1e-3)
+    if driving != "free":
+        de = [tracer_diffusion(mix, driving, 2, sonine_coupling=s).eps[:-1] - 1 for s in (1e-3, 2e-3)]
+        np.testing.assert_allclose(de[1] / de[0], 2.0, rtol=1e-2, atol=1e-6)
 
 
 @pytest.mark.parametrize("d", (2, 3))
