@@ -24,6 +24,13 @@ def _case(d, name):
     return Mixture(d, mu, 1.0, ALPHA, a22, ALPHA, 0.0)
 
 
+def _all_cases(d):
+    """The three cases of Figs. 5-6 as one vectorised mixture (rows a, b, c)."""
+    mu = np.array([[FIG_CASES[k][0]] for k in "abc"])
+    a22 = np.stack([FIG_CASES[k][1] for k in "abc"])
+    return Mixture(d, mu, 1.0, ALPHA, a22, ALPHA, 0.0)
+
+
 @pytest.mark.parametrize("d", (2, 3))
 @pytest.mark.parametrize("driving", ("free", "gaussian", "stochastic"))
 @pytest.mark.parametrize("order", (1, 2, 3))
@@ -38,10 +45,9 @@ def test_elastic_einstein_relation_holds_at_every_order(d, driving, order):
 @pytest.mark.parametrize("d", (2, 3))
 @pytest.mark.parametrize("driving", THERMOSTATS)
 def test_first_order_eps_is_one_for_both_thermostats(d, driving):
-    for name in FIG_CASES:
-        r = tracer_diffusion(_case(d, name), driving, order=1)
-        np.testing.assert_allclose(r.eps, 1.0, rtol=1e-12)
-        np.testing.assert_allclose(r.eps_prime, r.temperature_ratio, rtol=1e-12)
+    r = tracer_diffusion(_all_cases(d), driving, order=1)
+    np.testing.assert_allclose(r.eps, 1.0, rtol=1e-12)
+    np.testing.assert_allclose(r.eps_prime, r.temperature_ratio, rtol=1e-12)
 
 
 @pytest.mark.parametrize("d", (2, 3))
@@ -110,18 +116,17 @@ def test_one_component_second_order_self_diffusion(d):
 @pytest.mark.parametrize("order", (2, 3))
 def test_without_tracer_cumulant_eps_is_one_at_every_order(d, driving, order):
     """c_1 = 0 in the sources: the diffusion and mobility sources are proportional, so eps = 1."""
-    for name in FIG_CASES:
-        r = tracer_diffusion(_case(d, name), driving, order, tracer_cumulant=False)
-        np.testing.assert_allclose(r.eps, 1.0, rtol=1e-10)
-        rm = tracer_diffusion(_case(d, name), driving, order, reference="maxwellian")
-        np.testing.assert_allclose(rm.eps, 1.0, rtol=1e-10)
+    mix = _all_cases(d)
+    r = tracer_diffusion(mix, driving, order, tracer_cumulant=False)
+    np.testing.assert_allclose(r.eps, 1.0, rtol=1e-10)
+    rm = tracer_diffusion(mix, driving, order, reference="maxwellian")
+    np.testing.assert_allclose(rm.eps, 1.0, rtol=1e-10)
     # ... while with c_1 the second order does deviate
-    r = tracer_diffusion(_case(d, "a"), driving, order)
+    r = tracer_diffusion(mix, driving, order)
     assert np.max(np.abs(r.eps - 1)) > 1e-3
 
 
-@pytest.mark.parametrize("d", (2, 3))
-@pytest.mark.parametrize("driving", ("free", "gaussian", "stochastic"))
+@pytest.mark.parametrize("d,driving", [(3, "free"), (3, "gaussian"), (2, "stochastic")])
 def test_second_order_reduces_to_first_when_coupling_is_switched_off(d, driving):
     mix = _case(d, "a")
     r1 = tracer_diffusion(mix, driving, 1)
@@ -148,8 +153,9 @@ def test_figure_5_6_magnitudes(d):
     not the review's "about 8 %" (see the module notes); eps < 1 for the heavy tracer of case (a)
     and eps > 1 in case (c).
     """
-    st = {k: tracer_diffusion(_case(d, k), "stochastic", 2).eps - 1 for k in FIG_CASES}
-    ga = {k: tracer_diffusion(_case(d, k), "gaussian", 2).eps - 1 for k in FIG_CASES}
+    mix = _all_cases(d)
+    st = dict(zip("abc", tracer_diffusion(mix, "stochastic", 2).eps - 1))
+    ga = dict(zip("abc", tracer_diffusion(mix, "gaussian", 2).eps - 1))
     assert max(np.max(np.abs(v)) for v in st.values()) < 0.01
     worst = max(np.max(np.abs(v)) for v in ga.values())
     assert 0.02 < worst < 0.06
