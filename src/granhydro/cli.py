@@ -1,5 +1,5 @@
-"""Command line: ``granhydro transport``, ``dispersion``, ``run CASE``, ``growth CASE``, ``convergence CASE``,
-``stress``.
+"""Command line: ``granhydro transport``, ``dispersion``, ``einstein``, ``run CASE``, ``growth CASE``,
+``convergence CASE``, ``stress``.
 
 Bad input gives a one-line ``granhydro: error: ...`` on stderr and exit code 2.
 """
@@ -236,6 +236,73 @@ def cmd_dispersion(a) -> int:
     if a.plot:
         _plot_dispersion(rec, a.plot)
     print(json.dumps(rec, indent=None if a.compact else 2) if a.json else _dispersion_table(rec))
+    return 0
+
+
+# ---- granhydro einstein: tracer diffusion, mobility and Einstein ratios, review Sec. 6 (Eqs. 6.1-6.3) ----
+
+def einstein_record(mix: Mixture, driving: str, order: int, reference: str = "sonine", gas_cumulant: bool = False,
+                    trial_weight: str = "maxwellian") -> dict:
+    """The JSON object of ``granhydro einstein --json`` (keys are a stable interface)."""
+    from .kinetic import tracer_diffusion
+
+    kw = dict(reference=reference, gas_cumulant=gas_cumulant, trial_weight=trial_weight)
+    r = tracer_diffusion(mix, driving, order, **kw)
+    r1 = r if order == 1 else tracer_diffusion(mix, driving, 1, **kw)
+    inputs = {**mix.with_x_1(0.0).as_dict(), "driving": driving, "order": order, "reference": reference,
+              "gas_cumulant": gas_cumulant, "trial_weight": trial_weight}
+    return {
+        "inputs": inputs,
+        "eps": _f(r.eps),
+        "eps_prime": _f(r.eps_prime),
+        "D": _f(r.D),
+        "chi": _f(r.chi),
+        "order": order,
+        "temperature_ratio": _f(r.temperature_ratio),
+        "cumulants": [_f(r.c_1), _f(r.c_2)],
+        "cooling_rate": _f(r.zeta_star),
+        "nu_D": _f(r.nu_D_star),
+        "sonine_diffusion": [float(v) for v in np.ravel(r.sonine_diffusion)],
+        "sonine_mobility": [float(v) for v in np.ravel(r.sonine_mobility)],
+        "first_order": {"eps": _f(r1.eps), "eps_prime": _f(r1.eps_prime), "D": _f(r1.D), "chi": _f(r1.chi)},
+        "valid": bool(np.all(r.valid)),
+        "units": "tracer limit x1 -> 0 (x1 ignored); D = nu0 D/(n v0^2) (Eq. 8.26 with n = n2, T = T2), "
+                 "chi = nu0 T chi11/(m1 x1 n v0^2); eps_prime = D/chi (Eq. 6.2), eps = eps_prime/(T1/T2) "
+                 "(Eq. 6.3); sonine_* = a_k/a_0 of the trial f1M V P_k(x)",
+    }
+
+
+def _einstein_table(rec: dict) -> str:
+    inp, r1 = rec["inputs"], rec["first_order"]
+    lines = [
+        f"granhydro einstein  d={inp['dim']}  m1/m2={inp['mass_ratio']:g}  sigma1/sigma2={inp['size_ratio']:g}  "
+        f"alpha=({inp['alpha_11']:g}, {inp['alpha_22']:g}, {inp['alpha_12']:g})  tracer limit x1 -> 0",
+        f"driving={inp['driving']}  order={inp['order']}  reference={inp['reference']}  "
+        f"gas_cumulant={inp['gas_cumulant']}  trial_weight={inp['trial_weight']}",
+        "",
+        f"  {'':<22}{'order ' + str(rec['order']):>16}{'order 1':>16}",
+        f"  {'eps (Eq. 6.3)':<22}{rec['eps']:>16.10g}{r1['eps']:>16.10g}",
+        f"  {'eps_prime (Eq. 6.2)':<22}{rec['eps_prime']:>16.10g}{r1['eps_prime']:>16.10g}",
+        f"  {'D*':<22}{rec['D']:>16.10g}{r1['D']:>16.10g}",
+        f"  {'chi*':<22}{rec['chi']:>16.10g}{r1['chi']:>16.10g}",
+        "",
+        f"  {'T1/T2':<22}{rec['temperature_ratio']:>16.10g}",
+        f"  {'c1, c2':<22}{rec['cumulants'][0]:>16.6g}{rec['cumulants'][1]:>16.6g}   Eq. (3.4)",
+        f"  {'zeta*, nu_D*':<22}{rec['cooling_rate']:>16.10g}{rec['nu_D']:>16.10g}",
+    ]
+    if not rec["valid"]:
+        lines.append("WARNING: non-positive or non-finite D* or chi* at this order")
+    return "\n".join(lines)
+
+
+def cmd_einstein(a) -> int:
+    a.x1 = 0.0  # tracer limit: --x1 is accepted and ignored
+    mix = _mixture_from_args(a)
+    try:
+        rec = einstein_record(mix, a.driving, a.order, a.approximation, a.gas_cumulant, a.trial_weight)
+    except RootError as exc:
+        _fail(str(exc))
+    print(json.dumps(rec, indent=None if a.compact else 2) if a.json else _einstein_table(rec))
     return 0
 
 
@@ -531,6 +598,29 @@ def build_parser() -> argparse.ArgumentParser:
     ds.add_argument("--json", action="store_true", help="print one JSON object")
     ds.add_argument("--compact", action="store_true", help="with --json: one line")
     ds.set_defaults(func=cmd_dispersion)
+    ei = sub.add_parser("einstein", help="tracer diffusion D*, mobility chi* and Einstein ratios eps, eps' "
+                        "(Sec. 6, Figs. 5-6) at Sonine order 1-3",
+                        description="Tracer (impurity) diffusion and mobility, j1 = -m1 D grad x1 + chi11 F1 (Eq. 6.1), "
+                        "and the Einstein ratios eps' (Eq. 6.2) and eps (Eq. 6.3) in the tracer limit: species 1 is "
+                        "the tracer, so --x1 is ignored (x1 -> 0 is taken exactly) and alpha11 plays no role.")
+    _add_mixture_flags(ei)
+    for act in ei._actions:  # same flags as transport, with tracer-limit meanings and defaults
+        if act.dest == "x1":
+            act.help = "ignored: species 1 is a tracer (x1 -> 0 is taken exactly)"
+        elif act.dest == "driving":
+            act.default, act.help = "gaussian", "homogeneous state of the gas (default gaussian, the review's Fig. 5)"
+        elif act.dest == "approximation":
+            act.default = "sonine"
+            act.help = ("reference state: sonine (T1/T2, zeta and the cumulants c1, c2 of Eq. 3.4; default) or "
+                        "maxwellian (c_i = 0, hence eps = 1 for the thermostats)")
+    ei.add_argument("--order", type=int, choices=(1, 2, 3), default=2,
+                    help="Sonine order: number of trial terms f1M V P_k(x) (default 2)")
+    ei.add_argument("--gas-cumulant", action="store_true", help="put the gas cumulant c2 into the collision integrals")
+    ei.add_argument("--trial-weight", choices=("maxwellian", "reference"), default="maxwellian",
+                    help="trial functions f1M V P_k (default) or f1^(0) V P_k (with c1)")
+    ei.add_argument("--json", action="store_true", help="print one JSON object")
+    ei.add_argument("--compact", action="store_true", help="with --json: one line")
+    ei.set_defaults(func=cmd_einstein)
     r = sub.add_parser("run", help="run a case file")
     r.add_argument("case", nargs="?", help="path to a TOML case file")
     r.add_argument("--resume", metavar="DIR", help="continue an interrupted run from the last frame in DIR")
