@@ -1,4 +1,5 @@
-"""Regenerate the review's kinetic-theory curves as PNGs (first Sonine, Maxwellian reference state).
+"""Regenerate the review's kinetic-theory curves as PNGs (first Sonine, Maxwellian reference state;
+Figs. 5-6 at second Sonine order with the Sonine reference state).
 
 Figures (review numbering):
   fig01_temperature_ratio.png   T1/T2 vs sigma1/sigma2, same material, equal volumes, alpha = 0.78, d = 3:
@@ -6,8 +7,9 @@ Figures (review numbering):
   fig02_tracer_diffusion.png    tracer D* of Sec. 5.1 (= 2 D*/X of Eq. 8.26) vs alpha, d = 2, sigma1/sigma2 = m1/m2
   fig03_viscosity_mass.png      eta*(alpha)/eta*(1) vs m1/m2, sigma1 = sigma2, x1 = 1/2, Gaussian thermostat, d = 3
   fig04_viscosity_size.png      eta*(alpha)/eta*(1) vs sigma1/sigma2, m1/m2 = 4, x1 = 1/2, Gaussian thermostat
-  fig05_06_einstein_first_sonine.png  Einstein ratio epsilon at *first* Sonine order: exactly 1 for both
-                                thermostats (the deviations of the review's Figs. 5-6 need the second order)
+  fig05_einstein_gaussian.png   modified Einstein ratio epsilon (Eq. 6.3) vs alpha_12, Gaussian thermostat,
+                                cases (a)-(c) of the review, Sonine orders 1-3, d = 3 and 2 (kinetic.tracer_diffusion)
+  fig06_einstein_stochastic.png the same for the stochastic thermostat
   fig08_bne_same_material.png   BNE/RBNE from theta = 1 (Eq. 9.10), same material, equal volumes, d = 3
   fig09_bne_composition.png     theta = 1 lines, alpha = 0.7, x1 = 0, 0.3, 0.7, d = 3
   fig10_bne_inelasticity.png    theta = 1 lines, x1 = 1/2, alpha = 0.9, 0.8, 0.5, d = 3
@@ -30,7 +32,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from granhydro.kinetic import (Mixture, TransportWarning, einstein_ratios, homogeneous_state,  # noqa: E402
+from granhydro.kinetic import (Mixture, TransportWarning, homogeneous_state, tracer_diffusion,  # noqa: E402
                                transport_coefficients)
 
 log = logging.getLogger("fig_kinetic")
@@ -99,21 +101,39 @@ def fig04(out, n):
                        r"Fig. 4: $m_1/m_2=4$, $x_1=1/2$, Gaussian thermostat", "fig04_viscosity_size.png")
 
 
-def fig05_06(out, n):
+FIG56_CASES = (  # review Figs. 5-6, sigma_1/sigma_2 = 1
+    ("(a) $\\alpha_{22}=\\alpha_{12}$, $m_1/m_2=5$", 5.0, None),
+    ("(b) $\\alpha_{22}=\\alpha_{12}$, $m_1/m_2=0.5$", 0.5, None),
+    ("(c) $\\alpha_{22}=0.5$, $m_1/m_2=10$", 10.0, 0.5),
+)
+
+
+def _einstein_figure(out, n, driving, fig_no):
+    """Modified Einstein ratio eps (Eq. 6.3) vs alpha_12 at Sonine orders 1, 2 (and 3), d = 3 and 2."""
     a12 = np.linspace(0.5, 1.0, n)
-    cases = [(r"$\alpha_{22}=\alpha_{12}$, $\mu=5$", 5.0, a12), (r"$\alpha_{22}=\alpha_{12}$, $\mu=0.5$", 0.5, a12),
-             (r"$\alpha_{22}=0.5$, $\mu=10$", 10.0, 0.5 + 0 * a12)]
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.6), sharey=True)
-    for ax, drv in zip(axes, ("gaussian", "stochastic", "free")):
-        for label, mu, a22 in cases:
-            mix = Mixture(3, mu, 1.0, a12, a22, a12, 0.0)
-            ax.plot(a12, einstein_ratios(mix, drv, "sonine").epsilon, label=label)
-        ax.set(xlabel=r"$\alpha_{12}$", title=f"{drv}")
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, dim in zip(axes, (3, 2)):
+        for (label, mu, a22), col in zip(FIG56_CASES, ("C0", "C1", "C2")):
+            mix = Mixture(dim, mu, 1.0, a12, a12 if a22 is None else a22, a12, 0.0)
+            for order, ls, lw in ((2, "-", 1.6), (3, ":", 1.2), (1, "--", 0.8)):
+                r = tracer_diffusion(mix, driving, order)
+                eps = np.where(r.valid, r.eps, np.nan)  # order 3 crosses D's pole in case (c), Gaussian, d = 2
+                ax.plot(a12, eps, ls, color=col, lw=lw, label=f"{label}, order {order}" if dim == 3 else None)
+        ax.axhline(1.0, color="0.6", lw=0.6)
+        ax.set(xlabel=r"$\alpha_{12}$", title=f"d = {dim}")
     axes[0].set_ylabel(r"modified Einstein ratio $\epsilon$ (Eq. 6.3)")
-    axes[0].legend(fontsize=7)
-    fig.suptitle("First Sonine order: $\\epsilon=1$ exactly for both thermostats. NOT a reproduction of the "
-                 "review's Figs. 5-6 (second Sonine order)", fontsize=9)
-    return _save(fig, out, "fig05_06_einstein_first_sonine.png")
+    axes[0].legend(fontsize=6.5, ncol=1)
+    fig.suptitle(f"Fig. {fig_no}: {driving} thermostat, tracer limit, Sonine orders 1 (dashed), 2 (solid), "
+                 "3 (dotted); $c_1$ in the sources, Maxwellian collision integrals", fontsize=9)
+    return _save(fig, out, f"fig{fig_no:02d}_einstein_{driving}.png")
+
+
+def fig05(out, n):
+    return _einstein_figure(out, n, "gaussian", 5)
+
+
+def fig06(out, n):
+    return _einstein_figure(out, n, "stochastic", 6)
 
 
 def _theta_map(dim, mu, w, alpha, x1):
@@ -162,7 +182,7 @@ def fig10(out, n):
                         {"n": n, "lines": [(rf"$\alpha={a}$", a, 0.5) for a in (0.9, 0.8, 0.5)]})
 
 
-FIGURES = {"1": fig01, "2": fig02, "3": fig03, "4": fig04, "5-6": fig05_06, "8": fig08, "9": fig09, "10": fig10}
+FIGURES = {"1": fig01, "2": fig02, "3": fig03, "4": fig04, "5": fig05, "6": fig06, "8": fig08, "9": fig09, "10": fig10}
 
 
 def main(argv=None) -> list[pathlib.Path]:

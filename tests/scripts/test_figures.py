@@ -17,7 +17,8 @@ def _load(name):
 
 @pytest.mark.parametrize("name,expected", [
     ("fig_kinetic", {"fig01_temperature_ratio.png", "fig02_tracer_diffusion.png", "fig03_viscosity_mass.png",
-                     "fig04_viscosity_size.png", "fig05_06_einstein_first_sonine.png", "fig08_bne_same_material.png",
+                     "fig04_viscosity_size.png", "fig05_einstein_gaussian.png", "fig06_einstein_stochastic.png",
+                     "fig08_bne_same_material.png",
                      "fig09_bne_composition.png", "fig10_bne_inelasticity.png"}),
     ("fig_usf", {"fig11_usf_temperature_ratio.png", "fig12_usf_pressure.png", "fig13_usf_viscosity.png"}),
 ])
