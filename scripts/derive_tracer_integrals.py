@@ -2,7 +2,7 @@
 
 Writes ``src/granhydro/kinetic/_tracer_integrals.py`` (generated, committed; sympy is a
 development-time tool only).  Used by :mod:`granhydro.kinetic.tracer` for the tracer (impurity)
-diffusion and mobility of the review's Sec. 6 at Sonine orders 1-3.
+diffusion and mobility of the review's Sec. 6 at Sonine orders 1 to MAX_ORDER (4).
 
 The tracer's linearised operator is L_1 X = -J_12[X, f_2] (tracer-tracer collisions drop out as
 x_1 -> 0).  With trial functions f_1M V P_k(x) (x = m_1 V^2/2T_1) projected on V P_l(x), every
@@ -21,7 +21,7 @@ v2 = G - (ta/s) g, s = ta + tb (unit Jacobian), g_hat = e_d, then Gaussian momen
 the hemisphere moments int_{sigma_d > 0} prod sigma_k^r_k = prod Gamma((r_k+1)/2)/Gamma((sum r + d)/2).
 Polynomials are built with sympy ``Poly`` arithmetic (much faster than ``expand``).
 
-Run:  python scripts/derive_tracer_integrals.py   (about a minute)
+Run:  python scripts/derive_tracer_integrals.py [OUT.py]   (10-20 minutes, mostly common-subexpression code generation)
 """
 
 from __future__ import annotations
@@ -33,10 +33,11 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 ta, tb, c = sp.symbols("ta tb c", positive=True)
-A_MAX = 2  # psi up to v (ta v^2)^2: Sonine order 3
-B_MAX_PLAIN = 4  # trial weight up to v (ta v^2)^4 (P_2 times the cumulant polynomial)
+MAX_ORDER = 4  # Sonine orders 1..MAX_ORDER (trial polynomials P_0 .. P_{MAX_ORDER-1})
+A_MAX = MAX_ORDER - 1  # psi up to v (ta v^2)^A_MAX
+B_MAX_PLAIN = A_MAX + 2  # trial weight up to v (ta v^2)^(A_MAX+2) (P_k times the cumulant polynomial)
 Q_MAX = 2  # gas weight (tb v2^2)^q, q <= 2 (the cumulant polynomial of species 2)
-B_MAX_GAS = 2  # with q > 0 the trial polynomial itself (no product of cumulants)
+B_MAX_GAS = A_MAX  # with q > 0 the trial polynomial itself (no product of cumulants)
 
 
 def monomial_jobs():
@@ -171,13 +172,18 @@ def _code(d: int, res: dict) -> str:
 
 
 def main() -> None:
+    import sys
+
     target = pathlib.Path(__file__).resolve().parents[1] / "src/granhydro/kinetic/_tracer_integrals.py"
+    if len(sys.argv) > 1:  # an alternative output path (e.g. for a trial run)
+        target = pathlib.Path(sys.argv[1])
     parts = [HEADER, "\n"]
     for d in (2, 3):
         parts.append(_code(d, derive(d)))
     parts.append("def monomials(dim, ta, tb, c):\n"
                  '    """I[a, b, q] in d = 2 or 3 dimensions (dict keyed by (a, b, q))."""\n'
                  "    return monomials_d2(ta, tb, c) if dim == 2 else monomials_d3(ta, tb, c)\n\n\n")
+    parts.append(f"MAX_ORDER = {MAX_ORDER}\n")
     parts.append(f"KEYS = {tuple(sorted(monomial_jobs()))!r}\n")
     target.write_text("".join(parts).rstrip() + "\n")
     print("wrote", target)

@@ -41,7 +41,7 @@ reproduce the first Sonine results of :mod:`granhydro.kinetic.transport` (tracer
 
 Variants (options, reported beside the default): ``gas_cumulant=True`` puts the gas cumulant c_2
 into f_2^(0) inside L_1 (to linear order); ``trial_weight="reference"`` uses f_1^(0)-weighted
-trial functions f_1^(0) V P_k (to linear order in c_1); ``order=3`` adds P_2.
+trial functions f_1^(0) V P_k (to linear order in c_1); ``order=3`` (4) adds P_2 (and P_3).
 
 Units: reduced as elsewhere (n = n_2, T = T_2, v0, nu0 of Eq. 3.4.1 / Sec. 8):
 D* = nu0 D/(n v0^2) (Eq. 8.26 at x_1 -> 0, the ``D`` of ``granhydro transport``) and
@@ -64,7 +64,7 @@ __all__ = ["TracerDiffusion", "tracer_diffusion", "TRIAL_WEIGHTS", "ORDERS"]
 
 log = logging.getLogger(__name__)
 
-ORDERS = (1, 2, 3)
+ORDERS = tuple(range(1, getattr(_tracer_integrals, "MAX_ORDER", 3) + 1))
 TRIAL_WEIGHTS = ("maxwellian", "reference")
 REFERENCE_STATES = ("sonine", "maxwellian")
 
@@ -103,6 +103,12 @@ class TracerDiffusion:
     def mixture(self) -> Mixture:
         return self.state.mixture
 
+    def as_dict(self) -> dict:
+        """The scalar/array results by name (the keys of ``granhydro einstein --json``)."""
+        return {"eps": self.eps, "eps_prime": self.eps_prime, "D": self.D, "chi": self.chi, "order": self.order,
+                "temperature_ratio": self.temperature_ratio, "c_1": self.c_1, "c_2": self.c_2,
+                "zeta_star": self.zeta_star, "nu_D_star": self.nu_D_star}
+
 
 # ---- polynomials in x as lists of (array) coefficients, lowest power first ----
 
@@ -128,9 +134,14 @@ def _pderiv(p):
 
 
 def _sonine_polys(d: int, order: int):
-    """Monic Sonine polynomials P_k(x), index d/2 (orthogonal under x^(d/2) e^(-x))."""
-    polys = [[1.0], [-(d + 2) / 2.0, 1.0], [(d + 2) * (d + 4) / 4.0, -(d + 4.0), 1.0]]
-    return polys[:order]
+    """Monic Sonine polynomials P_k(x) = (-1)^k k! L_k^(d/2)(x), k < order (orthogonal under
+    x^(d/2) e^(-x)): P_0 = 1, P_1 = x - (d+2)/2, P_2 = x^2 - (d+4) x + (d+2)(d+4)/4, ..."""
+    al = d / 2.0
+    polys = []
+    for k in range(order):
+        polys.append([(-1) ** (k + j) * math.comb(k, j) * math.prod(al + i for i in range(j + 1, k + 1))
+                      for j in range(k + 1)])
+    return polys
 
 
 def _cumulant_poly(d: int):
@@ -139,8 +150,9 @@ def _cumulant_poly(d: int):
 
 
 def _gamma_moments(d: int, n: int):
-    """<x^j> = Gamma(d/2 + j)/Gamma(d/2) over the Maxwellian distribution of x = m V^2/2T."""
-    return [math.gamma(d / 2 + j) / math.gamma(d / 2) for j in range(n)]
+    """<x^j> = Gamma(d/2 + j)/Gamma(d/2) = prod_{i<j} (d/2 + i) over the Maxwellian distribution of
+    x = m V^2/2T."""
+    return [math.prod(d / 2 + i for i in range(j)) for j in range(n)]
 
 
 def _expect(p, moments):
@@ -178,7 +190,7 @@ def tracer_diffusion(
     ``mixture``: species 1 is the tracer; its ``x_1`` is ignored (the tracer limit x_1 -> 0 is
     taken exactly).  Vectorised over the mixture's arrays.  ``driving``: "free", "gaussian" or
     "stochastic".  ``order``: 1 (one Sonine term, the first Sonine result), 2 (two terms, with
-    S_1; the default) or 3.
+    S_1; the default), or higher (up to ``ORDERS[-1]``).
 
     Options (defaults are the construction of issue 8):
       * ``reference``: "sonine" (T_1/T_2, zeta and the cumulants c_1, c_2 of the homogeneous state
@@ -208,7 +220,7 @@ def tracer_diffusion(
 
     P = _sonine_polys(d, order)
     s = _cumulant_poly(d)
-    mom = _gamma_moments(d, 12)
+    mom = _gamma_moments(d, 4 * order + 4)
     x = [0.0, 1.0]
     ref_w = _padd([1.0], _pscale(s, 0.25 * c1))  # f_1^(0)/f_1M
     W = [_pmul(p, ref_w) if trial_weight == "reference" else p for p in P]  # trial polynomials
