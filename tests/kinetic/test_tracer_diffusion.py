@@ -209,3 +209,31 @@ def test_bad_options(kw, match):
         tracer_diffusion(Mixture(3, 1.0, 1.0, 0.9, 0.9, 0.9, 0.0), "gaussian", **kw)
     with pytest.raises(ParameterError, match="driving"):
         tracer_diffusion(Mixture(3, 1.0, 1.0, 0.9, 0.9, 0.9, 0.0), "thermal")
+
+
+def _lorentz_ratio(d, order):
+    """[D]_order/[D]_1 for the elastic hard-sphere Lorentz gas, by hand: the collision operator is
+    multiplication by nu(v) ~ v, so the Galerkin matrix is M_lk = <x^(3/2) P_l P_k>_M with
+    <x^s>_M = Gamma(d/2 + s)/Gamma(d/2), the source is along P_0, and D ~ (M^-1)_00."""
+    def m(s):
+        return math.gamma(d / 2 + s) / math.gamma(d / 2)
+
+    al = d / 2
+    P = [[(-1) ** (k + j) * math.comb(k, j) * math.prod(al + i for i in range(j + 1, k + 1)) for j in range(k + 1)]
+         for k in range(order)]
+    M = np.array([[sum(a * b * m(1.5 + i + j) for i, a in enumerate(pl) for j, b in enumerate(pk)) for pk in P]
+                  for pl in P])
+    return np.linalg.inv(M)[0, 0] * M[0, 0]
+
+
+@pytest.mark.parametrize("d", (2, 3))
+def test_lorentz_and_rayleigh_limits(d):
+    """Light tracer (m1/m2 -> 0, elastic): the Lorentz gas, [D]_2/[D]_1 = 13/12 (3D), 11/10 (2D) and
+    the order-3 values, by hand; heavy tracer (m1/m2 -> oo): Brownian limit, first Sonine exact."""
+    light = Mixture(d, 1e-6, 1.0, 1.0, 1.0, 1.0, 0.0)
+    D = [tracer_diffusion(light, "free", o).D for o in (1, 2, 3)]
+    assert D[1] / D[0] == pytest.approx({3: 13 / 12, 2: 11 / 10}[d], rel=1e-6)
+    assert D[1] / D[0] == pytest.approx(_lorentz_ratio(d, 2), rel=1e-6)
+    assert D[2] / D[0] == pytest.approx(_lorentz_ratio(d, 3), rel=1e-6)
+    heavy = Mixture(d, 1e4, 1.0, 1.0, 1.0, 1.0, 0.0)
+    assert tracer_diffusion(heavy, "free", 3).D / tracer_diffusion(heavy, "free", 1).D == pytest.approx(1.0, abs=1e-4)
