@@ -2,7 +2,7 @@
 
 Writes ``src/granhydro/kinetic/_tracer_integrals.py`` (generated, committed; sympy is a
 development-time tool only).  Used by :mod:`granhydro.kinetic.tracer` for the tracer (impurity)
-diffusion and mobility of the review's Sec. 6 at Sonine orders 1 to MAX_ORDER (4).
+diffusion and mobility of the review's Sec. 6 at Sonine orders 1 to MAX_ORDER (3).
 
 The tracer's linearised operator is L_1 X = -J_12[X, f_2] (tracer-tracer collisions drop out as
 x_1 -> 0).  With trial functions f_1M V P_k(x) (x = m_1 V^2/2T_1) projected on V P_l(x), every
@@ -21,7 +21,9 @@ v2 = G - (ta/s) g, s = ta + tb (unit Jacobian), g_hat = e_d, then Gaussian momen
 the hemisphere moments int_{sigma_d > 0} prod sigma_k^r_k = prod Gamma((r_k+1)/2)/Gamma((sum r + d)/2).
 Polynomials are built with sympy ``Poly`` arithmetic (much faster than ``expand``).
 
-Run:  python scripts/derive_tracer_integrals.py [OUT.py]   (10-20 minutes, mostly common-subexpression code generation)
+Run:  python scripts/derive_tracer_integrals.py [OUT.py]
+(about 5 minutes for MAX_ORDER = 3 on an idle core, mostly the common-subexpression code
+generation; MAX_ORDER = 4 did not finish in 20 minutes on a loaded machine)
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 ta, tb, c = sp.symbols("ta tb c", positive=True)
-MAX_ORDER = 4  # Sonine orders 1..MAX_ORDER (trial polynomials P_0 .. P_{MAX_ORDER-1})
+MAX_ORDER = 3  # Sonine orders 1..MAX_ORDER (trial polynomials P_0 .. P_{MAX_ORDER-1})
 A_MAX = MAX_ORDER - 1  # psi up to v (ta v^2)^A_MAX
 B_MAX_PLAIN = A_MAX + 2  # trial weight up to v (ta v^2)^(A_MAX+2) (P_k times the cumulant polynomial)
 Q_MAX = 2  # gas weight (tb v2^2)^q, q <= 2 (the cumulant polynomial of species 2)
