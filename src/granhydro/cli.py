@@ -291,7 +291,7 @@ def _einstein_table(rec: dict) -> str:
         f"  {'zeta*, nu_D*':<22}{rec['cooling_rate']:>16.10g}{rec['nu_D']:>16.10g}",
     ]
     if not rec["valid"]:
-        lines.append("WARNING: non-positive or non-finite D* or chi* at this order")
+        lines.append("WARNING: invalid: non-positive or non-finite D* or chi* at this order, or |c_i| > 0.5")
     return "\n".join(lines)
 
 

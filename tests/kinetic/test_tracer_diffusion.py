@@ -237,3 +237,24 @@ def test_lorentz_and_rayleigh_limits(d):
     assert D[2] / D[0] == pytest.approx(_lorentz_ratio(d, 3), rel=1e-6)
     heavy = Mixture(d, 1e4, 1.0, 1.0, 1.0, 1.0, 0.0)
     assert tracer_diffusion(heavy, "free", 3).D / tracer_diffusion(heavy, "free", 1).D == pytest.approx(1.0, abs=1e-4)
+
+
+@pytest.mark.parametrize("d", (2, 3))
+def test_random_points_of_the_accepted_space(d, rng):
+    """m1/m2 in [0.2, 10], sigma1/sigma2 in [0.5, 3], alphas in [0.5, 0.95] (one vectorised call each):
+    order 1 -> eps = 1 (thermostats), c_1 = 0 -> eps = 1 at order 2, stochastic |eps - 1| < 1 %, and
+    Gaussian |eps - 1| < 15 % where valid (up to ~10 % at small heavy tracers with c_1 ~ 0.5)."""
+    n = 300
+    mu = np.exp(rng.uniform(np.log(0.2), np.log(10.0), n))
+    w = np.exp(rng.uniform(np.log(0.5), np.log(3.0), n))
+    a11, a22, a12 = (rng.uniform(0.5, 0.95, n) for _ in range(3))
+    mix = Mixture(d, mu, w, a11, a22, a12, 0.0)
+    for driving, bound in (("stochastic", 0.01), ("gaussian", 0.15)):
+        r1 = tracer_diffusion(mix, driving, 1)
+        np.testing.assert_allclose(r1.eps, 1.0, rtol=1e-11)
+        r0 = tracer_diffusion(mix, driving, 2, tracer_cumulant=False)
+        np.testing.assert_allclose(r0.eps, 1.0, rtol=1e-9)
+        r = tracer_diffusion(mix, driving, 2)
+        assert np.all(np.isfinite(r.eps))
+        assert np.all(np.abs(r.eps[r.valid] - 1) < bound)
+        assert np.count_nonzero(r.valid) > 0.9 * n

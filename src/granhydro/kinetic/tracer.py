@@ -59,6 +59,7 @@ import numpy as np
 from . import _tracer_integrals
 from .homogeneous import HomogeneousState, homogeneous_state
 from .mixture import DRIVINGS, Mixture, ParameterError
+from .transport import CUMULANT_LIMIT
 
 __all__ = ["TracerDiffusion", "tracer_diffusion", "TRIAL_WEIGHTS", "ORDERS"]
 
@@ -79,7 +80,8 @@ class TracerDiffusion:
     ``zeta_star`` and ``nu_D_star`` (Eq. 9.8 at x_1 = 0), and the Sonine coefficients of the two
     responses normalised by their leading one, ``sonine_diffusion[..., k]`` = a_k/a_0 and
     ``sonine_mobility[..., k]`` = e_k/e_0 (k < order; trial f_1M V P_k(x)).  ``valid`` is False
-    where D* or chi* is not positive and finite.
+    where D* or chi* is not positive and finite, or where a cumulant exceeds the limit that
+    :func:`transport_coefficients` uses (|c_i| > 0.5: the linearised Sonine state is unreliable).
     """
 
     state: HomogeneousState = field(repr=False)
@@ -274,10 +276,11 @@ def tracer_diffusion(
         eps = eps_prime / gamma
         sA = aA / aA[..., :1]
         sE = aE / aE[..., :1]
-    valid = np.isfinite(D) & np.isfinite(chi) & (D > 0) & (chi > 0)
+    valid = np.isfinite(D) & np.isfinite(chi) & (D > 0) & (chi > 0) \
+        & (np.abs(st.c_1) <= CUMULANT_LIMIT) & (np.abs(st.c_2) <= CUMULANT_LIMIT)
     if not np.all(valid):
-        log.warning("tracer_diffusion: %d point(s) with non-positive or non-finite D* or chi* (order %d, %s)",
-                    int(np.count_nonzero(~valid)), order, driving)
+        log.warning("tracer_diffusion: %d point(s) with non-positive or non-finite D* or chi*, or |c_i| > %g "
+                    "(order %d, %s)", int(np.count_nonzero(~valid)), CUMULANT_LIMIT, order, driving)
     nu_D = -(2.0 / d) * th1 * I[(0, 0, 0)]  # Eq. (9.8) at x_1 = 0 (= C_00 / G_00)
 
     def arr(a):
