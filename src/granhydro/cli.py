@@ -1,5 +1,5 @@
 """Command line: ``granhydro transport``, ``dispersion``, ``run CASE``, ``growth CASE``, ``convergence CASE``,
-``stress``.
+``stress``, ``sweep SPEC``.
 
 Bad input gives a one-line ``granhydro: error: ...`` on stderr and exit code 2.
 """
@@ -36,29 +36,13 @@ def _f(x):
 
 
 def transport_record(mix: Mixture, driving: str, approximation: str) -> dict:
-    """The JSON object of ``granhydro transport --json`` (keys are a stable interface)."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", TransportWarning)
-        tc = transport_coefficients(mix, driving, approximation)
-    st = tc.state
-    inputs = {**mix.as_dict(), "driving": driving, "approximation": approximation}
-    rec = {
-        "inputs": inputs,
-        **inputs,
-        "temperature_ratio": _f(st.temperature_ratio),
-        "gamma_i": [_f(st.gamma_1), _f(st.gamma_2)],
-        "cooling_rate": _f(st.zeta_star),
-        "partial_cooling_rates": [_f(st.zeta_1_star), _f(st.zeta_2_star)],
-        "dzeta_dx1": _f(st.dzeta_star_dx1),
-        "cumulants": [_f(st.c_1), _f(st.c_2)],
-        "reduced": {k: _f(v) for k, v in tc.as_dict().items()},
-        "nu_D": _f(tc.nu_D_star),
-        "theta": _f(st.theta_bne),
-        "heat_flux_margin": _f(tc.heat_flux_margin),
-        "valid": bool(np.all(tc.valid)),
-        "warnings": [str(w.message) for w in caught],
-        "units": "reduced: Eqs. (8.18), (8.26), (8.27); rates in units of nu0 = n sigma_12^(d-1) v0",
-    }
+    """The JSON object of ``granhydro transport --json`` (keys are a stable interface; built by
+    :func:`granhydro.analysis.scenes.transport_records`, which sweeps call vectorised)."""
+    from .analysis.scenes import transport_records
+
+    rec = transport_records([mix], driving, approximation)[0]
+    if isinstance(rec, Exception):
+        raise rec
     return rec
 
 
@@ -484,6 +468,51 @@ def cmd_stress(a) -> int:
     return 1 if n_crash else 0
 
 
+def cmd_sweep(a) -> int:
+    """granhydro sweep: a parameter sweep of any scene on dask.distributed (granhydro.analysis.sweep)."""
+    from .analysis import sweep, sweep_spec
+
+    if a.workers is not None and a.workers < 1:
+        _fail(f"--workers must be >= 1, got {a.workers}")
+    if a.timeout is not None and not a.timeout > 0:
+        _fail(f"--timeout must be > 0 seconds, got {a.timeout}")
+    if a.scheduler is not None and (a.workers is not None or a.serial):
+        _fail("--scheduler runs on an existing cluster: it takes no --workers and no --serial")
+    if a.scheduler is not None and "://" not in a.scheduler and ":" not in a.scheduler:
+        _fail(f"--scheduler must be an address such as tcp://HOST:PORT, got {a.scheduler!r}")
+    try:
+        spec = sweep_spec.load_spec(a.spec)
+    except sweep_spec.SpecError as exc:
+        _fail(f"{a.spec}: {exc}")
+    out = pathlib.Path(a.out)
+    if out.exists() and not out.is_dir():
+        _fail(f"--out {a.out} exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not (out / "points").is_dir():
+        _fail(f"--out {a.out} is not empty and holds no sweep (no points/ folder); give a new or sweep directory")
+
+    def engine(info):
+        where = {"local": f"local cluster, {info['workers']} worker(s) at {info['address']}",
+                 "scheduler": f"cluster at {info['address']}, {info['workers']} worker(s)",
+                 "serial": "serial, in this process"}[info["kind"]]
+        print(f"engine: {where}" + (f"; dashboard {info['dashboard']}" if info.get("dashboard") else ""), flush=True)
+
+    n = len(sweep_spec.resolve_points(spec))
+    print(f"granhydro sweep {a.spec}: {n} point(s), scene {spec.kind}, combine {spec.combine} -> {out}", flush=True)
+    try:
+        rep = sweep.run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, serial=a.serial,
+                              timeout=a.timeout, retry_failed=a.retry_failed,
+                              progress=a.progress or (sys.stderr.isatty() and not a.no_progress),
+                              warm=not a.no_warm, connect_timeout=a.connect_timeout, on_engine=engine)
+    except sweep.EngineError as exc:
+        _fail(str(exc))
+    s = rep.summary
+    print(f"  {rep.points} point(s): {rep.computed} computed, {rep.cached} cached, {rep.failed} not ok "
+          f"({', '.join(f'{k} {v}' for k, v in s['status_counts'].items())}); {rep.wall_time_s:.1f} s")
+    print(f"wrote {rep.paths['csv']}, {rep.paths['h5']}, {rep.paths['json']}"
+          + (f" and {rep.paths['png']}" if "png" in rep.paths else ""))
+    return 0
+
+
 def _add_case_output_flags(p: argparse.ArgumentParser) -> None:
     """--out, --set and --overwrite, shared by the subcommands that run a case file."""
     p.add_argument("--out", default="out", help="output directory")
@@ -558,6 +587,19 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="out/stress", help="output directory")
     st.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
     st.set_defaults(func=cmd_stress)
+    sw = sub.add_parser("sweep", help="a parameter sweep of any scene on dask.distributed (resumable)")
+    sw.add_argument("spec", help="sweep spec (TOML: [sweep] case, combine; [parameters]; [collect] outputs)")
+    sw.add_argument("--out", default="out/sweep", help="sweep directory (rerun into it to resume)")
+    sw.add_argument("--workers", type=int, default=None, metavar="N", help="local cluster size (default: every core)")
+    sw.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="run on an existing dask cluster")
+    sw.add_argument("--serial", action="store_true", help="no dask: every point in this process")
+    sw.add_argument("--timeout", type=float, default=None, metavar="S", help="per-point timeout (overrides the spec)")
+    sw.add_argument("--retry-failed", action="store_true", help="also recompute points whose status is failed")
+    sw.add_argument("--connect-timeout", type=float, default=5.0, metavar="S", help="seconds to reach --scheduler")
+    sw.add_argument("--no-warm", action="store_true", help="skip the per-worker warm-up (numba kernels)")
+    sw.add_argument("--progress", action="store_true", help="progress bar even when stderr is not a terminal")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sw.set_defaults(func=cmd_sweep)
     return p
 
 

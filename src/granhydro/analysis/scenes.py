@@ -1,0 +1,314 @@
+"""One scene dispatcher: a validated case -> its summary dict, its folder written (sweeps, scripts).
+
+``run_scene(case, out_dir)`` runs any scene kind through its public runner and returns the
+summary (the same dict the runner writes to ``out_dir/summary.json``):
+
+* ``transport``: the homogeneous state and first-Sonine coefficients (kinetic core; the record of
+  ``granhydro transport --json``, built by :func:`transport_records`);
+* ``hcs_1d`` / ``hcs_2d``: the periodic boxes (``granhydro.hydro.run_box_1d`` / ``run_box_2d``);
+* ``column``: the vertical column (``granhydro.hydro.column.run_column``);
+* ``dsmc``: the particle simulation, when ``granhydro.dsmc`` is installed.
+
+``run_point`` wraps it for sweeps: it never raises for a run that fails; it returns a
+:class:`PointOutcome` whose ``status`` says what happened:
+
+* ``ok``;
+* ``failed``: the case was refused or its run broke down (CaseError, ParameterError, RootError, a
+  blow-up, a solver failure, a flagged first-Sonine breakdown): a property of the case, so a sweep
+  keeps it as a result and does not recompute it on a rerun;
+* ``error``: anything else (a bug, or a numpy error raised outside granhydro): recomputed on a rerun;
+  the traceback is written to ``traceback.txt``.
+
+:func:`transport_records` evaluates many transport points in one vectorised call of the kinetic
+core (bitwise the same numbers as one call per point: the kinetic functions are elementwise), so a
+transport sweep runs in chunks, one task per chunk.
+
+The hydrodynamic runners are imported lazily: importing this module loads numpy and the kinetic core
+only.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import pathlib
+import time
+import traceback
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..cases import CaseError, mixture_from_section
+from ..kinetic import Mixture, ParameterError, RootError, TransportWarning, transport_coefficients
+
+__all__ = ["PointOutcome", "SCENE_KINDS", "run_scene", "run_point", "run_transport_points", "transport_records",
+           "transport_summary", "write_json_atomic"]
+
+log = logging.getLogger(__name__)
+
+UNITS = "reduced: Eqs. (8.18), (8.26), (8.27); rates in units of nu0 = n sigma_12^(d-1) v0"
+
+
+@dataclass(frozen=True)
+class PointOutcome:
+    """What one point of a sweep returned: status ok | failed | error, a one-line message, the summary."""
+
+    status: str
+    message: str
+    summary: dict = field(repr=False)
+    wall_time_s: float
+
+
+def write_json_atomic(path, obj) -> None:
+    """JSON to ``path.tmp``, then renamed over ``path``: a reader never sees half a file."""
+    path = pathlib.Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(obj, indent=2, default=_jsonable))
+    os.replace(tmp, path)
+
+
+def _jsonable(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    if isinstance(o, complex):
+        return [o.real, o.imag]
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+# ---- transport: vectorised over points -----------------------------------------------------------
+
+def transport_records(mixtures: list[Mixture], driving: str, approximation: str) -> list[dict | Exception]:
+    """The ``granhydro transport --json`` record of each scalar mixture, from one vectorised call.
+
+    All mixtures must share ``dim``.  Keys are a stable interface (see ``granhydro transport``).
+    Per-point ``warnings`` are exact: a point the vectorised call flags (invalid, or near its heat-flux
+    singularity) is evaluated again alone so that its warning names only itself.  A point without a
+    temperature ratio is returned as its :class:`RootError` (the others are still evaluated).
+    """
+    if not mixtures:
+        return []
+    dims = {m.dim for m in mixtures}
+    if len(dims) != 1:
+        raise ValueError(f"transport_records needs one dim per call, got {sorted(dims)}")
+    if len(mixtures) > 1:
+        stack = Mixture.create(dim=mixtures[0].dim, **{k: np.array([float(getattr(m, k)) for m in mixtures])
+                                                       for k in ("mass_ratio", "size_ratio", "alpha_11", "alpha_22",
+                                                                 "alpha_12", "x_1")})
+    else:
+        stack = mixtures[0]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TransportWarning)
+        try:
+            tc = transport_coefficients(stack, driving, approximation)
+        except RootError as exc:
+            if len(mixtures) == 1:
+                return [exc]
+            return [r for m in mixtures for r in transport_records([m], driving, approximation)]
+    messages = [str(w.message) for w in caught]
+    flagged = np.atleast_1d(~tc.valid | (tc.heat_flux_margin < _heat_margin_warn()))
+    if len(mixtures) > 1 and messages:
+        redo = set(np.flatnonzero(flagged).tolist()) if flagged.any() else set(range(len(mixtures)))
+    else:
+        redo = set()
+    out: list[dict | Exception] = []
+    for i, m in enumerate(mixtures):
+        if i in redo:
+            out.extend(transport_records([m], driving, approximation))
+        else:
+            out.append(_record(m, tc, None if len(mixtures) == 1 else i, driving, approximation,
+                               messages if len(mixtures) == 1 else []))
+    return out
+
+
+def _heat_margin_warn() -> float:
+    from ..kinetic.transport import HEAT_MARGIN_WARN
+
+    return HEAT_MARGIN_WARN
+
+
+def _record(mix: Mixture, tc, i: int | None, driving: str, approximation: str, messages: list[str]) -> dict:
+    def f(x):
+        return float(np.asarray(x)) if i is None else float(np.asarray(x)[i])
+
+    st = tc.state
+    inputs = {**mix.as_dict(), "driving": driving, "approximation": approximation}
+    return {
+        "inputs": inputs,
+        **inputs,
+        "temperature_ratio": f(st.temperature_ratio),
+        "gamma_i": [f(st.gamma_1), f(st.gamma_2)],
+        "cooling_rate": f(st.zeta_star),
+        "partial_cooling_rates": [f(st.zeta_1_star), f(st.zeta_2_star)],
+        "dzeta_dx1": f(st.dzeta_star_dx1),
+        "cumulants": [f(st.c_1), f(st.c_2)],
+        "reduced": {k: f(v) for k, v in tc.as_dict().items()},
+        "nu_D": f(tc.nu_D_star),
+        "theta": f(st.theta_bne),
+        "heat_flux_margin": f(tc.heat_flux_margin),
+        "valid": bool(np.asarray(tc.valid) if i is None else np.asarray(tc.valid)[i]),
+        "warnings": messages,
+        "units": UNITS,
+    }
+
+
+def transport_summary(case: dict, record: dict, case_path: str | None = None) -> dict:
+    """summary.json of a transport point (as ``granhydro run`` writes it), with ``status``."""
+    valid = record["valid"]
+    return {"scene": "transport", "status": "ok" if valid else "failed",
+            "message": "" if valid else (record["warnings"][0] if record["warnings"] else "flagged invalid"),
+            "case": case_path, "case_data": case, "transport": record}
+
+
+def run_transport_points(cases: list[dict]) -> list[dict | Exception]:
+    """Transport summaries of many validated cases: grouped by (dim, driving, approximation), one
+    vectorised kinetic call per group.  A refused mixture or a missing root is returned as its
+    exception, in its place."""
+    out: list[dict | Exception | None] = [None] * len(cases)
+    groups: dict[tuple, list[tuple[int, Mixture]]] = {}
+    for i, case in enumerate(cases):
+        try:
+            mix = mixture_from_section(case["mixture"])
+        except CaseError as exc:
+            out[i] = exc
+            continue
+        sc = case["scene"]
+        groups.setdefault((mix.dim, sc["driving"], sc["approximation"]), []).append((i, mix))
+    for (_, driving, approximation), members in groups.items():
+        recs = transport_records([m for _, m in members], driving, approximation)
+        for (i, _), rec in zip(members, recs):
+            out[i] = rec if isinstance(rec, Exception) else transport_summary(cases[i], rec)
+    return out
+
+
+# ---- every scene ---------------------------------------------------------------------------------
+
+def _run_transport(case: dict, out: pathlib.Path | None) -> dict:
+    rec = run_transport_points([case])[0]
+    if isinstance(rec, Exception):
+        raise rec
+    if out is not None:
+        write_json_atomic(out / "summary.json", rec)
+    return rec
+
+
+def _run_hcs_1d(case: dict, out):
+    from ..hydro import run_box_1d
+
+    return run_box_1d(case, out).summary
+
+
+def _run_hcs_2d(case: dict, out):
+    from ..hydro import run_box_2d
+
+    return run_box_2d(case, out, progress=False).summary
+
+
+def _run_column(case: dict, out):
+    from ..hydro.column import run_column
+
+    return run_column(case, out, figures=case.get("output", {}).get("figures", True)).summary
+
+
+def _run_dsmc(case: dict, out):
+    try:
+        import granhydro.dsmc as dsmc
+    except ImportError as exc:
+        raise CaseError(f"scene.kind 'dsmc' needs granhydro.dsmc, which is not installed here ({exc})") from None
+    runner = getattr(dsmc, "run_case", None) or getattr(dsmc, "run_dsmc", None)
+    if runner is None:
+        raise CaseError("granhydro.dsmc has no run_case(case, out_dir) entry point")
+    res = runner(case, out)
+    return res if isinstance(res, dict) else res.summary
+
+
+SCENE_RUNNERS = {"transport": _run_transport, "hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d,
+                 "column": _run_column, "dsmc": _run_dsmc}
+SCENE_KINDS = tuple(SCENE_RUNNERS)
+
+
+def run_scene(case: dict, out_dir=None) -> dict:
+    """Run a validated case with its scene's public runner; return the summary dict.
+
+    ``out_dir`` (created if needed) receives what ``granhydro run`` writes there (summary.json,
+    fields.h5, figures as the case's ``output.figures`` says).  Failures raise as the runner does.
+    """
+    kind = case["scene"]["kind"]
+    if kind not in SCENE_RUNNERS:
+        raise CaseError(f"scene.kind {kind!r} cannot be run here (known: {', '.join(SCENE_KINDS)})")
+    out = None if out_dir is None else pathlib.Path(out_dir)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    with warnings.catch_warnings():  # kinetic warnings are recorded in the summaries themselves
+        warnings.simplefilter("ignore")
+        return SCENE_RUNNERS[kind](case, out)
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _raised_by_granhydro(exc: BaseException) -> bool:
+    """True if the innermost traceback frame lies in granhydro (a deliberate, worded refusal)."""
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    return tb is None or "granhydro" in tb.tb_frame.f_code.co_filename
+
+
+def classify(exc: BaseException) -> str:
+    """'failed' for a refusal or breakdown of the case, 'error' for anything else (a bug)."""
+    try:
+        from ..hydro import runs
+        hydro_failures: tuple = (runs.BlowUp,)
+    except ImportError:  # pragma: no cover - transport-only installs
+        hydro_failures = ()
+    if isinstance(exc, (CaseError, ParameterError, RootError, *hydro_failures)):
+        return "failed"
+    if isinstance(exc, (ValueError, ArithmeticError)) and _raised_by_granhydro(exc):
+        return "failed"
+    return "error"
+
+
+def failure_summary(kind: str, status: str, message: str, previous: dict | None = None) -> dict:
+    """summary.json of a point that did not finish: the runner's own failure summary if it wrote one."""
+    base = dict(previous or {})
+    base.update({"scene": kind, "status": status, "message": message})
+    return base
+
+
+def run_point(case: dict, out_dir) -> PointOutcome:
+    """Run one point in ``out_dir``; never raises for a failing run (see the module docstring).
+
+    The summary's ``status`` is set (``ok`` / ``failed`` / ``error``, or the runner's own, e.g. hcs_2d
+    ``stopped``) and summary.json is (re)written atomically with it.
+    """
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    kind = case["scene"]["kind"]
+    t0 = time.perf_counter()
+    try:
+        summary = run_scene(case, out)
+        status = str(summary.get("status", "ok"))
+        message = str(summary.get("message", "") or "")
+        if status not in ("ok", "failed", "error", "stopped"):
+            status = "failed"
+    except Exception as exc:  # noqa: BLE001 - a sweep records every outcome as a row
+        status = classify(exc)
+        message = _one_line(exc) if status == "failed" else f"{type(exc).__name__}: {_one_line(exc)}"
+        if status == "error":
+            (out / "traceback.txt").write_text(traceback.format_exc())
+            log.error("point in %s raised:\n%s", out, traceback.format_exc())
+        previous = None
+        try:
+            previous = json.loads((out / "summary.json").read_text())
+        except (OSError, ValueError):
+            pass
+        summary = failure_summary(kind, status, message, previous)
+    wall = time.perf_counter() - t0
+    summary = {**summary, "status": status, "message": message}
+    write_json_atomic(out / "summary.json", summary)
+    return PointOutcome(status=status, message=message, summary=summary, wall_time_s=wall)
