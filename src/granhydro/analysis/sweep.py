@@ -164,7 +164,8 @@ def _finish_point(points_dir: pathlib.Path, work: pathlib.Path, point_hash: str,
         pass
     write_json_atomic(work / "summary.json", {**summary, "status": status, "message": message, "point": rec})
     final = points_dir / point_hash
-    if _read_point(final) is not None and _read_point(final)["status"] in CACHED_STATUSES:
+    existing = _read_point(final)
+    if existing is not None and existing["status"] == "ok":
         shutil.rmtree(work, ignore_errors=True)  # another run finished it meanwhile: keep that one
         return {**rec, "duplicate": True}
     if final.exists():
@@ -281,10 +282,8 @@ def _warm_plugin(kinds):
     return WarmUp(kinds)
 
 
-def _warm_times():
-    from distributed import get_worker
-
-    return getattr(get_worker(), "granhydro_warm_up_s", {})
+def _warm_times(dask_worker=None):  # client.run passes the worker object as dask_worker
+    return getattr(dask_worker, "granhydro_warm_up_s", {})
 
 
 # ---- engines ---------------------------------------------------------------------------------------

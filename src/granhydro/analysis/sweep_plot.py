@@ -14,6 +14,7 @@ Line plot (``DIR/line.png``): every numeric output against the one parameter.
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 import pathlib
@@ -48,7 +49,7 @@ def _scale(values, requested: str | None) -> str:
 
 
 def plot_sweep(spec: SweepSpec, rows: list[dict], out_dir) -> pathlib.Path | None:
-    names = list(spec.parameters)
+    names = [n for n in spec.parameters if len({json.dumps(r[n]) for r in rows}) > 1]  # the varied ones
     x, y = spec.plot.get("x"), spec.plot.get("y")
     if x is None and y is None and len(names) == 1:
         return _line_plot(spec, rows, names[0], pathlib.Path(out_dir) / "line.png")
