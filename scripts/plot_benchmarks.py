@@ -9,6 +9,8 @@ every figure from the committed JSON without rerunning anything (a few seconds):
 * column.png      -- error of x1 vs wall time: time-dependent route per grid (both Jacobians) and BVP
 * baseline_pde.png -- compile and stepping time of granhydro vs the plain pde.PDE baseline
 * kinetic.png     -- points per second of the kinetic core per backend/approximation
+* sweep.png       -- granhydro sweep: where the time goes (cluster start, warm-up, compute) serial vs
+                     dask workers, and points per second per task granularity
 
 Usage: python scripts/plot_benchmarks.py [--dir benchmarks]
 """
@@ -141,10 +143,35 @@ def plot_kinetic_folder(folder: pathlib.Path) -> pathlib.Path | None:
     return pathlib.Path(folder) / "kinetic.png"
 
 
+def plot_sweep(d: dict, path: pathlib.Path) -> None:
+    """Left: time per phase of each sweep run (stacked); right: points per second of each run."""
+    plt = _plt()
+    runs = d["runs"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    labels = [r["label"] for r in runs]
+    bottom = [0.0] * len(runs)
+    for key, col in (("engine_start_s", "0.6"), ("warm_up_s", "tab:orange"), ("compute_s", "tab:blue")):
+        vals = [r[key] or 0.0 for r in runs]
+        a1.barh(labels, vals, left=bottom, color=col, label=key.replace("_s", "").replace("_", " "))
+        bottom = [b + v for b, v in zip(bottom, vals)]
+    a1.set_xlabel("wall time (s)")
+    a1.legend(fontsize=7)
+    dv = d["derived"]
+    a1.set_title(f"columns: speed-up {dv['column_speedup_compute']:.2f} (compute), "
+                 f"{dv['column_speedup_including_start_and_warm_up']:.2f} (total)", fontsize=9)
+    a2.barh(labels, [r["points_per_s"] or 0.0 for r in runs], color="tab:green")
+    a2.set_xscale("log")
+    a2.set_xlabel("points per second (compute phase)")
+    a2.set_title(f"overhead per task {1e3 * dv['overhead_per_task_s']:.1f} ms; load {d['machine']['load_average_at_start'][0]:.1f}",
+                 fontsize=9)
+    a2.set_yticklabels([])
+    _finish(fig, path)
+
+
 def plot_all(folder: pathlib.Path) -> list[pathlib.Path]:
     written = []
     for stem, func in (("growth_1d", plot_growth_1d), ("hcs_2d", plot_hcs_2d), ("column", plot_column),
-                       ("baseline_pde", plot_baseline)):
+                       ("baseline_pde", plot_baseline), ("sweep", plot_sweep)):
         d = _load(folder / f"{stem}.json")
         if d is not None:
             func(d, folder / f"{stem}.png")

@@ -517,8 +517,10 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
     out = pathlib.Path(out_dir)
     points_dir = out / "points"
     points_dir.mkdir(parents=True, exist_ok=True)
-    if spec.text and spec.path != "<dict>":
+    if spec.text is not None:
         (out / "spec.toml").write_text(spec.text)
+    else:
+        write_json_atomic(out / "spec.json", {"path": spec.path, **spec.data})
     (out / "case.toml").write_text(case_toml(spec.base))
     timeout = timeout if timeout is not None else spec.options.get("timeout")
     chunk = int(spec.options.get("chunk", DEFAULT_CHUNK))
@@ -534,8 +536,12 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
     engine_info = {"kind": "serial", "address": None, "dashboard": None, "workers": 1}
     warm_s: dict = {}
     bar = None
+    phases = {"prepare_s": time.perf_counter() - t_start, "engine_start_s": 0.0, "warm_up_s": 0.0, "compute_s": 0.0,
+              "tasks": 0}
     if todo:
+        t_e = time.perf_counter()
         engine = _SerialEngine() if serial else _DaskEngine(scheduler, workers, connect_timeout)
+        phases["engine_start_s"] = time.perf_counter() - t_e
         try:
             engine_info = {"kind": engine.kind, "address": engine.address, "dashboard": engine.dashboard,
                            "workers": engine.workers}
@@ -545,11 +551,14 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
             if warm:
                 t_w = time.perf_counter()
                 warm_s = {"per_worker": engine.warm(kinds), "total_s": None}
-                warm_s["total_s"] = time.perf_counter() - t_w
+                warm_s["total_s"] = phases["warm_up_s"] = time.perf_counter() - t_w
             bar = _progress_bar(len(unique), cached, engine_info, progress)
+            t_c = time.perf_counter()
+            tasks = _tasks(spec, todo, points_dir, timeout, chunk)
+            phases["tasks"] = len(tasks)
             counts = {"done": 0, "failed": 0, "cached": cached}
             by_hash = {p.hash: p for p in todo}
-            for key, result, exc in engine.run(_tasks(spec, todo, points_dir, timeout, chunk)):
+            for key, result, exc in engine.run(tasks):
                 recs = result if isinstance(result, list) else [result]
                 if exc is not None:  # the task itself died (lost worker, unpicklable, ...): error rows
                     keys = key if isinstance(key, tuple) else (key,)
@@ -564,6 +573,7 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
                 if bar is not None:
                     bar.update(len(recs))
                     bar.set_postfix(counts, refresh=False)
+            phases["compute_s"] = time.perf_counter() - t_c
         finally:
             if bar is not None:
                 bar.close()
@@ -581,7 +591,7 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
         "wall_time_s": total,
         "point_wall_time_s": ({"sum": sum(walls), "median": statistics.median(walls), "mean": statistics.fmean(walls),
                                "max": max(walls)} if walls else None),
-        "workers": engine_info["workers"], "engine": engine_info, "warm_up_s": warm_s or None,
+        "workers": engine_info["workers"], "engine": engine_info, "warm_up_s": warm_s or None, "phases": phases,
         "timeout_s": timeout, "chunk": chunk if spec.kind == "transport" else None,
         "duplicates_discarded": duplicates, "computed_points": computed,
         "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),

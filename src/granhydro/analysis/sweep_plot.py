@@ -61,6 +61,17 @@ def plot_sweep(spec: SweepSpec, rows: list[dict], out_dir) -> pathlib.Path | Non
     return _phase_diagram(spec, rows, x, y, pathlib.Path(out_dir) / "phase_diagram.png")
 
 
+def padded(values, scale: str, pad: float = 0.06) -> tuple[float, float]:
+    """The data range widened by ``pad`` of its span on each side (in log space for a log axis)."""
+    v = [float(x) for x in values if _numeric(x)]
+    lo, hi = min(v), max(v)
+    log_axis = scale == "log" and lo > 0
+    a, b = (math.log(lo), math.log(hi)) if log_axis else (lo, hi)
+    w = (b - a) * pad if b > a else (abs(a) * 0.1 or 0.1)
+    a, b = a - w, b + w
+    return (math.exp(a), math.exp(b)) if log_axis else (a, b)
+
+
 def _set_scales(ax, xs: str, ys: str | None) -> None:
     from matplotlib.ticker import NullFormatter
 
@@ -132,6 +143,8 @@ def _phase_diagram(spec: SweepSpec, rows: list[dict], x: str, y: str, path: path
             cs = ax.contour(gx, gy, theta, levels=[1.0], colors="k", linewidths=1.2, zorder=2)
             ax.plot([], [], "k-", label=label)
             del cs
+    ax.set_xlim(*padded([r[x] for r in rows], xs))
+    ax.set_ylim(*padded([r[y] for r in rows], ys))
     ax.set_xlabel(_label(x))
     ax.set_ylabel(_label(y))
     ax.legend(fontsize=7, loc="best")
@@ -156,9 +169,7 @@ def theta_one_field(spec: SweepSpec, rows, x: str, y: str, xs: str = "linear", y
         return None
 
     def axis(v, scale):
-        lo, hi = min(v), max(v)
-        if lo == hi:
-            lo, hi = lo * 0.9, hi * 1.1
+        lo, hi = padded(v, scale)
         return np.geomspace(lo, hi, n) if scale == "log" and lo > 0 else np.linspace(lo, hi, n)
 
     gx, gy = np.meshgrid(axis(xv, xs), axis(yv, ys))

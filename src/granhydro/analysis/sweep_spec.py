@@ -90,15 +90,16 @@ class SweepPoint:
 @dataclass(frozen=True)
 class SweepSpec:
     path: str
-    text: str
-    base_case_path: str
-    base: dict = field(repr=False)
-    combine: str
-    parameters: dict  # name -> list of values (grid/zip) or ("interval", lo, hi, log) / ("choice", [...])
-    derived: dict
-    outputs: list
-    options: dict
-    plot: dict
+    text: str | None  # the TOML text when read from a file
+    data: dict = field(repr=False)  # the spec as parsed
+    base_case_path: str = ""
+    base: dict = field(default_factory=dict, repr=False)
+    combine: str = "grid"
+    parameters: dict = field(default_factory=dict)  # name -> values (grid/zip), ("interval", ...) / ("choice", [...])
+    derived: dict = field(default_factory=dict)
+    outputs: list = field(default_factory=list)
+    options: dict = field(default_factory=dict)
+    plot: dict = field(default_factory=dict)
 
     @property
     def kind(self) -> str:
@@ -221,7 +222,7 @@ def spec_from_dict(data: dict, base_dir=".", path: str = "<dict>", text: str | N
         if o in parsed or o in derived or o in ("wall_time_s", "point", "message"):
             raise SpecError(f"collect.outputs: {o!r} clashes with a parameter or a fixed column name")
     plot = _check_plot(data.get("plot", {}), [*parsed, *derived], outputs)
-    return SweepSpec(path=path, text=text if text is not None else json.dumps(data, indent=1),
+    return SweepSpec(path=path, text=text, data=data,
                      base_case_path=base_path, base=base, combine=combine, parameters=parsed, derived=derived,
                      outputs=outputs, options=sw, plot=plot)
 
