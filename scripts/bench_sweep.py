@@ -100,6 +100,10 @@ def main(argv=None) -> dict:
         "overhead_per_point_serial_s": t1["compute_s"] / t1["tasks"],
         "transport_points_per_s_chunked": runs[f"transport chunk=500 {a.workers} workers"]["points_per_s"],
         "transport_points_per_s_chunk1": td["points_per_s"],
+        # fraction of the workers' time spent inside points (the rest: scheduling, idle, imbalance);
+        # insensitive to other load on a shared machine, unlike the speed-up
+        "column_parallel_efficiency": cd["point_wall_sum_s"] / (cd["compute_s"] * cd["workers"]),
+        "transport_chunk1_parallel_efficiency": td["point_wall_sum_s"] / (td["compute_s"] * td["workers"]),
     }
     res["machine"]["load_average_at_end"] = os.getloadavg()
     out = pathlib.Path(a.out)

@@ -319,9 +319,13 @@ class _DaskEngine:
             n = workers or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count())
             self.kind = "local"
             dash = ":0" if _has_bokeh() else None
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=dash,
-                                        silence_logs=logging.ERROR)
-            self.client = Client(self.cluster, timeout=f"{connect_timeout}s")
+            try:
+                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=dash,
+                                            silence_logs=logging.ERROR)
+                self.client = Client(self.cluster, timeout=f"{max(connect_timeout, 30.0)}s")
+            except Exception as exc:  # noqa: BLE001 - one line instead of a dask traceback
+                raise EngineError(f"cannot start a local dask cluster of {n} worker(s): "
+                                  f"{type(exc).__name__}: {' '.join(str(exc).split())[:200]}") from None
         else:
             self.kind = "scheduler"
             try:
@@ -580,6 +584,10 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
             engine.close()
     rows = build_table(spec, points, points_dir)
     statuses = [r["status"] for r in rows]
+    lost = [h for h in computed if not (points_dir / h).is_dir()]
+    if lost:  # the workers wrote somewhere this process does not see
+        log.warning("%d computed point(s) are not in %s: with --scheduler, DIR must lie on a filesystem that "
+                    "every worker shares", len(lost), points_dir)
     walls = [r["wall_time_s"] for r in rows if r["wall_time_s"] is not None and r["point"] in set(computed)]
     total = time.perf_counter() - t_start
     summary = {
@@ -593,7 +601,7 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
                                "max": max(walls)} if walls else None),
         "workers": engine_info["workers"], "engine": engine_info, "warm_up_s": warm_s or None, "phases": phases,
         "timeout_s": timeout, "chunk": chunk if spec.kind == "transport" else None,
-        "duplicates_discarded": duplicates, "computed_points": computed,
+        "duplicates_discarded": duplicates, "computed_points": computed, "not_visible_here": lost,
         "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     paths = write_results(spec, rows, out, summary)
