@@ -342,3 +342,19 @@ def test_killed_sweep_resumes_without_recomputing_finished_points(tmp_path):
     assert doc["computed"] == 10 - len(finished) and not set(doc["computed_points"]) & set(finished)
     for h, stamp in finished.items():
         assert json.loads((out / "points" / h / "summary.json").read_text())["point"]["finished_at"] == stamp
+
+
+def test_cli_sweep_serial_and_rerun(tmp_path, capsys):
+    p = tmp_path / "s.toml"
+    p.write_text(TRANSPORT_SPEC)
+    out = tmp_path / "o"
+    assert cli.main(["sweep", str(p), "--out", str(out), "--serial", "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "12 point(s): 12 computed, 0 cached" in text and "results.csv" in text
+    assert cli.main(["sweep", str(p), "--out", str(out), "--serial"]) == 0
+    assert "0 computed, 12 cached" in capsys.readouterr().out
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "x.txt").write_text("not a sweep")
+    with pytest.raises(SystemExit) as e:
+        cli.main(["sweep", str(p), "--out", str(tmp_path / "other"), "--serial"])
+    assert e.value.code == 2

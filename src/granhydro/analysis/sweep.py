@@ -60,7 +60,7 @@ __all__ = ["EngineError", "PointTimeout", "SweepReport", "run_sweep", "build_tab
 log = logging.getLogger(__name__)
 
 DEFAULT_CHUNK = 500
-CACHED_STATUSES = ("ok", "failed", "stopped")
+FAILED_STATUSES = ("failed", "error", "timeout")  # 'stopped' (hcs_2d past max_mach) is a normal end
 FIXED_COLUMNS = ("status", "wall_time_s", "point", "message")
 
 
@@ -353,7 +353,8 @@ class _DaskEngine:
 
         futures = {}
         for key, fn, args in tasks:
-            fut = self.client.submit(fn, *args, key=f"granhydro-{key}-{uuid.uuid4().hex[:6]}", pure=False)
+            name = key if isinstance(key, str) else f"{key[0]}+{len(key) - 1}"  # a transport chunk: first hash
+            fut = self.client.submit(fn, *args, key=f"granhydro-{name}-{uuid.uuid4().hex[:6]}", pure=False)
             futures[fut] = key
         try:
             for fut in as_completed(list(futures)):
@@ -527,6 +528,8 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
         write_json_atomic(out / "spec.json", {"path": spec.path, **spec.data})
     (out / "case.toml").write_text(case_toml(spec.base))
     timeout = timeout if timeout is not None else spec.options.get("timeout")
+    if scheduler is None and workers is None and not serial:  # the spec's engine defaults
+        scheduler, workers = spec.options.get("scheduler"), spec.options.get("workers")
     chunk = int(spec.options.get("chunk", DEFAULT_CHUNK))
     points = resolve_points(spec)
     unique: dict[str, SweepPoint] = {}
@@ -542,6 +545,7 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
     bar = None
     phases = {"prepare_s": time.perf_counter() - t_start, "engine_start_s": 0.0, "warm_up_s": 0.0, "compute_s": 0.0,
               "tasks": 0}
+    interrupted = False
     if todo:
         t_e = time.perf_counter()
         engine = _SerialEngine() if serial else _DaskEngine(scheduler, workers, connect_timeout)
@@ -573,11 +577,13 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
                         continue
                     computed.append(rec["hash"])
                     counts["done"] += 1
-                    counts["failed"] += rec["status"] != "ok"
+                    counts["failed"] += rec["status"] in FAILED_STATUSES
                 if bar is not None:
                     bar.update(len(recs))
                     bar.set_postfix(counts, refresh=False)
             phases["compute_s"] = time.perf_counter() - t_c
+        except KeyboardInterrupt:  # write the table of what finished, then stop
+            interrupted = True
         finally:
             if bar is not None:
                 bar.close()
@@ -594,7 +600,7 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
         "spec": spec.path, "case": spec.base_case_path, "scene": spec.kind, "combine": spec.combine,
         "parameters": list(spec.parameters), "derived": list(spec.derived), "outputs": spec.outputs,
         "points": len(points), "unique_points": len(unique), "computed": len(computed), "cached": cached,
-        "failed": sum(s not in ("ok", "missing") for s in statuses), "missing": statuses.count("missing"),
+        "failed": sum(s in FAILED_STATUSES for s in statuses), "missing": statuses.count("missing"),
         "status_counts": {s: statuses.count(s) for s in sorted(set(statuses))},
         "wall_time_s": total,
         "point_wall_time_s": ({"sum": sum(walls), "median": statistics.median(walls), "mean": statistics.fmean(walls),
@@ -605,7 +611,7 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
         "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     paths = write_results(spec, rows, out, summary)
-    if figures and spec.plot.get("enabled", True):
+    if figures and not interrupted and spec.plot.get("enabled", True):
         from . import sweep_plot
 
         try:
@@ -615,6 +621,8 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
             fig = None
         if fig is not None:
             paths["png"] = fig
+    if interrupted:
+        raise KeyboardInterrupt(f"sweep interrupted: {len(computed)} point(s) computed, table written to {out}")
     return SweepReport(out_dir=out, points=len(points), computed=len(computed), cached=cached,
                        failed=summary["failed"], wall_time_s=total, rows=rows, computed_points=computed,
                        summary=summary, paths=paths)

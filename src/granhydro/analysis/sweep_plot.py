@@ -30,6 +30,7 @@ log = logging.getLogger(__name__)
 CLASS_STYLE = {"BNE": ("^", "tab:blue"), "RBNE": ("v", "tab:red"), "none": ("o", "0.5"), "ok": ("o", "tab:green"),
                "True": ("o", "tab:green"), "False": ("s", "tab:orange")}
 OTHER_MARKERS = ("D", "P", "*", "h", "X", "<", ">")
+GOOD = ("ok", "stopped")  # finished runs ('stopped': an hcs_2d run that ended normally at max_mach)
 
 
 def _label(name: str) -> str:
@@ -96,8 +97,8 @@ def _figure():
 def _phase_diagram(spec: SweepSpec, rows: list[dict], x: str, y: str, path: pathlib.Path) -> pathlib.Path:
     plt = _figure()
     output = spec.plot.get("output") or next((o for o in spec.outputs if o != "status"), "status")
-    ok = [r for r in rows if r["status"] == "ok" and _numeric(r[x]) and _numeric(r[y])]
-    bad = [r for r in rows if r["status"] != "ok" and _numeric(r[x]) and _numeric(r[y])]
+    ok = [r for r in rows if r["status"] in GOOD and _numeric(r[x]) and _numeric(r[y])]
+    bad = [r for r in rows if r["status"] not in GOOD and _numeric(r[x]) and _numeric(r[y])]
     fig, ax = plt.subplots(figsize=(6, 4.8))
     xs, ys = _scale([r[x] for r in rows], spec.plot.get("xscale")), _scale([r[y] for r in rows], spec.plot.get("yscale"))
     values = [r[output] for r in ok]
@@ -207,7 +208,7 @@ def theta_one_field(spec: SweepSpec, rows, x: str, y: str, xs: str = "linear", y
 
 def _line_plot(spec: SweepSpec, rows: list[dict], x: str, path: pathlib.Path) -> pathlib.Path | None:
     plt = _figure()
-    ok = [r for r in rows if r["status"] == "ok" and _numeric(r[x])]
+    ok = [r for r in rows if r["status"] in GOOD and _numeric(r[x])]
     outs = [o for o in spec.outputs if o != "status"] or ["status"]
     outs = outs[:6]
     fig, axes = plt.subplots(len(outs), 1, figsize=(6, 2.4 * len(outs) + 0.6), sharex=True, squeeze=False)
@@ -219,13 +220,13 @@ def _line_plot(spec: SweepSpec, rows: list[dict], x: str, path: pathlib.Path) ->
             ax.set_yscale(_scale([p[1] for p in pts], spec.plot.get("yscale")))
         elif pts:
             ax.plot([p[0] for p in pts], [str(p[1]) for p in pts], "o", ms=5)
-        bad = [r for r in rows if r["status"] != "ok" and _numeric(r[x])]
+        bad = [r for r in rows if r["status"] not in GOOD and _numeric(r[x])]
         for r in bad:
             ax.axvline(r[x], color="k", lw=0.6, ls=":")
         ax.set_ylabel(o, fontsize=8)
         _set_scales(ax, xs, None)
     axes[-1, 0].set_xlabel(_label(x))
-    n_bad = sum(r["status"] != "ok" for r in rows)
+    n_bad = sum(r["status"] not in GOOD for r in rows)
     axes[0, 0].set_title(f"{len(ok)} ok" + (f", {n_bad} not ok (dotted lines)" if n_bad else ""), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

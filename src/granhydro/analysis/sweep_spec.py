@@ -9,6 +9,8 @@ A spec names a base case, the case keys to vary, how to combine them and what to
     seed = 1                         # random / lhs only
     timeout = 600                    # seconds per point (optional)
     chunk = 500                      # transport points per task (vectorised kinetic core)
+    workers = 4                      # local cluster size (default: every core); flags override
+    scheduler = "tcp://host:8786"    # an existing dask cluster (optional)
 
     [set]                            # fixed overrides of the base case (optional)
     "scene.n_cells" = 24
@@ -67,7 +69,8 @@ class SpecError(ValueError):
 COMBINE = ("grid", "zip", "random", "lhs")
 SECTIONS = {"sweep", "set", "parameters", "derived", "collect", "plot"}
 SWEEP_KEYS = {"case": str, "combine": str, "samples": int, "seed": int, "timeout": float, "chunk": int,
-              "name": str, "description": str}
+              "name": str, "description": str,
+              "workers": int, "scheduler": str}  # engine defaults; the command-line flags override them
 COLLECT_KEYS = {"outputs": list}
 PLOT_KEYS = {"x": str, "y": str, "output": str, "theory": str, "compare": str, "xscale": str, "yscale": str,
              "enabled": bool}
@@ -163,6 +166,8 @@ def spec_from_dict(data: dict, base_dir=".", path: str = "<dict>", text: str | N
         raise SpecError(f"sweep.timeout must be > 0 seconds, got {sw.get('timeout')}")
     if not 1 <= sw.get("chunk", 1) <= 10**6:
         raise SpecError(f"sweep.chunk must lie in [1, 1000000], got {sw.get('chunk')}")
+    if sw.get("workers", 1) < 1:
+        raise SpecError(f"sweep.workers must be >= 1, got {sw.get('workers')}")
     if sw.get("seed", 0) < 0:
         raise SpecError(f"sweep.seed must be >= 0, got {sw.get('seed')}")
     # the base case
