@@ -238,7 +238,7 @@ WARM_CASES = {
                "scene": {"kind": "hcs_1d", "n_cells": 16}, "initial": {"mode": "longitudinal"},
                "run": {"t_end": 0.2, "n_samples": 10}},
     "hcs_2d": {"mixture": {"dim": 3, "mass_ratio": 2.0, "alpha": 0.9, "x1": 0.4},
-               "scene": {"kind": "hcs_2d", "n_cells": 16}, "initial": {"mode": "noise"},
+               "scene": {"kind": "hcs_2d", "n_cells": 16, "boxes": 1.0}, "initial": {"mode": "noise"},
                "run": {"t_end": 0.2}, "output": {"snapshots": 2, "figures": False}},
 }
 
