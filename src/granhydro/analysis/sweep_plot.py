@@ -99,7 +99,7 @@ def _phase_diagram(spec: SweepSpec, rows: list[dict], x: str, y: str, path: path
     output = spec.plot.get("output") or next((o for o in spec.outputs if o != "status"), "status")
     ok = [r for r in rows if r["status"] in GOOD and _numeric(r[x]) and _numeric(r[y])]
     bad = [r for r in rows if r["status"] not in GOOD and _numeric(r[x]) and _numeric(r[y])]
-    fig, ax = plt.subplots(figsize=(6, 4.8))
+    fig, ax = plt.subplots(figsize=(6, 5.4))
     xs, ys = _scale([r[x] for r in rows], spec.plot.get("xscale")), _scale([r[y] for r in rows], spec.plot.get("yscale"))
     values = [r[output] for r in ok]
     if values and all(_numeric(v) for v in values):
@@ -148,7 +148,7 @@ def _phase_diagram(spec: SweepSpec, rows: list[dict], x: str, y: str, path: path
     ax.set_ylim(*padded([r[y] for r in rows], ys))
     ax.set_xlabel(_label(x))
     ax.set_ylabel(_label(y))
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
