@@ -358,3 +358,31 @@ def test_cli_sweep_serial_and_rerun(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         cli.main(["sweep", str(p), "--out", str(tmp_path / "other"), "--serial"])
     assert e.value.code == 2
+
+
+@pytest.mark.parametrize("spec_file", sorted((ROOT / "cases" / "sweeps").glob("*.toml")), ids=lambda p: p.stem)
+def test_bundled_specs_resolve(spec_file):
+    spec = sweep_spec.load_spec(spec_file)
+    pts = sweep_spec.resolve_points(spec)
+    assert pts and not [p.error for p in pts if p.error]
+
+
+def test_phase_diagram_script_is_a_thin_caller_of_the_sweep():
+    import argparse
+    import importlib.util
+
+    mod_spec = importlib.util.spec_from_file_location("pdc", ROOT / "scripts" / "phase_diagram_columns.py")
+    pdc = importlib.util.module_from_spec(mod_spec)
+    mod_spec.loader.exec_module(pdc)
+    a = argparse.Namespace(fig8=False, driving="stochastic", alpha=0.78, sizes="1.5,2", masses="0.5,4", x1=None,
+                           equal_volumes=True, fig8_sizes=None, fig8_alphas=None)
+    data, path = pdc.spec_data(a)
+    spec = sweep_spec.spec_from_dict(data, base_dir=path.parent, path=str(path))
+    pts = sweep_spec.resolve_points(spec)
+    assert len(pts) == 4 and all(p.case["mixture"]["alpha"] == 0.78 for p in pts)
+    assert pts[-1].case["mixture"]["x1"] == pytest.approx(1 / 9)  # equal volumes at sigma1/sigma2 = 2
+    a.fig8, a.fig8_sizes = True, "2,14"
+    data, path = pdc.spec_data(a)
+    pts = sweep_spec.resolve_points(sweep_spec.spec_from_dict(data, base_dir=path.parent, path=str(path)))
+    assert {p.case["mixture"]["mass_ratio"] for p in pts} == {8.0, 2744.0}  # same material
+    assert "mp.Pool" not in (ROOT / "scripts" / "phase_diagram_columns.py").read_text()  # one sweep mechanism
