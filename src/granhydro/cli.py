@@ -508,6 +508,8 @@ def cmd_sweep(a) -> int:
     s = rep.summary
     print(f"  {rep.points} point(s): {rep.computed} computed, {rep.cached} cached, {rep.failed} not ok "
           f"({', '.join(f'{k} {v}' for k, v in s['status_counts'].items())}); {rep.wall_time_s:.1f} s")
+    for o in s["outputs_absent"]:
+        print(f"  WARNING: collect.outputs {o!r} is in no finished point's summary.json (a typo?)")
     print(f"wrote {rep.paths['csv']}, {rep.paths['h5']}, {rep.paths['json']}"
           + (f" and {rep.paths['png']}" if "png" in rep.paths else ""))
     return 0

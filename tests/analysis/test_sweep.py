@@ -350,7 +350,11 @@ def test_cli_sweep_serial_and_rerun(tmp_path, capsys):
     out = tmp_path / "o"
     assert cli.main(["sweep", str(p), "--out", str(out), "--serial", "--no-progress"]) == 0
     text = capsys.readouterr().out
-    assert "12 point(s): 12 computed, 0 cached" in text and "results.csv" in text
+    assert "12 point(s): 12 computed, 0 cached" in text and "results.csv" in text and "WARNING" not in text
+    q = tmp_path / "typo.toml"
+    q.write_text(TRANSPORT_SPEC.replace('"transport.theta"', '"transport.theeta"'))
+    assert cli.main(["sweep", str(q), "--out", str(tmp_path / "o2"), "--serial"]) == 0
+    assert "WARNING: collect.outputs 'transport.theeta'" in capsys.readouterr().out
     assert cli.main(["sweep", str(p), "--out", str(out), "--serial"]) == 0
     assert "0 computed, 12 cached" in capsys.readouterr().out
     (tmp_path / "other").mkdir()

@@ -330,7 +330,7 @@ class _DaskEngine:
             self.kind = "scheduler"
             try:
                 self.client = Client(scheduler, timeout=f"{connect_timeout}s")
-            except (OSError, TimeoutError, ValueError) as exc:
+            except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, ValueError (bad address), ...
                 raise EngineError(f"--scheduler {scheduler}: cannot connect within {connect_timeout:g} s "
                                   f"({type(exc).__name__}: {' '.join(str(exc).split())[:160]})") from None
         self.address = self.client.scheduler.address
@@ -590,6 +590,10 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
             engine.close()
     rows = build_table(spec, points, points_dir)
     statuses = [r["status"] for r in rows]
+    finished = [r for r in rows if r["status"] in ("ok", "stopped")]
+    absent = [o for o in spec.outputs if finished and all(r[o] is None for r in finished)]
+    if absent:
+        log.warning("collect.outputs %s: no finished point has this path in its summary.json", ", ".join(absent))
     lost = [h for h in computed if not (points_dir / h).is_dir()]
     if lost:  # the workers wrote somewhere this process does not see
         log.warning("%d computed point(s) are not in %s: with --scheduler, DIR must lie on a filesystem that "
@@ -607,7 +611,7 @@ def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers
                                "max": max(walls)} if walls else None),
         "workers": engine_info["workers"], "engine": engine_info, "warm_up_s": warm_s or None, "phases": phases,
         "timeout_s": timeout, "chunk": chunk if spec.kind == "transport" else None,
-        "duplicates_discarded": duplicates, "computed_points": computed, "not_visible_here": lost,
+        "outputs_absent": absent, "duplicates_discarded": duplicates, "computed_points": computed, "not_visible_here": lost,
         "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     paths = write_results(spec, rows, out, summary)
