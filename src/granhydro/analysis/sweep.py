@@ -277,7 +277,8 @@ def _warm_plugin(kinds):
             self.kinds = list(kinds)
 
         def setup(self, worker):
-            worker.granhydro_warm_up_s = warm_up(self.kinds)
+            done = getattr(worker, "granhydro_warm_up_s", {})  # a worker kept between sweeps warms once
+            worker.granhydro_warm_up_s = {**done, **warm_up([k for k in self.kinds if k not in done])}
 
     return WarmUp(kinds)
 
