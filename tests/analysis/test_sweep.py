@@ -390,3 +390,15 @@ def test_phase_diagram_script_is_a_thin_caller_of_the_sweep():
     pts = sweep_spec.resolve_points(sweep_spec.spec_from_dict(data, base_dir=path.parent, path=str(path)))
     assert {p.case["mixture"]["mass_ratio"] for p in pts} == {8.0, 2744.0}  # same material
     assert "mp.Pool" not in (ROOT / "scripts" / "phase_diagram_columns.py").read_text()  # one sweep mechanism
+
+
+def test_one_sweep_per_directory(tmp_path):
+    spec = _spec(tmp_path, TRANSPORT_SPEC)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / ".sweep.lock").write_text(json.dumps({"host": os.uname().nodename, "pid": os.getpid()}))
+    with pytest.raises(sweep.EngineError, match="another sweep is running"):
+        sweep.run_sweep(spec, out, serial=True, figures=False)
+    (out / ".sweep.lock").write_text(json.dumps({"host": os.uname().nodename, "pid": 2**22 + 12345}))  # dead
+    assert sweep.run_sweep(spec, out, serial=True, figures=False).computed == 12
+    assert not (out / ".sweep.lock").exists()

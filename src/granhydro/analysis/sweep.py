@@ -339,7 +339,12 @@ class _DaskEngine:
         info = self.client.scheduler_info()
         self.workers = len(info.get("workers", {}))
         if self.workers == 0:
-            self.client.wait_for_workers(1, timeout=connect_timeout * 6)
+            try:
+                self.client.wait_for_workers(1, timeout=connect_timeout * 6)
+            except Exception:  # noqa: BLE001 - dask raises TimeoutError
+                self.close()
+                raise EngineError(f"the scheduler at {self.address} has no workers (none joined within "
+                                  f"{connect_timeout * 6:g} s): start some with `dask worker {self.address}`") from None
             self.workers = len(self.client.scheduler_info().get("workers", {}))
 
     def warm(self, kinds):
@@ -501,6 +506,47 @@ def _tasks(spec: SweepSpec, todo: list[SweepPoint], points_dir: pathlib.Path, ti
     return tasks
 
 
+@contextlib.contextmanager
+def _sweep_lock(out: pathlib.Path):
+    """One running sweep per directory (its work folders are cleaned at start): DIR/.sweep.lock holds
+    host and pid; a lock left by a dead process on this host is taken over."""
+    lock = out / ".sweep.lock"
+    me = {"host": socket.gethostname(), "pid": os.getpid()}
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            try:
+                other = json.loads(lock.read_text())
+            except (OSError, ValueError):
+                other = {}
+            alive = other.get("host") == me["host"] and _pid_alive(int(other.get("pid", -1)))
+            if alive or (other.get("host") not in (None, me["host"])):
+                raise EngineError(f"another sweep is running in {out} (host {other.get('host')}, pid "
+                                  f"{other.get('pid')}); wait for it, or remove {lock} if it is gone") from None
+            lock.unlink(missing_ok=True)  # stale: its process is dead
+            continue
+        with os.fdopen(fd, "w") as fh:
+            json.dump(me, fh)
+        break
+    try:
+        yield
+    finally:
+        lock.unlink(missing_ok=True)
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def _clean_stale(points_dir: pathlib.Path) -> int:
     """Remove work folders left by a killed sweep (never a finished point)."""
     n = 0
@@ -510,10 +556,18 @@ def _clean_stale(points_dir: pathlib.Path) -> int:
     return n
 
 
-def run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers: int | None = None,
-              serial: bool = False, timeout: float | None = None, retry_failed: bool = False,
-              progress: bool = False, warm: bool = True, connect_timeout: float = 5.0, figures: bool = True,
-              on_engine=None) -> SweepReport:
+def run_sweep(spec: SweepSpec, out_dir, **kwargs) -> SweepReport:
+    """Run (or resume) a sweep into ``out_dir`` (one sweep per directory at a time); see :func:`_run_sweep`."""
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    with _sweep_lock(out):
+        return _run_sweep(spec, out, **kwargs)
+
+
+def _run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, workers: int | None = None,
+               serial: bool = False, timeout: float | None = None, retry_failed: bool = False,
+               progress: bool = False, warm: bool = True, connect_timeout: float = 5.0, figures: bool = True,
+               on_engine=None) -> SweepReport:
     """Run (or resume) a sweep into ``out_dir``; see the module docstring.
 
     ``on_engine(info)`` is called once the engine is up (info: kind, address, dashboard, workers).
