@@ -498,6 +498,14 @@ def cmd_sweep(a) -> int:
 
     n = len(sweep_spec.resolve_points(spec))
     print(f"granhydro sweep {a.spec}: {n} point(s), scene {spec.kind}, combine {spec.combine} -> {out}", flush=True)
+    if a.dry_run:
+        rows = sweep.plan(spec, out, a.timeout, a.retry_failed)
+        for r in rows:
+            vals = "  ".join(f"{k}={r[k]!r}" for k in spec.columns)
+            what = "compute" if r["compute"] else f"cached ({r['stored']})"
+            print(f"  {r['point']}  {what:<16} {vals}" + (f"  [refused: {r['refused']}]" if r["refused"] else ""))
+        print(f"  dry run: {sum(r['compute'] for r in rows)} to compute, {sum(not r['compute'] for r in rows)} cached")
+        return 0
     try:
         rep = sweep.run_sweep(spec, out, scheduler=a.scheduler, workers=a.workers, serial=a.serial,
                               timeout=a.timeout, retry_failed=a.retry_failed,
@@ -601,6 +609,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--no-warm", action="store_true", help="skip the per-worker warm-up (numba kernels)")
     sw.add_argument("--progress", action="store_true", help="progress bar even when stderr is not a terminal")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sw.add_argument("--dry-run", action="store_true", help="list the points (hash, cached or to compute); run nothing")
     sw.set_defaults(func=cmd_sweep)
     return p
 

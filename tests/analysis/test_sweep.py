@@ -346,17 +346,20 @@ def test_killed_sweep_resumes_without_recomputing_finished_points(tmp_path):
 
 def test_cli_sweep_serial_and_rerun(tmp_path, capsys):
     p = tmp_path / "s.toml"
-    p.write_text(TRANSPORT_SPEC)
+    p.write_text(TRANSPORT_SPEC + "[plot]\nenabled = false\n")
     out = tmp_path / "o"
     assert cli.main(["sweep", str(p), "--out", str(out), "--serial", "--no-progress"]) == 0
     text = capsys.readouterr().out
     assert "12 point(s): 12 computed, 0 cached" in text and "results.csv" in text and "WARNING" not in text
     q = tmp_path / "typo.toml"
-    q.write_text(TRANSPORT_SPEC.replace('"transport.theta"', '"transport.theeta"'))
+    q.write_text(TRANSPORT_SPEC.replace('"transport.theta"', '"transport.theeta"') + "[plot]\nenabled = false\n")
     assert cli.main(["sweep", str(q), "--out", str(tmp_path / "o2"), "--serial"]) == 0
     assert "WARNING: collect.outputs 'transport.theeta'" in capsys.readouterr().out
     assert cli.main(["sweep", str(p), "--out", str(out), "--serial"]) == 0
     assert "0 computed, 12 cached" in capsys.readouterr().out
+    shutil.rmtree(next((out / "points").iterdir()))
+    assert cli.main(["sweep", str(p), "--out", str(out), "--dry-run"]) == 0
+    assert "dry run: 1 to compute, 11 cached" in capsys.readouterr().out
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "x.txt").write_text("not a sweep")
     with pytest.raises(SystemExit) as e:

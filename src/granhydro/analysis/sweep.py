@@ -556,6 +556,18 @@ def _clean_stale(points_dir: pathlib.Path) -> int:
     return n
 
 
+def plan(spec: SweepSpec, out_dir, timeout: float | None = None, retry_failed: bool = False) -> list[dict]:
+    """What a run would do, point by point: values, hash, stored status, and whether it would compute."""
+    points_dir = pathlib.Path(out_dir) / "points"
+    timeout = timeout if timeout is not None else spec.options.get("timeout")
+    rows = []
+    for p in resolve_points(spec):
+        rec = _read_point(points_dir / p.hash)
+        rows.append({**p.values, "point": p.hash, "stored": rec["status"] if rec else None,
+                     "compute": _needs_run(rec, timeout, retry_failed), "refused": p.error})
+    return rows
+
+
 def run_sweep(spec: SweepSpec, out_dir, **kwargs) -> SweepReport:
     """Run (or resume) a sweep into ``out_dir`` (one sweep per directory at a time); see :func:`_run_sweep`."""
     out = pathlib.Path(out_dir)
