@@ -74,15 +74,22 @@ def padded(values, scale: str, pad: float = 0.06) -> tuple[float, float]:
 
 
 def _set_scales(ax, xs: str, ys: str | None) -> None:
-    from matplotlib.ticker import NullFormatter
+    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
+
+    def log_axis(axis):  # ticks at 1, 2, 5 x 10^k written as plain numbers (ranges of a decade or two)
+        axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        fmt = ScalarFormatter()
+        fmt.set_scientific(False)
+        axis.set_major_formatter(fmt)
+        axis.set_minor_formatter(NullFormatter())
 
     ax.set_xscale(xs)
     if xs == "log":
-        ax.xaxis.set_minor_formatter(NullFormatter())
+        log_axis(ax.xaxis)
     if ys is not None:
         ax.set_yscale(ys)
         if ys == "log":
-            ax.yaxis.set_minor_formatter(NullFormatter())
+            log_axis(ax.yaxis)
 
 
 def _figure():
