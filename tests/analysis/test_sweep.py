@@ -405,3 +405,17 @@ def test_one_sweep_per_directory(tmp_path):
     (out / ".sweep.lock").write_text(json.dumps({"host": os.uname().nodename, "pid": 2**22 + 12345}))  # dead
     assert sweep.run_sweep(spec, out, serial=True, figures=False).computed == 12
     assert not (out / ".sweep.lock").exists()
+
+
+def test_dispersion_outputs_equal_granhydro_dispersion(tmp_path):
+    """A critical-size map: outputs under dispersion.* add the HCS critical wavenumbers to the chunks."""
+    from granhydro.kinetic import Mixture
+
+    spec = _spec(tmp_path, TRANSPORT_SPEC.replace('"0.5:1.1:4"', "[0.7, 0.9]").replace(
+        '"transport.theta"', '"dispersion.k_critical.longitudinal", "dispersion.critical_length"'))
+    rep = sweep.run_sweep(spec, tmp_path / "out", serial=True, figures=False)
+    for r in rep.rows:
+        mix = Mixture.create(3, mass_ratio=r["mixture.mass_ratio"], alpha=r["mixture.alpha"], x_1=0.2)
+        kc = cli.dispersion_record(mix, "maxwellian", (0.0, 1.0, 2))["k_critical"]
+        assert r["dispersion.k_critical.longitudinal"] == kc["longitudinal"]
+        assert r["dispersion.critical_length"] == pytest.approx(2 * np.pi / min(kc.values()), rel=1e-14)

@@ -163,10 +163,42 @@ def transport_summary(case: dict, record: dict, case_path: str | None = None) ->
             "case": case_path, "case_data": case, "transport": record}
 
 
-def run_transport_points(cases: list[dict]) -> list[dict | Exception]:
+def dispersion_blocks(mixtures: list[Mixture], approximation: str) -> list[dict | None]:
+    """HCS critical wavenumbers of free-cooling mixtures (granhydro.linear, Eqs. 8.20-8.21 and the
+    longitudinal threshold of Eq. 8.28), one vectorised transport call; None where the mixture's
+    coefficients are not valid.  The critical size L_c = 2 pi/min(k_perp_c, k_par_c) (mean free
+    paths): a periodic box longer than L_c holds an unstable mode."""
+    from ..linear import critical_wavenumbers
+
+    stack = Mixture.create(dim=mixtures[0].dim, **{k: np.array([float(getattr(m, k)) for m in mixtures])
+                                                   for k in ("mass_ratio", "size_ratio", "alpha_11", "alpha_22",
+                                                             "alpha_12", "x_1")})
+    with np.errstate(all="ignore"):
+        try:
+            tc = transport_coefficients(stack, "free", approximation, on_invalid="ignore")
+        except RootError:
+            return [None] * len(mixtures)
+        ok = np.asarray(tc.valid)
+        kc = critical_wavenumbers(tc)
+    out = []
+    for i in range(len(mixtures)):
+        if not ok[i]:
+            out.append(None)
+            continue
+        kp, kl = float(kc.transverse[i]), float(kc.longitudinal[i])
+        kmin = min(v for v in (kp, kl) if np.isfinite(v)) if np.isfinite(kp) or np.isfinite(kl) else float("nan")
+        out.append({"k_critical": {"transverse": kp if np.isfinite(kp) else None,
+                                   "longitudinal": kl if np.isfinite(kl) else None},
+                    "critical_length": float(2 * np.pi / kmin) if np.isfinite(kmin) and kmin > 0 else None,
+                    "units": "k in nu0/v0 (HCS mean free paths^-1); critical_length = 2 pi/min(k_c) (Eq. 8.21)"})
+    return out
+
+
+def run_transport_points(cases: list[dict], dispersion: bool = False) -> list[dict | Exception]:
     """Transport summaries of many validated cases: grouped by (dim, driving, approximation), one
     vectorised kinetic call per group.  A refused mixture or a missing root is returned as its
-    exception, in its place."""
+    exception, in its place.  ``dispersion``: free-cooling points also get a ``dispersion`` block
+    (:func:`dispersion_blocks`: critical wavenumbers and the critical size of the HCS)."""
     out: list[dict | Exception | None] = [None] * len(cases)
     groups: dict[tuple, list[tuple[int, Mixture]]] = {}
     for i, case in enumerate(cases):
@@ -179,8 +211,12 @@ def run_transport_points(cases: list[dict]) -> list[dict | Exception]:
         groups.setdefault((mix.dim, sc["driving"], sc["approximation"]), []).append((i, mix))
     for (_, driving, approximation), members in groups.items():
         recs = transport_records([m for _, m in members], driving, approximation)
-        for (i, _), rec in zip(members, recs):
+        disp = (dispersion_blocks([m for _, m in members], approximation) if dispersion and driving == "free"
+                else [None] * len(members))
+        for (i, _), rec, d in zip(members, recs, disp):
             out[i] = rec if isinstance(rec, Exception) else transport_summary(cases[i], rec)
+            if d is not None and not isinstance(rec, Exception):
+                out[i]["dispersion"] = d
     return out
 
 

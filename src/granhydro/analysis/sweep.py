@@ -204,13 +204,15 @@ def compute_point(points_dir: str, point_hash: str, case: dict, values: dict, ti
                          timeout, values)
 
 
-def compute_transport_chunk(points_dir: str, items: list[tuple[str, dict, dict]], timeout: float | None) -> list[dict]:
-    """Task: many transport points in one vectorised kinetic call; each published as its own folder."""
+def compute_transport_chunk(points_dir: str, items: list[tuple[str, dict, dict]], timeout: float | None,
+                            dispersion: bool = False) -> list[dict]:
+    """Task: many transport points in one vectorised kinetic call; each published as its own folder.
+    ``dispersion``: add the HCS critical wavenumbers (when an output asks for ``dispersion.*``)."""
     points_dir = pathlib.Path(points_dir)
     t0 = time.perf_counter()
     try:
         with _Deadline(None if timeout is None else timeout * len(items)):
-            results = run_transport_points([case for _, case, _ in items])
+            results = run_transport_points([case for _, case, _ in items], dispersion=dispersion)
     except PointTimeout:
         results = [PointTimeout()] * len(items)
     per_point = (time.perf_counter() - t0) / max(len(items), 1)
@@ -496,13 +498,14 @@ def _tasks(spec: SweepSpec, todo: list[SweepPoint], points_dir: pathlib.Path, ti
     """(key, function, args) per task: transport points in chunks, any other point alone."""
     tasks = []
     transport = [p for p in todo if spec.kind == "transport" and p.error is None]
+    dispersion = any(o.startswith("dispersion.") for o in spec.outputs)
     for p in todo:
         if p not in transport:
             tasks.append((p.hash, compute_point, (str(points_dir), p.hash, p.case, p.values, timeout, p.error)))
     for i in range(0, len(transport), chunk):
         part = transport[i:i + chunk]
         tasks.append((tuple(p.hash for p in part), compute_transport_chunk,
-                      (str(points_dir), [(p.hash, p.case, p.values) for p in part], timeout)))
+                      (str(points_dir), [(p.hash, p.case, p.values) for p in part], timeout, dispersion)))
     return tasks
 
 

@@ -155,7 +155,8 @@ def _phase_diagram(spec: SweepSpec, rows: list[dict], x: str, y: str, path: path
     ax.set_ylim(*padded([r[y] for r in rows], ys))
     ax.set_xlabel(_label(x))
     ax.set_ylabel(_label(y))
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
