@@ -45,11 +45,13 @@ def _row(rep, label: str) -> dict:
     s = rep.summary
     ph = s["phases"]
     walls = [r["wall_time_s"] for r in rep.rows if r["wall_time_s"] is not None]
+    cpus = [r["cpu_time_s"] for r in rep.rows if r.get("cpu_time_s") is not None]
     return {"label": label, "engine": s["engine"]["kind"], "workers": s["workers"], "points": rep.points,
             "tasks": ph["tasks"], "total_s": rep.wall_time_s, "engine_start_s": ph["engine_start_s"],
             "warm_up_s": ph["warm_up_s"], "compute_s": ph["compute_s"],
             "point_wall_median_s": statistics.median(walls) if walls else None,
-            "point_wall_sum_s": sum(walls), "points_per_s": rep.points / ph["compute_s"] if ph["compute_s"] else None,
+            "point_wall_sum_s": sum(walls), "point_cpu_median_s": statistics.median(cpus) if cpus else None,
+            "points_per_s": rep.points / ph["compute_s"] if ph["compute_s"] else None,
             "status_counts": s["status_counts"]}
 
 
@@ -93,6 +95,9 @@ def main(argv=None) -> dict:
         "column_speedup_including_start_and_warm_up": cs["total_s"] / cd["total_s"],
         "column_point_median_s_serial": cs["point_wall_median_s"],
         "column_point_median_s_workers": cd["point_wall_median_s"],
+        # CPU time of the point's thread: what a free core would take (points/hour = 3600 N e / this)
+        "column_point_cpu_median_s": cd["point_cpu_median_s"],
+        "transport_point_cpu_median_s_chunked": runs[f"transport chunk=500 {a.workers} workers"]["point_cpu_median_s"],
         "warm_up_per_worker_s": cd["warm_up_s"],
         "cluster_start_s": cd["engine_start_s"],
         # per task on the cluster: worker-seconds per task minus the kinetics inside it

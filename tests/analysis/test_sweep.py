@@ -178,7 +178,8 @@ def test_transport_grid_on_two_workers(tmp_path, cluster):
     # the table on disk
     header = (out / "results.csv").read_text().splitlines()[0].split(",")
     assert header == ["mixture.mass_ratio", "mixture.alpha", "transport.temperature_ratio", "transport.reduced.eta",
-                      "transport.theta", "transport.valid", "status", "wall_time_s", "point", "message"]
+                      "transport.theta", "transport.valid", "status", "wall_time_s", "point", "message",
+                      "cpu_time_s"]
     import h5py
     with h5py.File(out / "results.h5") as f:
         assert f["transport.temperature_ratio"].shape == (12,)
@@ -195,8 +196,8 @@ def test_transport_grid_on_two_workers(tmp_path, cluster):
     shutil.rmtree(out / "points" / victim)
     rep3 = sweep.run_sweep(spec, out, scheduler=cluster, figures=False)
     assert rep3.computed_points == [victim] and rep3.cached == 11
-    assert [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rep3.rows] == \
-           [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rep.rows]
+    assert [{k: v for k, v in r.items() if k not in ("wall_time_s", "cpu_time_s")} for r in rep3.rows] == \
+           [{k: v for k, v in r.items() if k not in ("wall_time_s", "cpu_time_s")} for r in rep.rows]
 
 
 def test_column_slice_serial_engine_equals_direct_run(tmp_path):
@@ -310,8 +311,8 @@ def test_column_slice_on_two_workers_equals_serial(tmp_path, cluster):
     spec = _spec(tmp_path, COLUMN_SPEC.replace("[1.5]", "[1.25, 2.0]"))
     rep = sweep.run_sweep(spec, tmp_path / "dask", scheduler=cluster)
     ser = sweep.run_sweep(spec, tmp_path / "serial", serial=True)
-    strip = [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rep.rows]
-    assert strip == [{k: v for k, v in r.items() if k != "wall_time_s"} for r in ser.rows]
+    strip = [{k: v for k, v in r.items() if k not in ("wall_time_s", "cpu_time_s")} for r in rep.rows]
+    assert strip == [{k: v for k, v in r.items() if k not in ("wall_time_s", "cpu_time_s")} for r in ser.rows]
     assert rep.summary["warm_up_s"]["per_worker"]  # every worker warmed once
     assert sweep.run_sweep(spec, tmp_path / "dask", scheduler=cluster).computed == 0
 

@@ -61,7 +61,7 @@ log = logging.getLogger(__name__)
 
 DEFAULT_CHUNK = 500
 FAILED_STATUSES = ("failed", "error", "timeout")  # 'stopped' (hcs_2d past max_mach) is a normal end
-FIXED_COLUMNS = ("status", "wall_time_s", "point", "message")
+FIXED_COLUMNS = ("status", "wall_time_s", "point", "message", "cpu_time_s")
 
 
 class EngineError(RuntimeError):
@@ -152,9 +152,10 @@ def case_toml(case: dict) -> str:
 
 
 def _finish_point(points_dir: pathlib.Path, work: pathlib.Path, point_hash: str, case: dict, summary: dict,
-                  status: str, message: str, wall: float, timeout: float | None, values: dict) -> dict:
+                  status: str, message: str, wall: float, timeout: float | None, values: dict,
+                  cpu: float | None = None) -> dict:
     """Write case files and the final summary.json into ``work``, then rename it to points/<hash>."""
-    rec = {"hash": point_hash, "status": status, "message": message, "wall_time_s": wall,
+    rec = {"hash": point_hash, "status": status, "message": message, "wall_time_s": wall, "cpu_time_s": cpu,
            "worker": _worker_name(), "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
            "timeout_s": timeout, "parameters": values}
     (work / "case.json").write_text(json.dumps(case, indent=2))
@@ -190,7 +191,7 @@ def compute_point(points_dir: str, point_hash: str, case: dict, values: dict, ti
     points_dir = pathlib.Path(points_dir)
     work = _work_dir(points_dir, point_hash)
     kind = case.get("scene", {}).get("kind", "?")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()  # thread CPU time: insensitive to other load
     if error is not None:  # refused by the case validator: a failed row, nothing to run
         summary, status, message = {"scene": kind}, "failed", error
     else:
@@ -201,7 +202,7 @@ def compute_point(points_dir: str, point_hash: str, case: dict, values: dict, ti
         except PointTimeout:
             summary, status, message = {"scene": kind}, "timeout", f"no result within the timeout of {timeout:g} s"
     return _finish_point(points_dir, work, point_hash, case, summary, status, message, time.perf_counter() - t0,
-                         timeout, values)
+                         timeout, values, time.thread_time() - c0)
 
 
 def compute_transport_chunk(points_dir: str, items: list[tuple[str, dict, dict]], timeout: float | None,
@@ -209,13 +210,14 @@ def compute_transport_chunk(points_dir: str, items: list[tuple[str, dict, dict]]
     """Task: many transport points in one vectorised kinetic call; each published as its own folder.
     ``dispersion``: add the HCS critical wavenumbers (when an output asks for ``dispersion.*``)."""
     points_dir = pathlib.Path(points_dir)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     try:
         with _Deadline(None if timeout is None else timeout * len(items)):
             results = run_transport_points([case for _, case, _ in items], dispersion=dispersion)
     except PointTimeout:
         results = [PointTimeout()] * len(items)
     per_point = (time.perf_counter() - t0) / max(len(items), 1)
+    cpu_per_point = (time.thread_time() - c0) / max(len(items), 1)
     recs = []
     for (point_hash, case, values), res in zip(items, results):
         work = _work_dir(points_dir, point_hash)
@@ -226,7 +228,7 @@ def compute_transport_chunk(points_dir: str, items: list[tuple[str, dict, dict]]
         else:
             summary, status, message = res, res["status"], res["message"]
         recs.append(_finish_point(points_dir, work, point_hash, case, summary, status, message, per_point, timeout,
-                                  values))
+                                  values, cpu_per_point))
     return recs
 
 
@@ -432,6 +434,7 @@ def build_table(spec: SweepSpec, points: list[SweepPoint], points_dir) -> list[d
             row[out] = rec["status"] if (out == "status" and rec) else extract(summary, out)
         row["status"] = rec["status"] if rec else "missing"
         row["wall_time_s"] = rec.get("wall_time_s") if rec else None
+        row["cpu_time_s"] = rec.get("cpu_time_s") if rec else None
         row["point"] = p.hash
         row["message"] = rec.get("message", "") if rec else ""
         rows.append(row)
@@ -669,6 +672,7 @@ def _run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, worker
         log.warning("%d computed point(s) are not in %s: with --scheduler, DIR must lie on a filesystem that "
                     "every worker shares", len(lost), points_dir)
     walls = [r["wall_time_s"] for r in rows if r["wall_time_s"] is not None and r["point"] in set(computed)]
+    cpus = [r["cpu_time_s"] for r in rows if r.get("cpu_time_s") is not None and r["point"] in set(computed)]
     total = time.perf_counter() - t_start
     summary = {
         "spec": spec.path, "case": spec.base_case_path, "scene": spec.kind, "combine": spec.combine,
@@ -679,6 +683,7 @@ def _run_sweep(spec: SweepSpec, out_dir, *, scheduler: str | None = None, worker
         "wall_time_s": total,
         "point_wall_time_s": ({"sum": sum(walls), "median": statistics.median(walls), "mean": statistics.fmean(walls),
                                "max": max(walls)} if walls else None),
+        "point_cpu_time_s": ({"sum": sum(cpus), "median": statistics.median(cpus)} if cpus else None),
         "workers": engine_info["workers"], "engine": engine_info, "warm_up_s": warm_s or None, "phases": phases,
         "timeout_s": timeout, "chunk": chunk if spec.kind == "transport" else None,
         "outputs_absent": absent, "duplicates_discarded": duplicates, "computed_points": computed, "not_visible_here": lost,
