@@ -95,7 +95,7 @@ def main(argv=None) -> dict:
         "column_speedup_including_start_and_warm_up": cs["total_s"] / cd["total_s"],
         "column_point_median_s_serial": cs["point_wall_median_s"],
         "column_point_median_s_workers": cd["point_wall_median_s"],
-        # CPU time of the point's thread: what a free core would take (points/hour = 3600 N e / this)
+        # CPU time of the point (its worker process): what a free core would take (points/hour = 3600 N e / this)
         "column_point_cpu_median_s": cd["point_cpu_median_s"],
         "transport_point_cpu_median_s_chunked": runs[f"transport chunk=500 {a.workers} workers"]["point_cpu_median_s"],
         "warm_up_per_worker_s": cd["warm_up_s"],

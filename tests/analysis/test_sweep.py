@@ -201,7 +201,10 @@ def test_transport_grid_on_two_workers(tmp_path, cluster):
 
 
 def test_column_slice_serial_engine_equals_direct_run(tmp_path):
-    from granhydro.hydro.column import run_column
+    try:
+        from granhydro.hydro import run_column
+    except ImportError:  # before the hydro scenes/ layout
+        from granhydro.hydro.column import run_column
 
     spec = _spec(tmp_path, COLUMN_SPEC.replace("[0.5, 4.0]", "[4.0]"))
     rep = sweep.run_sweep(spec, tmp_path / "out", serial=True, warm=False)

@@ -7,7 +7,7 @@ summary (the same dict the runner writes to ``out_dir/summary.json``):
   ``granhydro transport --json``, built by :func:`transport_records`);
 * ``hcs_1d`` / ``hcs_2d``: the periodic boxes (``granhydro.hydro.run_box_1d`` / ``run_box_2d``);
 * ``column``: the vertical column (``granhydro.hydro.column.run_column``);
-* ``dsmc``: the particle simulation, when ``granhydro.dsmc`` is installed.
+* ``dsmc``: the homogeneous DSMC (``granhydro.dsmc.run_homogeneous``), where that package exists.
 
 ``run_point`` wraps it for sweeps: it never raises for a run that fails; it returns a
 :class:`PointOutcome` whose ``status`` says what happened:
@@ -244,21 +244,34 @@ def _run_hcs_2d(case: dict, out):
 
 
 def _run_column(case: dict, out):
-    from ..hydro.column import run_column
+    try:  # granhydro.hydro exports run_column after the scenes/finite_volume layout
+        from ..hydro import run_column
+    except ImportError:
+        from ..hydro.column import run_column
 
     return run_column(case, out, figures=case.get("output", {}).get("figures", True)).summary
 
 
 def _run_dsmc(case: dict, out):
+    """Scene dsmc (granhydro.dsmc.run_homogeneous, as ``granhydro run`` runs it): dsmc.json and the
+    distributions figure; the summary is the DSMC record itself (the keys of dsmc.json), with status.
+    One thread per point (a sweep parallelises over points)."""
     try:
-        import granhydro.dsmc as dsmc
+        from ..dsmc import DEFAULTS, run_homogeneous
     except ImportError as exc:
-        raise CaseError(f"scene.kind 'dsmc' needs granhydro.dsmc, which is not installed here ({exc})") from None
-    runner = getattr(dsmc, "run_case", None) or getattr(dsmc, "run_dsmc", None)
-    if runner is None:
-        raise CaseError("granhydro.dsmc has no run_case(case, out_dir) entry point")
-    res = runner(case, out)
-    return res if isinstance(res, dict) else res.summary
+        raise CaseError(f"scene.kind 'dsmc' needs granhydro.dsmc and numba ({exc})") from None
+    sc = case["scene"]
+    opts = {k: sc.get(k, DEFAULTS[k]) for k in ("particles", "collisions", "replicas", "seed", "warmup")
+            if k in sc or k in DEFAULTS}
+    res = run_homogeneous(mixture_from_section(case["mixture"]), sc["driving"], threads=1, progress=False, **opts)
+    rec = res.as_dict()
+    if out is not None:
+        (out / "dsmc.json").write_text(json.dumps(res.as_dict(distributions=True), indent=2, default=_jsonable))
+        if case.get("output", {}).get("figures", True):
+            from ..dsmc.figures import plot_distributions
+
+            plot_distributions(res, out / "distributions.png")
+    return {**rec, "scene": "dsmc", "status": "ok"}
 
 
 SCENE_RUNNERS = {"transport": _run_transport, "hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d,

@@ -191,7 +191,7 @@ def compute_point(points_dir: str, point_hash: str, case: dict, values: dict, ti
     points_dir = pathlib.Path(points_dir)
     work = _work_dir(points_dir, point_hash)
     kind = case.get("scene", {}).get("kind", "?")
-    t0, c0 = time.perf_counter(), time.thread_time()  # thread CPU time: insensitive to other load
+    t0, c0 = time.perf_counter(), time.process_time()  # CPU time: insensitive to other load
     if error is not None:  # refused by the case validator: a failed row, nothing to run
         summary, status, message = {"scene": kind}, "failed", error
     else:
@@ -202,7 +202,7 @@ def compute_point(points_dir: str, point_hash: str, case: dict, values: dict, ti
         except PointTimeout:
             summary, status, message = {"scene": kind}, "timeout", f"no result within the timeout of {timeout:g} s"
     return _finish_point(points_dir, work, point_hash, case, summary, status, message, time.perf_counter() - t0,
-                         timeout, values, time.thread_time() - c0)
+                         timeout, values, time.process_time() - c0)
 
 
 def compute_transport_chunk(points_dir: str, items: list[tuple[str, dict, dict]], timeout: float | None,
@@ -210,14 +210,14 @@ def compute_transport_chunk(points_dir: str, items: list[tuple[str, dict, dict]]
     """Task: many transport points in one vectorised kinetic call; each published as its own folder.
     ``dispersion``: add the HCS critical wavenumbers (when an output asks for ``dispersion.*``)."""
     points_dir = pathlib.Path(points_dir)
-    t0, c0 = time.perf_counter(), time.thread_time()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         with _Deadline(None if timeout is None else timeout * len(items)):
             results = run_transport_points([case for _, case, _ in items], dispersion=dispersion)
     except PointTimeout:
         results = [PointTimeout()] * len(items)
     per_point = (time.perf_counter() - t0) / max(len(items), 1)
-    cpu_per_point = (time.thread_time() - c0) / max(len(items), 1)
+    cpu_per_point = (time.process_time() - c0) / max(len(items), 1)
     recs = []
     for (point_hash, case, values), res in zip(items, results):
         work = _work_dir(points_dir, point_hash)
@@ -241,6 +241,9 @@ WARM_CASES = {
     "hcs_1d": {"mixture": {"dim": 3, "mass_ratio": 2.0, "alpha": 0.9, "x1": 0.4},
                "scene": {"kind": "hcs_1d", "n_cells": 16}, "initial": {"mode": "longitudinal"},
                "run": {"t_end": 0.2, "n_samples": 10}},
+    "dsmc": {"mixture": {"dim": 3, "mass_ratio": 2.0, "size_ratio": 1.2, "alpha": 0.9, "x1": 0.4},
+             "scene": {"kind": "dsmc", "particles": 64, "collisions": 2e4, "replicas": 1, "warmup": 1.0},
+             "output": {"figures": False}},
     "hcs_2d": {"mixture": {"dim": 3, "mass_ratio": 2.0, "alpha": 0.9, "x1": 0.4},
                "scene": {"kind": "hcs_2d", "n_cells": 16, "boxes": 1.0}, "initial": {"mode": "noise"},
                "run": {"t_end": 0.2}, "output": {"snapshots": 2, "figures": False}},
