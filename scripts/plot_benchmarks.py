@@ -150,9 +150,10 @@ def plot_sweep(d: dict, path: pathlib.Path) -> None:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     labels = [r["label"] for r in runs]
     bottom = [0.0] * len(runs)
-    for key, col in (("engine_start_s", "0.6"), ("warm_up_s", "tab:orange"), ("compute_s", "tab:blue")):
+    for key, col, name in (("engine_start_s", "0.6", "cluster start"), ("warm_up_s", "tab:orange", "warm-up"),
+                           ("compute_s", "tab:blue", "compute")):
         vals = [r[key] or 0.0 for r in runs]
-        a1.barh(labels, vals, left=bottom, color=col, label=key.replace("_s", "").replace("_", " "))
+        a1.barh(labels, vals, left=bottom, color=col, label=name)
         bottom = [b + v for b, v in zip(bottom, vals)]
     a1.set_xlabel("wall time (s)")
     a1.legend(fontsize=7)
