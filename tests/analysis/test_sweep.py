@@ -121,6 +121,8 @@ def test_log_zip_random_lhs_and_derived(tmp_path):
     ('[sweep]\ncase = "C"\n[parameters]\n"mixture.alpah" = [0.9]\n', ["mixture.alpah", "alpha"]),
     ('[sweep]\ncase = "C"\n[parameters]\n"scene.n_cells" = [8]\n', ["scene.n_cells", "transport"]),
     ('[sweep]\ncase = "C"\n[parameters]\n"mixture.alpha" = "0.5:0.9:0"\n', ["empty range"]),
+    ('[sweep]\ncase = "COL"\n[parameters]\n"initial.seed" = [1, 2]\n', ["initial.seed", "column"]),
+    ('[sweep]\ncase = "COL"\n[parameters]\n"scene.n_cell" = [8, 16]\n', ["scene.n_cell", "n_cells"]),
     ('[sweep]\ncase = "C"\n[parameters]\n"mixture.alpha" = []\n', ["empty list"]),
     ('[sweep]\ncase = "C"\ncombine = "random"\nsamples = 3\n[parameters]\n"mixture.alpha" = "0.9:0.5"\n',
      ["empty interval"]),
@@ -133,7 +135,7 @@ def test_log_zip_random_lhs_and_derived(tmp_path):
 ])
 def test_bad_specs_exit_2_with_one_line(tmp_path, capsys, text, words):
     p = tmp_path / "bad.toml"
-    p.write_text(text.replace('"C"', f'"{TRANSPORT_CASE}"'))
+    p.write_text(text.replace('"C"', f'"{TRANSPORT_CASE}"').replace('"COL"', f'"{COLUMN_CASE}"'))
     with pytest.raises(SystemExit) as e:
         cli.main(["sweep", str(p), "--out", str(tmp_path / "o"), "--serial"])
     assert e.value.code == 2

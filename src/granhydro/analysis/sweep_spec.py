@@ -264,9 +264,9 @@ def _key_table(section: str, kind: str) -> dict | None:
     if section == "stress":
         return cases.STRESS_KEYS
     if kind in ("hcs_1d", "hcs_2d"):
-        return {"initial": cases.INITIAL_KEYS, "run": cases.RUN_KEYS}.get(section)
+        return {"initial": cases.INITIAL_KEYS, "run": cases.RUN_KEYS}.get(section, {})
     if kind == "column":
-        return {"run": cases.COLUMN_RUN_KEYS}.get(section)
+        return {"run": cases.COLUMN_RUN_KEYS}.get(section, {})
     if kind == "transport":
         return {}
     return None
