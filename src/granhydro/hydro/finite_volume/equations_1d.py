@@ -64,54 +64,16 @@ State layout (py-pde FieldCollection of ScalarFields on a periodic CartesianGrid
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
-from ...kinetic import Mixture
 from ...linear import DispersionMatrices
-from ..tables import CoefficientTable, coefficient_table, evaluate_table
+from ..tables import evaluate_table
+# scene-level parts shared with the spectral discretization, re-exported under their old names
+from ..boxes import (BoxParameters, box_parameters, check_well_posed, field_names, grid_matrices,  # noqa: F401
+                     grid_wavenumbers, state_from_linear)
 
 __all__ = ["BoxParameters", "box_parameters", "rhs_numpy", "discrete_wavenumbers", "discrete_matrices",
            "field_names", "state_from_linear", "check_well_posed"]
-
-
-def field_names(transverse: bool) -> tuple[str, ...]:
-    """Labels of the state rows (g = rho~ w, the scaled momentum density)."""
-    return ("n1", "n2", "gx", "gy", "T") if transverse else ("n1", "n2", "gx", "T")
-
-
-@dataclass(frozen=True)
-class BoxParameters:
-    """Everything the RHS needs, as data: ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table]."""
-
-    mixture: Mixture
-    table: CoefficientTable
-    params: np.ndarray
-    x_1H: float
-
-    @property
-    def dx(self) -> float:
-        return float(self.params[0])
-
-    @property
-    def zeta_H(self) -> float:
-        return float(self.params[1])
-
-
-def box_parameters(mix: Mixture, dx: float, table: CoefficientTable | None = None,
-                   approximation: str = "maxwellian") -> BoxParameters:
-    """Parameters of the scaled box for mixture ``mix`` (its x_1 is the HCS composition x_1H).
-
-    zeta*_H is the table's spline at x_1H (equal to the kinetic core's zeta*(x_1H) to ~1e-13), so
-    that the discrete HCS is an exact fixed point.
-    """
-    table = coefficient_table(mix, approximation=approximation) if table is None else table
-    x1H = float(mix.x_1)
-    zH = float(evaluate_table(table, x1H)[0])
-    params = np.array([dx, zH, float(mix.mu_12), float(mix.mu_21), float(mix.dim), table.h], dtype=float)
-    return BoxParameters(mixture=mix, table=table, params=params, x_1H=x1H)
 
 
 def _face(a):
@@ -170,38 +132,9 @@ def rhs_numpy(y: np.ndarray, bp: BoxParameters) -> np.ndarray:
 
 def discrete_wavenumbers(k, dx: float) -> tuple[np.ndarray, np.ndarray]:
     """(k_1, k_2) = (sin(k dx)/dx, 2 sin(k dx/2)/dx): what the central stencils see of exp(i k s)."""
-    k = np.asarray(k, dtype=float)
-    return np.sin(k * dx) / dx, 2.0 * np.sin(0.5 * k * dx) / dx
+    return grid_wavenumbers(k, dx, "finite_volume")
 
 
 def discrete_matrices(mats: DispersionMatrices, k: float, dx: float) -> np.ndarray:
     """M_h(k) = M0 + i k_1 M1 + k_2^2 M2, the semi-discrete counterpart of Eq. (8.28)."""
-    k1, k2 = discrete_wavenumbers(k, dx)
-    return mats.M0 + 1j * k1 * mats.M1 + k2**2 * mats.M2
-
-
-def check_well_posed(mats: DispersionMatrices, dx: float, kinetic_warnings: list, *, detail: str = ":",
-                     advice: str = "use more cells") -> None:
-    """Raise ValueError if a grid-scale (Nyquist, k = pi/dx) mode of M_h grows: the grid cannot
-    resolve the unstable band, or the coefficients are out of range.  ``detail`` follows the
-    wavenumber in the message (with its punctuation), ``advice`` says what to change."""
-    eig = np.linalg.eigvals(discrete_matrices(mats, math.pi / dx, dx))
-    s = float(np.max(eig.real))
-    if s > 1e-9 * float(np.max(np.abs(eig))):
-        raise ValueError(f"a grid-scale mode grows: max Re s_n = {s:.3g} > 0 at the Nyquist wavenumber pi/dx = "
-                         f"{math.pi / dx:.3g}{detail} the grid is too coarse for the unstable band ({advice}) or the "
-                         f"coefficients are out of range ({'; '.join(kinetic_warnings) or 'see granhydro transport'})")
-
-
-def state_from_linear(x_1H: float, m1: float, m2: float, rho, theta, Pi, w):
-    """(n1, n2, g..., T) of the scaled box from the linear variables of Eq. (8.15) (any shapes):
-    x_1 = x_1H (1 + rho), T~ = 1 + theta, n~ = (1 + Pi)/(1 + theta), g = rho~ w for each component
-    of ``w`` (a sequence: (w_x,) or (w_x, w_y)).  A pure species (x_1H = 0 or 1) takes no
-    composition perturbation: x_1 stays exactly 0 or 1 (rho is ignored)."""
-    rho = np.zeros_like(np.asarray(theta, dtype=float)) if x_1H in (0.0, 1.0) else rho
-    x1, T = x_1H * (1.0 + rho), 1.0 + theta
-    n = (1.0 + Pi) / T
-    n1, n2 = x1 * n, (1.0 - x1) * n
-    r = m1 * n1 + m2 * n2
-    return np.array([n1, n2, *(r * wc for wc in w), T])
-
+    return grid_matrices(mats, k, dx, "finite_volume")

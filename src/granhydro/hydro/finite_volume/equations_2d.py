@@ -47,40 +47,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...kinetic import Mixture
-from .equations_1d import BoxParameters, box_parameters
+from ..boxes import Box2DParameters, box_parameters_2d  # noqa: F401  (shared by both discretizations)
 from ..tables import evaluate_table
 
 __all__ = ["FIELDS_2D", "Box2DParameters", "box_parameters_2d", "rhs_numpy_2d", "reference_diffusivities"]
 
 FIELDS_2D = ("n1", "n2", "gx", "gy", "T")
-
-
-@dataclass(frozen=True)
-class Box2DParameters:
-    """The 1D :class:`BoxParameters` plus dy: ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy]."""
-
-    box: BoxParameters
-    params: np.ndarray
-
-    @property
-    def zeta_H(self) -> float:
-        return self.box.zeta_H
-
-    @property
-    def table(self):
-        return self.box.table
-
-    @property
-    def x_1H(self) -> float:
-        return self.box.x_1H
-
-
-def box_parameters_2d(mix: Mixture, dx: float, dy: float | None = None, approximation: str = "maxwellian",
-                      table=None) -> Box2DParameters:
-    bp = box_parameters(mix, dx, table=table, approximation=approximation)
-    params = np.append(bp.params, float(dx if dy is None else dy))
-    return Box2DParameters(box=bp, params=np.ascontiguousarray(params))
 
 
 def _sh(a, shift, axis):

@@ -47,7 +47,7 @@ from .. import _pde_compat as compat
 from .. import runs
 from .. import imex  # noqa: F401  (registers solver "granhydro-imex")
 from ..tables import hcs_reference
-from ..finite_volume.equations_1d import check_well_posed, state_from_linear
+from ..boxes import check_well_posed, state_from_linear
 from ..finite_volume.equations_2d import FIELDS_2D, box_parameters_2d
 from ..finite_volume.pde_2d import HCSBox2D
 
