@@ -27,10 +27,10 @@ SCENES = {
     "transport": {"kind": str, "driving": str, "approximation": str},
     # periodic 1D box around the HCS (granhydro.hydro.scenes.box1d); length in mean free paths, 0 = auto
     "hcs_1d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
-               "k_over_kc": float, "transverse": bool},
+               "k_over_kc": float, "transverse": bool, "discretization": str, "dealias": str},
     # fully periodic square 2D box around the HCS (granhydro.hydro.scenes.box2d); length 0 = boxes * 2 pi/min(k_c)
     "hcs_2d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
-               "boxes": float, "efolds": float, "max_mach": float},
+               "boxes": float, "efolds": float, "max_mach": float, "discretization": str, "dealias": str},
     # vertical column under gravity (granhydro.hydro.scenes.column); inputs as in granhydro.column.steady
     "column": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "particles_per_area": float,
                "cooling_number": float, "gravity": float, "top": str, "temperature_ratio": float, "height": float},
@@ -44,10 +44,25 @@ OUTPUT_KEYS = {"figures": bool, "snapshots": int}
 # [initial] and [run] of the hydrodynamic scenes (hcs_1d)
 INITIAL_KEYS = {"mode": str, "branch": int, "n": int, "amplitude": float, "seed": int}
 RUN_KEYS = {"t_end": float, "dt": float, "solver": str, "method": str, "rtol": float, "atol": float,
-            "fit_window": list, "n_samples": int, "cfl": float}
+            "fit_window": list, "n_samples": int, "cfl": float, "scheme": str}
 INITIAL_MODES = ("transverse", "longitudinal", "noise")
 RUN_SOLVERS = ("granhydro-rk4", "runge-kutta", "scipy", "granhydro-imex", "py-pde-explicit-adaptive",
-               "py-pde-implicit")
+               "py-pde-implicit", "granhydro-spectral")
+# scene.discretization of the HCS boxes (granhydro.hydro.boxes.DISCRETIZATIONS; default per scene in DEFAULT_DISCRETIZATION)
+DISCRETIZATIONS = ("finite_volume", "spectral")
+DEFAULT_DISCRETIZATION = {"hcs_1d": "spectral", "hcs_2d": "finite_volume"}
+SPECTRAL_SCHEMES, SPECTRAL_DEALIAS = ("etdrk4", "sbdf2"), ("2/3", "3/2", "none")
+
+
+def discretization_of(data: dict) -> str:
+    """scene.discretization of an HCS-box case; absent: finite_volume if run.solver names one of its
+    solvers, else the scene's default (DEFAULT_DISCRETIZATION)."""
+    sc, solver = data["scene"], data.get("run", {}).get("solver")
+    if "discretization" in sc:
+        return sc["discretization"]
+    if solver is not None and solver != "granhydro-spectral":
+        return "finite_volume"
+    return DEFAULT_DISCRETIZATION[sc["kind"]]
 SCIPY_METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
 MAX_CELLS = {"hcs_1d": 1 << 16, "hcs_2d": 2048}  # per side; beyond this a run cannot finish here
 MAX_T_END, MAX_SAMPLES, MAX_STEPS = 1e6, 10**6, 10**9
@@ -187,6 +202,21 @@ def _validate_hydro(data: dict) -> None:
     _require(2 * ini.get("n", 1) < n_cells, f"initial.n = {ini.get('n')} is too large for scene.n_cells = {n_cells}: the "
              f"grid resolves k dx = 2 pi n/n_cells < pi only, so n must be < n_cells/2 = {n_cells / 2:g}")
     run = _section(data, "run", RUN_KEYS)
+    disc = discretization_of(data)
+    _require(disc in DISCRETIZATIONS, f"scene.discretization must be one of {', '.join(DISCRETIZATIONS)}, got {disc!r}")
+    if disc == "spectral":
+        _require(run.get("solver", "granhydro-spectral") == "granhydro-spectral",
+                 f"run.solver must be granhydro-spectral (or absent) for scene.discretization = 'spectral', "
+                 f"got {run.get('solver')!r}")
+        _require(run.get("scheme", "etdrk4") in SPECTRAL_SCHEMES,
+                 f"run.scheme must be one of {', '.join(SPECTRAL_SCHEMES)}, got {run.get('scheme')!r}")
+        _require(sc.get("dealias", "2/3") in SPECTRAL_DEALIAS,
+                 f"scene.dealias must be one of {', '.join(SPECTRAL_DEALIAS)}, got {sc.get('dealias')!r}")
+    else:
+        _require("dealias" not in sc, "scene.dealias is for scene.discretization = 'spectral' only")
+        _require("scheme" not in run, "run.scheme is for scene.discretization = 'spectral' only")
+        _require(run.get("solver") != "granhydro-spectral",
+                 "run.solver 'granhydro-spectral' needs scene.discretization = 'spectral'")
     if sc["kind"] == "hcs_2d":
         _require(mode in ("noise", "transverse"), f"initial.mode must be 'noise' or 'transverse' for scene hcs_2d, "
                  f"got {mode!r}")

@@ -40,8 +40,9 @@ from ...linear import critical_wavenumbers, dispersion_matrices, longitudinal_mo
 from .. import _pde_compat as compat
 from .. import runs
 from ..tables import hcs_reference
-from ..finite_volume.equations_1d import (box_parameters, check_well_posed, discrete_matrices, discrete_wavenumbers,
-                        state_from_linear)
+from ...cases import discretization_of
+from ..boxes import box_parameters, check_well_posed, grid_matrices, grid_wavenumbers, state_from_linear
+from ..finite_volume.equations_1d import discrete_matrices, discrete_wavenumbers
 from ..finite_volume.pde_1d import HCSBox1D
 
 __all__ = ["BoxResult", "run_box_1d", "box_length", "linear_variables", "fit_growth"]
@@ -176,23 +177,25 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     """
     (mix, tc, approximation, mode, n_mode, N, transverse, L, dx, kin_warnings, init, run) = _setup(case)
     bp = box_parameters(mix, dx, approximation=approximation)
-    eq = HCSBox1D(bp, transverse=transverse)
+    disc = discretization_of(case)
+    eq = _equation(disc, bp, N, transverse, case)
     grid = compat.periodic_grid_1d(L, N)
     s = (np.arange(N) + 0.5) * dx
     k = 2.0 * math.pi * n_mode / L
     mats = dispersion_matrices(tc)
     try:
-        check_well_posed(mats, dx, kin_warnings)
+        check_well_posed(mats, dx, kin_warnings, discretization=disc)
     except ValueError:  # say it again with the critical wavenumbers and the grid spacing that would do
         kc = critical_wavenumbers(tc)
         k_perp, k_par = float(np.nan_to_num(kc.transverse)), float(np.nan_to_num(kc.longitudinal))
         check_well_posed(mats, dx, kin_warnings, detail=f" (k_perp_c = {float(kc.transverse):.3g}, k_par_c = "
                          f"{float(kc.longitudinal):.3g});",
-                         advice=f"use more cells or a smaller box, dx < ~{2.0 / max(k_perp, k_par, 1e-300):.3g}")
+                         advice=f"use more cells or a smaller box, dx < ~{2.0 / max(k_perp, k_par, 1e-300):.3g}",
+                         discretization=disc)
     branch = int(init.get("branch", 0))
     vec, left, records = None, None, []
     if mode == "longitudinal":
-        M_h = discrete_matrices(mats, k, dx)
+        M_h = grid_matrices(mats, k, dx, disc)  # spectral: M(k) itself
         w_h, V = np.linalg.eig(M_h)
         s_exact = complex(longitudinal_modes(tc, k).eigenvalues[branch])
         j = int(np.argmin(np.abs(w_h - s_exact)))  # the grid branch continuing branch `branch`
@@ -206,7 +209,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
                              f"perturbation to seed it: choose another branch")
     elif mode == "transverse":
         theory = float(transverse_mode(tc, k))
-        theory_grid = float(0.5 * bp.zeta_H - tc.eta_star * discrete_wavenumbers(k, dx)[1] ** 2)
+        theory_grid = float(0.5 * bp.zeta_H - tc.eta_star * grid_wavenumbers(k, dx, disc)[1] ** 2)
         branch = "transverse"
     rng = np.random.default_rng(int(init.get("seed", 0)))
     y0 = _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation)
@@ -218,9 +221,11 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     t_end = float(run.get("t_end", 20.0))
     n_samples = int(run.get("n_samples", 200))
     interval = t_end / n_samples
-    solver = str(run.get("solver", "granhydro-rk4"))
+    solver = str(run.get("solver", "granhydro-spectral" if disc == "spectral" else "granhydro-rk4"))
     dt = float(run.get("dt", 0.0))
-    if dt <= 0.0:
+    if dt <= 0.0 and disc == "spectral":
+        dt = _spectral_dt(eq, y0, dx, float(run.get("cfl", 0.5)), interval)
+    elif dt <= 0.0:
         dt = _stable_dt(mats, L, N, dx, float(tc.eta_star), float(run.get("cfl", 0.5)))
     if solver != "scipy" and t_end / dt > MAX_STEPS:
         raise ValueError(f"solver {solver} would need {t_end / dt:.3g} steps (dt = {dt:.3g}: explicit steps are "
@@ -260,7 +265,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     trackers = [compat.callback_tracker(record, interval), *extra_trackers]
     info_meta = {"case": json.dumps(case), "parameters": json.dumps({
         "length": L, "n_cells": N, "dx": dx, "dt": dt, "solver": solver, "k": k, "zeta_H": bp.zeta_H,
-        "x_1H": bp.x_1H, "fields": list(eq.labels), "py_pde": compat.PDE_VERSION,
+        "x_1H": bp.x_1H, "fields": list(eq.labels), "py_pde": compat.PDE_VERSION, "discretization": disc,
         "units": "s in l = v0H/nu0H, tau in 1/nu0H; n_i/n_H, g = rho w/(n_H (m1+m2) v0H), T/T_H"})}
     if out_dir is not None:
         out = pathlib.Path(out_dir)
@@ -282,6 +287,8 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
         if kwargs["method"] in ("BDF", "Radau"):  # scipy ignores jac_sparsity for LSODA (it warns)
             kwargs["jac_sparsity"] = jacobian_sparsity(len(eq.labels), N)
         eq.rhs_dispatcher(y0, 0.0)  # the dispatcher py-pde's scipy solver will call
+    elif disc == "spectral":
+        eq.core.warm_up()  # every compiled entry point, on a tiny grid
     else:
         from ..finite_volume._kernels_1d import rk4_steps
         rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
@@ -337,7 +344,8 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
         "scene": "hcs_1d", "status": "ok", "resumed_from_tau": None if resume is None else t_start, "mode": mode, "mixture": mix.as_dict(), "approximation": approximation,
         "grid": {"length": L, "n_cells": N, "dx": dx, "k_dx": k * dx},
         "run": {"solver": solver, "dt": dt if solver != "scipy" else None, "t_end": t_end,
-                "steps": int(info.get("solver", {}).get("steps", 0))},
+                "steps": int(info.get("solver", {}).get("steps", 0)), "discretization": disc,
+                **({"scheme": eq.core.scheme, "dealias": eq.core.dealias} if disc == "spectral" else {})},
         "fit_window": window, "growth": records,
         "compile_time_s": compile_s, "stepping_time_s": stepping_s,
         "conservation": {
@@ -354,6 +362,28 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
         runs.write_json_atomic(pathlib.Path(out_dir) / "summary.json", summary)
         runs.finish_record(out_dir, case, "ok", "", t_end)
     return BoxResult(summary=summary, times=times_a, amplitudes=amps_a, final_state=np.array(final.data))
+
+
+def _equation(disc: str, bp, N: int, transverse: bool, case: dict):
+    """The PDE object of the chosen discretization (finite volume: HCSBox1D; spectral: SpectralBox, Ny = 1)."""
+    if disc != "spectral":
+        return HCSBox1D(bp, transverse=transverse)
+    from ..boxes import Box2DParameters
+    from ..spectral import SpectralBox
+
+    bp2 = Box2DParameters(box=bp, params=np.ascontiguousarray(np.append(bp.params, bp.params[0])))
+    return SpectralBox(bp2, (N, 1), transverse, scheme=str(case.get("run", {}).get("scheme", "etdrk4")),
+                       dealias=str(case["scene"].get("dealias", "2/3")))
+
+
+def _spectral_dt(eq, y0: np.ndarray, dx: float, cfl: float, interval: float) -> float:
+    """Default spectral step: the linear part is propagated exactly (ETDRK4) or implicitly (SBDF2), so
+    only the nonlinear remainder limits dt: cfl dx/max(|w| + c_s) times 4 (ETDRK4, four stages) or 1,
+    at most the output interval."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        speed = eq.max_signal_speed(eq.to5(y0))
+    speed = speed if np.isfinite(speed) and speed > 0 else 1.0
+    return min(interval, (4.0 if eq.core.scheme == "etdrk4" else 1.0) * cfl * dx / speed)
 
 
 def jacobian_sparsity(n_fields: int, n_cells: int):

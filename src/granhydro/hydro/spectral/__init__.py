@@ -1,0 +1,11 @@
+"""Fourier pseudo-spectral discretization of the periodic HCS boxes (``scene.discretization = "spectral"``).
+
+:mod:`.equations`: numpy reference right-hand side, dealiasing, the HCS linear operator L(k);
+:mod:`._kernels`: the compiled (numba + rocket-fft) rate and ETDRK4/SBDF2 steppers;
+:mod:`.stepping`: the time-stepping core, the py-pde PDE :class:`SpectralBox` and the solver
+"granhydro-spectral".
+"""
+
+from .stepping import SpectralBox, SpectralCore, SpectralSolver
+
+__all__ = ["SpectralBox", "SpectralCore", "SpectralSolver"]
