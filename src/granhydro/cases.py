@@ -60,7 +60,9 @@ def discretization_of(data: dict) -> str:
     sc, solver = data["scene"], data.get("run", {}).get("solver")
     if "discretization" in sc:
         return sc["discretization"]
-    if solver is not None and solver != "granhydro-spectral":
+    if solver == "granhydro-spectral":
+        return "spectral"
+    if solver is not None:
         return "finite_volume"
     return DEFAULT_DISCRETIZATION[sc["kind"]]
 SCIPY_METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")

@@ -138,20 +138,21 @@ def _theory(tc, branch, k: np.ndarray) -> np.ndarray:
     return np.asarray(longitudinal_modes(tc, k).eigenvalues[..., branch].real, dtype=float)
 
 
-def theory_grid_curve(tc, branch, k: np.ndarray, dx: float) -> np.ndarray:
+def theory_grid_curve(tc, branch, k: np.ndarray, dx: float, discretization: str = "finite_volume") -> np.ndarray:
     """Re s of the semi-discrete operator at the modified wavenumbers (what the scheme converges to
     at fixed dx), for a continuous k array; longitudinal: eigenvalue of M_h(k) nearest the
-    continuum branch (as the runner matches it)."""
-    from ..hydro.finite_volume.equations_1d import discrete_matrices, discrete_wavenumbers
+    continuum branch (as the runner matches it).  ``discretization = "spectral"``: no modified
+    wavenumber, the continuum eigenvalue itself."""
+    from ..hydro.boxes import grid_matrices, grid_wavenumbers
 
     k = np.asarray(k, dtype=float)
     if branch == "transverse":
-        return 0.5 * float(tc.state.zeta_star) - float(tc.eta_star) * discrete_wavenumbers(k, dx)[1] ** 2
+        return 0.5 * float(tc.state.zeta_star) - float(tc.eta_star) * grid_wavenumbers(k, dx, discretization)[1] ** 2
     mats = dispersion_matrices(tc)
     exact = longitudinal_modes(tc, k).eigenvalues[..., branch]
     out = np.empty(k.shape)
     for i, (kk, s) in enumerate(zip(k.ravel(), np.ravel(exact))):
-        w = np.linalg.eigvals(discrete_matrices(mats, kk, dx))
+        w = np.linalg.eigvals(grid_matrices(mats, kk, dx, discretization))
         out.flat[i] = w[int(np.argmin(np.abs(w - s)))].real
     return out
 

@@ -51,6 +51,7 @@ log = logging.getLogger(__name__)
 SOLVER_LABELS = {
     "granhydro-rk4": {"solver": "granhydro-rk4"},
     "granhydro-imex": {"solver": "granhydro-imex"},
+    "granhydro-spectral": {"solver": "granhydro-spectral"},
     "runge-kutta": {"solver": "runge-kutta"},
     "scipy-BDF": {"solver": "scipy", "method": "BDF"},
     "scipy-LSODA": {"solver": "scipy", "method": "LSODA"},
@@ -249,7 +250,11 @@ def _run_2d(data: dict, row: StressRow) -> None:
         k = 2 * math.pi * int(data["initial"].get("n", 1)) / L
         mix_tc = transport_coefficients(mixture_from_section(data["mixture"]), "free", data["scene"]["approximation"], on_invalid="ignore")
         theory = float(transverse_mode(mix_tc, k))
-        theory_grid = 0.5 * float(mix_tc.state.zeta_star) - float(mix_tc.eta_star) * (2 * math.sin(k * dx / 2) / dx) ** 2
+        from ..cases import discretization_of
+        from ..hydro.boxes import grid_wavenumbers
+
+        k2 = float(grid_wavenumbers(k, dx, discretization_of(data))[1])
+        theory_grid = 0.5 * float(mix_tc.state.zeta_star) - float(mix_tc.eta_star) * k2**2
         row.error, row.error_grid = abs(sim - theory) / abs(theory), abs(sim - theory_grid) / abs(theory_grid)
         row.reference = f"s_perp = zeta*/2 - eta* k^2 (Eq. 8.20) = {theory:.6g}"
         row.metrics.update(simulated=sim, theory=theory, theory_grid=theory_grid, k_dx=k * dx)

@@ -291,7 +291,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
         eq.core.warm_up()  # every compiled entry point, on a tiny grid
     else:
         from ..finite_volume._kernels_1d import rk4_steps
-        rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
+        rk4_steps(state.copy().data, eq.params, eq.coefs, 0.0, 1)  # the stepper's array type (py-pde's 'A' layout)
     compile_s = time.perf_counter() - t0
     t1 = time.perf_counter()
     status, message = "ok", ""

@@ -46,7 +46,9 @@ from ...linear import critical_wavenumbers, dispersion_matrices
 from .. import _pde_compat as compat
 from .. import runs
 from .. import imex  # noqa: F401  (registers solver "granhydro-imex")
+from .. import spectral  # noqa: F401  (registers solver "granhydro-spectral")
 from ..tables import hcs_reference
+from ...cases import discretization_of
 from ..boxes import check_well_posed, state_from_linear
 from ..finite_volume.equations_2d import FIELDS_2D, box_parameters_2d
 from ..finite_volume.pde_2d import HCSBox2D
@@ -177,7 +179,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     """
     (mix, tc, approximation, k_perp, k_par, k_max, L, N, kin_warnings, init, run) = _setup(case)
     dx = L / N
-    check_well_posed(dispersion_matrices(tc), dx, kin_warnings)
+    disc = discretization_of(case)
+    check_well_posed(dispersion_matrices(tc), dx, kin_warnings, discretization=disc)
     if k_max > 10.0 * math.pi / dx:
         raise ValueError(f"the linearised equations have growing modes up to beyond the grid scale for this mixture "
                          f"(k_perp_c = {k_perp:.3g}, k_par_c = {k_par:.3g} > 10 pi/dx = {10 * math.pi / dx:.3g}); "
@@ -187,7 +190,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
                          f"{math.pi / dx:.3g} must exceed 2 max(k_perp_c, k_par_c) = {2 * k_max:.3g} "
                          f"(use n_cells >= {math.ceil(2 * k_max * L / math.pi)})")
     bp = box_parameters_2d(mix, dx, dx, approximation=approximation)
-    eq = HCSBox2D(bp)
+    eq = _equation(disc, bp, N, case)
     grid = compat.periodic_grid_2d((L, L), (N, N))
     mode = init.get("mode", "noise")
     rng = np.random.default_rng(int(init.get("seed", 0)))
@@ -202,14 +205,14 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
         t_end = float(case["scene"].get("efolds", 12.0)) * 2.0 / zH
     n_samples = int(run.get("n_samples", 200))
     interval = t_end / n_samples
-    solver = str(run.get("solver", "granhydro-imex"))
+    solver = str(run.get("solver", "granhydro-spectral" if disc == "spectral" else "granhydro-imex"))
     cfl = float(run.get("cfl", 0.5))
     dt = float(run.get("dt", 0.0))
     solver_kwargs: dict = {}
     with np.errstate(invalid="ignore", divide="ignore"):  # an unphysical y0 is reported at tau = 0
         speed = eq.max_signal_speed(y0)
     speed = speed if np.isfinite(speed) and speed > 0 else 1.0
-    if solver == "granhydro-imex":
+    if solver in ("granhydro-imex", "granhydro-spectral"):
         if dt <= 0.0:
             dt = min(cfl * dx / speed, 0.2 / zH)
             solver_kwargs = dict(cfl=cfl, dt_max=0.2 / zH)
@@ -278,9 +281,12 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
         trackers.append(compat.progress_tracker(interval))
 
     t0 = time.perf_counter()  # compile (or load from the disk cache) outside the timed stepping
-    eq.explicit_rate(y0)
+    if disc == "spectral":
+        eq.core.warm_up()  # every compiled entry point, on a tiny grid
+    else:
+        eq.explicit_rate(y0)
     if solver == "granhydro-rk4":
-        eq.rk4_steps(y0.copy(), eq.params, eq.coefs, 0.0, 1)
+        eq.rk4_steps(state.copy().data, eq.params, eq.coefs, 0.0, 1)  # the stepper's array type ('A' layout)
     elif solver == "scipy":
         eq.rhs_dispatcher(y0, 0.0)  # the dispatcher py-pde's scipy solver will call
     compile_s = time.perf_counter() - t0
@@ -321,6 +327,18 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     return Box2DResult(summary=summary, history=hist, final_state=final)
 
 
+def _equation(disc: str, bp, N: int, case: dict):
+    """The PDE object of the chosen discretization (finite volume: HCSBox2D; spectral: SpectralBox)."""
+    if disc != "spectral":
+        return HCSBox2D(bp)
+    from ..spectral import SpectralBox
+
+    eq = SpectralBox(bp, (N, N), scheme=str(case.get("run", {}).get("scheme", "sbdf2")),
+                     dealias=str(case["scene"].get("dealias", "2/3")))
+    eq.hou_li = bool(case["scene"].get("hou_li", False))
+    return eq
+
+
 def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compile_s, stepping_s, hist, zH,
              k_perp, k_par, kin_warnings, status, message) -> dict:
     n1, n2 = np.array(hist["n1"]), np.array(hist["n2"])
@@ -343,7 +361,9 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
         "grid": {"length": L, "n_cells": [N, N], "dx": dx, "k_perp_c_L_over_2pi": k_perp * L / (2 * math.pi),
                  "k_par_c_L_over_2pi": k_par * L / (2 * math.pi)},
         "run": {"solver": solver, "dt": sinfo.get("dt", dt), "t_end": t_end, "steps": steps,
-                "dt_adaptive": bool(sinfo.get("dt_adaptive", False)), "kappa": sinfo.get("kappa")},
+                "dt_adaptive": bool(sinfo.get("dt_adaptive", False)), "kappa": sinfo.get("kappa"),
+                "discretization": discretization_of(case),
+                **({k: sinfo[k] for k in ("scheme", "dealias", "sigma") if k in sinfo} if "dealias" in sinfo else {})},
         "compile_time_s": compile_s, "stepping_time_s": stepping_s,
         "stepping_time_per_cell_step_s": stepping_s / max(steps * N * N, 1),
         "conservation": cons,

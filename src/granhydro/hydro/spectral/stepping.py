@@ -50,6 +50,7 @@ __all__ = ["SCHEMES", "SpectralCore", "SpectralBox", "SpectralSolver", "phi_func
 log = logging.getLogger(__name__)
 
 SCHEMES = ("etdrk4", "sbdf2")
+SIGMA_MARGIN = float(__import__("os").environ.get("GRANHYDRO_SIGMA_MARGIN", "1.25"))  # stabilising diffusion: margin over the measured excess
 
 
 def phi_functions(A: np.ndarray, p: int = 3) -> list[np.ndarray]:
@@ -83,6 +84,10 @@ class SpectralCore:
         Lx, Ly = self.Nx * dx, self.Ny * dy
         self.kxf, self.kyf = wavenumbers(self.Mx, Lx / self.Mx), wavenumbers(self.My, Ly / self.My, real=True)
         self.mask = np.ascontiguousarray(dealias_mask((self.Nx, self.Ny), dealias))
+        # Hou & Li (2007) exponential filter exp(-36 (|m_a|/m_max,a)^36) per axis, m_max = N_a/2
+        fx = np.exp(-36.0 * (np.abs(np.fft.fftfreq(self.Nx)) * 2.0) ** 36)
+        fy = np.exp(-36.0 * (np.abs(np.fft.rfftfreq(self.Ny)) * 2.0) ** 36) if self.Ny > 1 else np.ones(1)
+        self.filter = np.ascontiguousarray(np.outer(fx, fy))
         self.coeffs = hcs_linear_coefficients(bp)
         LH = linear_operator(self.coeffs, self.kx, self.ky) if linear else np.zeros((self.Nx, self.ky.size, 5, 5), complex)
         self.LH = np.ascontiguousarray(LH)
@@ -165,6 +170,14 @@ class SpectralCore:
             self.n_rate += 4 * steps
             return K.etdrk4_steps(U, self._etd_ops(dt), self.Lop, self.kx, self.ky, self.kxf, self.kyf, self.mask,
                                   self.params, self.coefs, self.Nx, self.Ny, self.Mx, self.My, int(steps))
+        # the k = 0 modes of g obey d G/d tau = (zeta*_H/2) G exactly (Eq. 2.10; no flux): propagate
+        # them exactly, so that int g e^{-zeta_H tau/2} is conserved to round-off (BDF2 would be O(dt^2))
+        G_exact = U[2:4, 0, 0] * math.exp(0.5 * float(self.params[1]) * dt * steps)
+        U = self._sbdf2(U, dt, steps)
+        U[2:4, 0, 0] = G_exact
+        return U
+
+    def _sbdf2(self, U: np.ndarray, dt: float, steps: int) -> np.ndarray:
         if self._ops_key != ("bdf-L",):  # L changed: history of N = rate - L U is stale
             self._hist, self._inv_cache, self._ops_key = None, {}, ("bdf-L",)
         self.n_rate += steps
@@ -192,6 +205,31 @@ class SpectralCore:
                                       self.Ny, self.Mx, self.My, int(steps))
         self._hist = (Up, Np, dt)
         return U
+
+
+def positivity_limit(y5: np.ndarray, floor: float) -> int:
+    """Lift n_1, n_2 and T~ to ``floor`` times their box means where they fell below, in place;
+    the species rows conservatively (the added amount is taken from the cells above the floor in
+    proportion to their excess, so int n_i is unchanged to round-off).  Returns the cells touched."""
+    touched = 0
+    for r in (0, 1, 4):
+        a = y5[r]
+        mean = float(a.mean())
+        if mean <= 0.0:  # an absent species (pure gas): nothing to keep positive
+            continue
+        lo = floor * mean
+        low = a < lo
+        if not low.any():
+            continue
+        touched += int(low.sum())
+        if r == 4:
+            a[low] = lo
+            continue
+        deficit = float(np.sum(lo - a[low]))
+        excess = np.where(low, 0.0, a - lo)
+        a[low] = lo
+        a -= deficit * excess / float(excess.sum())
+    return touched
 
 
 class SpectralBox(compat.KernelPDE):
@@ -249,9 +287,12 @@ class SpectralSolver(compat.SolverBase):
 
     name = "granhydro-spectral"
 
-    def __init__(self, pde, *, backend="auto", cfl: float = 0.0, dt_max: float = math.inf, stabilise: bool = True):
+    def __init__(self, pde, *, backend="auto", cfl: float = 0.0, dt_max: float = math.inf, stabilise: bool = True,
+                 positivity_floor: float = 1e-3):
         super().__init__(pde, backend=backend)
         self.cfl, self.dt_max, self.stabilise = float(cfl), float(dt_max), bool(stabilise)
+        self.floor = float(positivity_floor)
+        self.hou_li = bool(getattr(pde, "hou_li", False))
 
     def make_stepper(self, state, dt=None):
         if dt is None:
@@ -284,11 +325,19 @@ class SpectralSolver(compat.SolverBase):
             if hcs_bound is not None:
                 sig = bounds(y5) - hcs_bound
                 if np.any(sig > core.sigma) or np.any(sig < 0.5 * core.sigma):
-                    core.set_sigma(np.where(sig > 0, 1.25 * sig, 0.0))
+                    core.set_sigma(np.where(sig > 0, SIGMA_MARGIN * sig, 0.0))
             if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
                 core.reset()
             U = core.advance(core.hat(y5), dt_now, steps)
-            st.data[...] = eq.from5(core.phys(U))
+            if self.hou_li:
+                U = U * core.filter[None]
+            y_new = core.phys(U)
+            if self.floor > 0 and np.all(np.isfinite(y_new)):
+                touched = positivity_limit(y_new, self.floor)
+                if touched:
+                    self.info["limited_cells"] = self.info.get("limited_cells", 0) + touched
+                    self.info.setdefault("limiter_first_tau", t_end)
+            st.data[...] = eq.from5(y_new)
             current["dt"] = dt_now
             self.info["steps"] += steps
             self.info["dt"] = dt_now
