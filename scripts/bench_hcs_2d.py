@@ -12,6 +12,13 @@ resolved box: the explicit diffusive limit dt ~ dx^2/(8 kappa) is ~30x below the
 seeded noise (amplitude 0.02), run to tau = --t-end.  Reference: RK4 at half its stability-limited
 step.  Error = max |state - reference| over all fields and cells.  Rows: RK4 at its limit, SBDF2 at a
 ladder of dt, scipy RK45 at a few rtol (its adaptive steps are stability limited as well).
+Part 3 (discretizations, ``--parts discretizations``): finite volume (granhydro-imex) against
+Fourier pseudo-spectral (granhydro-spectral, SBDF2 with the HCS linear operator implicit, 2/3
+dealiasing) through run_box_2d, Fig. 7 mixture (d = 3, m1/m2 = 4, alpha = 0.9, x1 = 0.2), L = 40:
+(a) a shear mode w_y = 1e-4 cos(2 pi s_x/L): growth of E_perp^(1/2) against Eq. 8.20 per N;
+(b) the box's band-limited noise (rms 2 %, seed 3) to tau = --noise-t-end: cost per step and the
+trajectory error max_tau |E(tau)/E_ref(tau) - 1| (kinetic energy) and of the rms vorticity against
+the finest spectral run (N = max of --disc-sizes).
 Wall times exclude compilation (reported separately).  Serial, single thread, shared machine: the
 numbers carry ~20% noise.
 """
@@ -136,6 +143,59 @@ def equal_accuracy(N, t_end, imex_dts, rtols):
             "reference": {"solver": "granhydro-rk4", "dt": t_end / steps_ref, "wall_time_s": wall_ref}, "rows": rows}
 
 
+FIG7 = {"dim": 3, "mass_ratio": 4.0, "size_ratio": 1.0, "alpha": 0.9, "x1": 0.2}
+
+
+def _disc_case(disc, N, mode, t_end, n_samples):
+    init = {"mode": "transverse", "amplitude": 1e-4} if mode == "shear" else {"mode": "noise", "amplitude": 0.02, "seed": 3}
+    return {"mixture": dict(FIG7), "scene": {"kind": "hcs_2d", "n_cells": N, "length": 40.0, "discretization": disc,
+                                             "max_mach": 1e9},
+            "initial": init, "run": {"t_end": t_end, "n_samples": n_samples}, "output": {"figures": False}}
+
+
+def discretizations(sizes, noise_t_end):
+    """Part 3 (module docstring)."""
+    from granhydro.hydro.scenes.box2d import run_box_2d
+    from granhydro.kinetic import transport_coefficients
+    from granhydro.linear import transverse_mode
+
+    mix = Mixture.create(dim=3, mass_ratio=4.0, size_ratio=1.0, alpha=0.9, x_1=0.2)
+    exact = float(transverse_mode(transport_coefficients(mix, "free", "maxwellian"), 2 * math.pi / 40.0))
+    shear, noise = [], []
+    for disc in ("finite_volume", "spectral"):
+        run_box_2d(_disc_case(disc, 32, "shear", 1.0, 10))  # warm-up (cache load)
+        for N in sizes:
+            t0 = time.perf_counter()
+            res = run_box_2d(_disc_case(disc, N, "shear", 20.0, 40))
+            wall = time.perf_counter() - t0
+            h = res.summary["history"]
+            tau, e = np.array(h["tau"]), np.array(h["kinetic_energy_transverse"])
+            sel = tau >= 5.0
+            sim = 0.5 * float(np.polyfit(tau[sel], np.log(e[sel]), 1)[0])
+            shear.append({"discretization": disc, "n_cells": N, "wall_time_s": wall,
+                          "stepping_time_s": res.summary["stepping_time_s"], "steps": res.summary["run"]["steps"],
+                          "relative_error": abs(sim - exact) / abs(exact)})
+            print(f"shear {disc:13s} N = {N:4d}: error {shear[-1]['relative_error']:.2e}, wall {wall:.2f} s", flush=True)
+            t0 = time.perf_counter()
+            res = run_box_2d(_disc_case(disc, N, "noise", noise_t_end, 40))
+            wall = time.perf_counter() - t0
+            s = res.summary
+            noise.append({"discretization": disc, "n_cells": N, "wall_time_s": wall, "stepping_time_s": s["stepping_time_s"],
+                          "compile_time_s": s["compile_time_s"], "steps": s["run"]["steps"],
+                          "time_per_step_s": s["stepping_time_s"] / max(s["run"]["steps"], 1),
+                          "energy": s["history"]["kinetic_energy"], "vorticity": s["history"]["vorticity_rms"],
+                          "tau": s["history"]["tau"]})
+            print(f"noise {disc:13s} N = {N:4d}: {s['run']['steps']} steps, {noise[-1]['time_per_step_s'] * 1e3:.1f} ms/step, "
+                  f"wall {wall:.2f} s", flush=True)
+    ref = [r for r in noise if r["discretization"] == "spectral"][-1]
+    for r in noise:
+        r["energy_error"] = float(np.max(np.abs(np.array(r["energy"]) / np.array(ref["energy"]) - 1.0)))
+        r["vorticity_error"] = float(np.max(np.abs(np.array(r["vorticity"]) / np.array(ref["vorticity"]) - 1.0)))
+        r["relative_error"] = max(r["energy_error"], r["vorticity_error"])
+    return {"shear": shear, "noise": noise, "reference": f"spectral N = {ref['n_cells']}", "noise_t_end": noise_t_end,
+            "shear_theory": exact}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="64,128,256,512")
@@ -144,7 +204,19 @@ def main(argv=None):
     ap.add_argument("--imex-dt", default="0.1,0.05,0.025,0.0125")
     ap.add_argument("--rtol", default="1e-5")
     ap.add_argument("--out", default="benchmarks/hcs_2d.json")
+    ap.add_argument("--parts", default="scaling,accuracy,discretizations")
+    ap.add_argument("--disc-sizes", default="32,64,128")
+    ap.add_argument("--noise-t-end", type=float, default=30.0)
     a = ap.parse_args(argv)
+    parts = set(a.parts.split(","))
+    old = json.loads(pathlib.Path(a.out).read_text()) if pathlib.Path(a.out).is_file() else {}
+    if parts == {"discretizations"}:  # only part 3: keep the committed parts 1-2
+        old["discretizations"] = discretizations([int(s) for s in a.disc_sizes.split(",")], a.noise_t_end)
+        pathlib.Path(a.out).write_text(json.dumps(old, indent=2))
+        from plot_benchmarks import plot_hcs_2d  # scripts/ is on sys.path when the script runs
+        plot_hcs_2d(old, pathlib.Path(a.out).with_suffix(".png"))
+        print(f"wrote {a.out}")
+        return
     t0 = time.perf_counter()
     _setup(16, 1.0)[0].explicit_rate(_setup(16, 1.0)[1])
     warm = time.perf_counter() - t0
@@ -155,6 +227,8 @@ def main(argv=None):
     rec = {"mixture": MIX, "warmup_compile_or_cache_s": warm, "scaling": rows, "scaling_exponent": fit,
            "equal_accuracy": acc, "machine": platform.platform(), "python": platform.python_version(),
            "note": "serial numba kernels and scipy.fft(workers=1); wall times exclude compilation"}
+    if "discretizations" in parts:
+        rec["discretizations"] = discretizations([int(s) for s in a.disc_sizes.split(",")], a.noise_t_end)
     pathlib.Path(a.out).write_text(json.dumps(rec, indent=2))
     from plot_benchmarks import plot_hcs_2d  # scripts/ is on sys.path when the script runs
     plot_hcs_2d(rec, pathlib.Path(a.out).with_suffix(".png"))

@@ -49,9 +49,10 @@ def _load(path: pathlib.Path):
 def plot_growth_1d(d: dict, path: pathlib.Path) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    for (name, rows), mk in zip(d["cases"].items(), "os^"):
-        _error_vs_time(ax, [r for r in rows if r.get("reached")], "relative_error", mk + "-",
-                       name.replace("hcs_1d_", ""), note=lambda r: f"N={r['n_cells']}")
+    for (name, rows), mk in zip(d["cases"].items(), ("o-", "s-", "o--", "s--")):
+        label = name.replace("hcs_1d_", "").replace("_spectral", " (spectral)")
+        _error_vs_time(ax, [r for r in rows if r.get("reached")], "relative_error", mk,
+                       label if "spectral" in name else label + " (finite volume)", note=lambda r: f"N={r['n_cells']}")
     for t in d["targets"]:
         ax.axhline(t, color="0.8", lw=0.8, zorder=0)
     ax.set(xlabel="wall time of the whole run [s]", ylabel="relative error of Re s",
@@ -62,7 +63,19 @@ def plot_growth_1d(d: dict, path: pathlib.Path) -> None:
 
 def plot_hcs_2d(d: dict, path: pathlib.Path) -> None:
     plt = _plt()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    disc = d.get("discretizations")
+    fig, axes = plt.subplots(1, 3 if disc else 2, figsize=(15 if disc else 10, 4.2))
+    a1, a2 = axes[0], axes[1]
+    if disc:  # finite volume vs spectral: error against wall time, shear mode and noise trajectory
+        a3 = axes[2]
+        for kind, mk in (("shear", "o"), ("noise", "s")):
+            for name, ls in (("finite_volume", "-"), ("spectral", "--")):
+                rows = [r for r in disc[kind] if r["discretization"] == name and r["relative_error"] > 0]
+                _error_vs_time(a3, rows, "relative_error", mk + ls, f"{kind}, {name.replace('_', ' ')}",
+                               note=lambda r: f"N={r['n_cells']}")
+        a3.set(xlabel="wall time of the run [s]", ylabel="relative error",
+               title=f"2D box, L = 40: shear growth vs Eq. 8.20; noise vs {disc['reference']}")
+        a3.legend(fontsize=7)
     sc = d["scaling"]
     N = [r["N"] for r in sc]
     for key, expo_key, label in (("rk4_ns_per_cell_step", "rk4_step_s", "granhydro-rk4 (per step)"),

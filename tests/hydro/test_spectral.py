@@ -186,3 +186,22 @@ def test_negative_density_is_reported_as_a_blow_up():
     y0[0, 2, 2] = -1.0
     with pytest.raises(runs.BlowUp, match="n1 is negative"):
         run_box_2d(_box2d("spectral", 32, 1.0), resume=runs.ResumePoint(t=0.0, state=y0))
+
+
+def test_phi_functions_match_the_augmented_exponential():
+    """Eigendecomposition phi_j(A) (the fast path) equals the augmented-matrix exponential."""
+    import scipy.linalg
+
+    from granhydro.hydro.spectral.stepping import phi_functions
+
+    rng = np.random.default_rng(2)
+    A = rng.standard_normal((3, 5, 5)) * np.array([0.01, 1.0, 30.0])[:, None, None]
+    got = phi_functions(A)
+    W = np.zeros((3, 20, 20))
+    W[:, :5, :5] = A
+    for b in range(3):
+        W[:, 5 * b:5 * b + 5, 5 * b + 5:5 * b + 10] = np.eye(5)
+    E = scipy.linalg.expm(W)
+    for b in range(4):
+        want = E[:, :5, 5 * b:5 * b + 5]
+        assert np.max(np.abs(got[b] - want)) < 1e-9 * max(1.0, np.max(np.abs(want)))

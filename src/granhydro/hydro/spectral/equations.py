@@ -132,10 +132,11 @@ def rhs_numpy(y: np.ndarray, bp) -> np.ndarray:
     return out
 
 
-def hcs_linear_coefficients(bp, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def hcs_linear_coefficients(bp, eps: float = 1e-6, rate=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A0, A1, A2), real (5, 5): the HCS linearisation L(k) = A0 + i k A1 + k^2 A2 of the rate for a
-    wave vector k along x, rows/columns (n1, n2, gx, gy, T), by central differences of
-    :func:`rhs_numpy` on a 1D box about the HCS (module docstring)."""
+    wave vector k along x, rows/columns (n1, n2, gx, gy, T), by central differences of ``rate``
+    (default :func:`rhs_numpy`; the compiled core passes its kernel) on a 1D box about the HCS."""
+    rate = rhs_numpy if rate is None else rate
     box = bp.box if isinstance(bp, Box2DParameters) else bp
     x1H = box.x_1H
     m1, m2 = box.params[2], box.params[3]
@@ -152,7 +153,7 @@ def hcs_linear_coefficients(bp, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarr
             for sign in (1.0, -1.0):
                 y = yH.copy()
                 y[f] += sign * eps * np.real(shape)
-                resp.append(rhs_numpy(y, bp1))
+                resp.append(rate(y, bp1))
             dR = (resp[0] - resp[1]) / (2.0 * eps)
             if target == 0:
                 L0[:, f] = dR.mean(axis=1)

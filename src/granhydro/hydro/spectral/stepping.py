@@ -50,20 +50,67 @@ __all__ = ["SCHEMES", "SpectralCore", "SpectralBox", "SpectralSolver", "phi_func
 log = logging.getLogger(__name__)
 
 SCHEMES = ("etdrk4", "sbdf2")
-SIGMA_MARGIN = float(__import__("os").environ.get("GRANHYDRO_SIGMA_MARGIN", "1.25"))  # stabilising diffusion: margin over the measured excess
+SIGMA_MARGIN = float(__import__("os").environ.get("GRANHYDRO_SIGMA_MARGIN", "2.0"))  # stabilising diffusion: margin over the measured excess
+
+
+def _phi_scalar(z: np.ndarray, p: int) -> list[np.ndarray]:
+    """[e^z, phi_1(z), ..., phi_p(z)], phi_j(z) = (e^z - sum_{m<j} z^m/m!)/z^j, Taylor series for |z| < 1."""
+    z = np.asarray(z, dtype=complex)
+    out = [np.exp(z)]
+    small = np.abs(z) < 1.0
+    zs = np.where(small, z, 0.0)
+    zb = np.where(small, 1.0, z)
+    for j in range(1, p + 1):
+        series = np.zeros_like(z)
+        term = np.full_like(z, 1.0 / math.factorial(j))
+        for m in range(25):  # sum_m z^m/(m + j)!
+            series += term
+            term = term * zs / (m + j + 1)
+        direct = (np.exp(zb) - sum(zb**m / math.factorial(m) for m in range(j))) / zb**j
+        out.append(np.where(small, series, direct))
+    return out
 
 
 def phi_functions(A: np.ndarray, p: int = 3) -> list[np.ndarray]:
-    """[e^A, phi_1(A), ..., phi_p(A)] for a batch of square matrices A (..., n, n), from one
-    exponential of the augmented matrix (module docstring)."""
-    n = A.shape[-1]
-    W = np.zeros(A.shape[:-2] + ((p + 1) * n, (p + 1) * n), dtype=complex)
-    W[..., :n, :n] = A
-    eye = np.eye(n)
-    for b in range(p):
-        W[..., b * n:(b + 1) * n, (b + 1) * n:(b + 2) * n] = eye
-    E = scipy.linalg.expm(W)
-    return [np.ascontiguousarray(E[..., :n, b * n:(b + 1) * n]) for b in range(p + 1)]
+    """[e^A, phi_1(A), ..., phi_p(A)] for a batch of square matrices A (..., n, n).
+
+    By eigendecomposition A = V diag(lambda) V^-1 where V is well conditioned (cond < 1e6); else
+    (near an exceptional point, where two branches merge) from one exponential of the augmented
+    matrix [[A, I, 0, 0], [0, 0, I, 0], [0, 0, 0, I], 0] (Sidje 1998; Al-Mohy & Higham 2011)."""
+    shape = A.shape
+    n = shape[-1]
+    A2 = A.reshape(-1, n, n)
+    lam, V = np.linalg.eig(A2)
+    cond = np.linalg.cond(V)
+    good = np.isfinite(cond) & (cond < 1e6)
+    out = [np.empty(A2.shape, dtype=complex) for _ in range(p + 1)]
+    if good.any():
+        Vg, Vi = V[good], np.linalg.inv(V[good])
+        for b, ph in enumerate(_phi_scalar(lam[good], p)):
+            out[b][good] = (Vg * ph[:, None, :]) @ Vi
+    if (~good).any():
+        bad = A2[~good]
+        W = np.zeros((bad.shape[0], (p + 1) * n, (p + 1) * n), dtype=complex)
+        W[:, :n, :n] = bad
+        eye = np.eye(n)
+        for b in range(p):
+            W[:, b * n:(b + 1) * n, (b + 1) * n:(b + 2) * n] = eye
+        E = scipy.linalg.expm(W)
+        for b in range(p + 1):
+            out[b][~good] = E[:, :n, b * n:(b + 1) * n]
+    return [np.ascontiguousarray(o.reshape(shape)) for o in out]
+
+
+def _compiled_rate_1d(y: np.ndarray, bp1) -> np.ndarray:
+    """The compiled rate (no dealiasing) of a 1D state (5, N) in physical space (for the linearisation)."""
+    N = y.shape[1]
+    dx = float(bp1.params[0])
+    kx, ky = wavenumbers(N, dx), wavenumbers(1, dx, real=True)
+    params = np.ascontiguousarray(np.append(bp1.params[:6], dx))
+    coefs = np.ascontiguousarray(bp1.table.coefficients)
+    U = K.to_hat(np.ascontiguousarray(y[:, :, None]))
+    R = K.rhs_hat(U, kx, ky, params, coefs, N, 1)
+    return K.to_phys(R, N, 1)[:, :, 0]
 
 
 class SpectralCore:
@@ -88,8 +135,11 @@ class SpectralCore:
         fx = np.exp(-36.0 * (np.abs(np.fft.fftfreq(self.Nx)) * 2.0) ** 36)
         fy = np.exp(-36.0 * (np.abs(np.fft.rfftfreq(self.Ny)) * 2.0) ** 36) if self.Ny > 1 else np.ones(1)
         self.filter = np.ascontiguousarray(np.outer(fx, fy))
-        self.coeffs = hcs_linear_coefficients(bp)
-        LH = linear_operator(self.coeffs, self.kx, self.ky) if linear else np.zeros((self.Nx, self.ky.size, 5, 5), complex)
+        if linear:
+            self.coeffs = hcs_linear_coefficients(bp, rate=_compiled_rate_1d)
+            LH = linear_operator(self.coeffs, self.kx, self.ky)
+        else:
+            self.coeffs, LH = None, np.zeros((self.Nx, self.ky.size, 5, 5), complex)
         self.LH = np.ascontiguousarray(LH)
         self.k2 = np.add.outer(self.kx**2, self.ky**2)
         self.sigma = np.zeros(5)
@@ -322,10 +372,11 @@ class SpectralSolver(compat.SolverBase):
                 dt_want = min(self.dt_max, self.cfl * h / max(eq.max_signal_speed(y5), 1e-300))
             steps = max(1, math.ceil(span / dt_want - 1e-9))
             dt_now = span / steps
-            if hcs_bound is not None:
-                sig = bounds(y5) - hcs_bound
-                if np.any(sig > core.sigma) or np.any(sig < 0.5 * core.sigma):
-                    core.set_sigma(np.where(sig > 0, SIGMA_MARGIN * sig, 0.0))
+            if hcs_bound is not None:  # raise sigma when the state needs more, lower it when far too much
+                sig = np.maximum(bounds(y5) - hcs_bound, 0.0)
+                sig[sig < 0.05 * hcs_bound] = 0.0
+                if np.any(sig > core.sigma) or (core.sigma.any() and np.all(SIGMA_MARGIN * sig <= 0.25 * core.sigma)):
+                    core.set_sigma(SIGMA_MARGIN * sig)
             if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
                 core.reset()
             U = core.advance(core.hat(y5), dt_now, steps)
