@@ -203,7 +203,7 @@ def main(argv=None):
     ap.add_argument("--t-end", type=float, default=0.5)
     ap.add_argument("--imex-dt", default="0.1,0.05,0.025,0.0125")
     ap.add_argument("--rtol", default="1e-5")
-    ap.add_argument("--out", default="benchmarks/hcs_2d.json")
+    ap.add_argument("--out", default=str(pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "hcs_2d.json"))
     ap.add_argument("--parts", default="scaling,accuracy,discretizations")
     ap.add_argument("--disc-sizes", default="32,64,128")
     ap.add_argument("--noise-t-end", type=float, default=30.0)

@@ -20,7 +20,8 @@ FIG7 = {"dim": 3, "mass_ratio": 4.0, "size_ratio": 1.0, "alpha": 0.9, "x1": 0.2}
 
 
 def _case(mode, N=64, t_end=10.0, mixture=FIG7, **initial):
-    return {"mixture": dict(mixture), "scene": {"kind": "hcs_1d", "n_cells": N, "transverse": mode != "longitudinal"},
+    return {"mixture": dict(mixture), "scene": {"kind": "hcs_1d", "n_cells": N, "transverse": mode != "longitudinal",
+                                                "discretization": "finite_volume"},
             "initial": {"mode": mode, **initial}, "run": {"t_end": t_end, "n_samples": 50}}
 
 

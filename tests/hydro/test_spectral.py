@@ -164,7 +164,7 @@ def test_spectral_and_finite_volume_2d_follow_the_same_trajectory():
 def _signatures() -> int:
     from numba.core.registry import CPUDispatcher
 
-    return sum(len(o.signatures) for o in gc.get_objects() if isinstance(o, CPUDispatcher))
+    return sum(len(o.signatures) for o in gc.get_objects() if issubclass(type(o), CPUDispatcher))  # no weakproxy access
 
 
 @pytest.mark.parametrize("disc", ["spectral", "finite_volume"])
@@ -205,3 +205,27 @@ def test_phi_functions_match_the_augmented_exponential():
     for b in range(4):
         want = E[:, :5, 5 * b:5 * b + 5]
         assert np.max(np.abs(got[b] - want)) < 1e-9 * max(1.0, np.max(np.abs(want)))
+
+
+@pytest.mark.parametrize("scene, run, word", [
+    ({"discretization": "chebyshev"}, {}, "scene.discretization"),
+    ({"discretization": "spectral", "dealias": "1/2"}, {}, "scene.dealias"),
+    ({"discretization": "spectral"}, {"scheme": "rk4"}, "run.scheme"),
+    ({"discretization": "spectral"}, {"solver": "granhydro-rk4"}, "run.solver"),
+    ({"discretization": "finite_volume", "dealias": "2/3"}, {}, "scene.dealias"),
+])
+def test_case_validation_names_the_key(scene, run, word):
+    from granhydro.cases import CaseError, validate
+
+    data = {"mixture": dict(FIG7), "scene": {"kind": "hcs_1d", "driving": "free", **scene},
+            "initial": {"mode": "transverse"}, "run": dict(run)}
+    with pytest.raises(CaseError, match=word):
+        validate(data)
+
+
+def test_default_discretization_per_scene():
+    from granhydro.cases import discretization_of
+
+    assert discretization_of({"scene": {"kind": "hcs_1d"}}) == "spectral"
+    assert discretization_of({"scene": {"kind": "hcs_2d"}}) == "finite_volume"
+    assert discretization_of({"scene": {"kind": "hcs_1d"}, "run": {"solver": "granhydro-rk4"}}) == "finite_volume"

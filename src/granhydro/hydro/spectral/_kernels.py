@@ -77,9 +77,12 @@ def rhs_hat(U, kx, ky, params, coefs, Nx, Ny):  # pragma: no cover - compiled
     cQ = np.empty((Nx, Ny))
     for i in range(Nx):
         for j in range(Ny):
-            n1, n2, gx, gy, T = y[0, i, j], y[1, i, j], y[2, i, j], y[3, i, j], y[4, i, j]
-            n = n1 + n2
-            rho = m1 * n1 + m2 * n2
+            # physical states pass unchanged; outside the domain (a Gibbs undershoot within a step) the
+            # fields are clipped so that the rate stays finite and the limiter can repair the state
+            n1, n2 = max(y[0, i, j], 0.0), max(y[1, i, j], 0.0)
+            gx, gy, T = y[2, i, j], y[3, i, j], max(y[4, i, j], 1e-12)
+            n = max(n1 + n2, 1e-12)
+            rho = max(m1 * n1 + m2 * n2, 1e-12)
             x1 = n1 / n
             X = rho / n
             wx, wy = gx / rho, gy / rho
