@@ -209,7 +209,7 @@ def _validate_hydro(data: dict) -> None:
     if disc == "spectral":
         _require(run.get("solver", "granhydro-spectral") == "granhydro-spectral",
                  f"run.solver must be granhydro-spectral (or absent) for scene.discretization = 'spectral', "
-                 f"got {run.get('solver')!r}")
+                 f"got {run.get('solver')!r} (a finite-volume solver: add --set run.solver=granhydro-spectral)")
         _require(run.get("scheme", "etdrk4") in SPECTRAL_SCHEMES,
                  f"run.scheme must be one of {', '.join(SPECTRAL_SCHEMES)}, got {run.get('scheme')!r}")
         _require(sc.get("dealias", "2/3") in SPECTRAL_DEALIAS,
