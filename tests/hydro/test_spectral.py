@@ -229,3 +229,16 @@ def test_default_discretization_per_scene():
     assert discretization_of({"scene": {"kind": "hcs_1d"}}) == "spectral"
     assert discretization_of({"scene": {"kind": "hcs_2d"}}) == "finite_volume"
     assert discretization_of({"scene": {"kind": "hcs_1d"}, "run": {"solver": "granhydro-rk4"}}) == "finite_volume"
+
+
+def test_relabelled_run_is_the_same_run():
+    """A 1D noise run of (x1 = 0.2, m1/m2 = 4) and of the relabelled mixture (x1 = 0.8, m1/m2 = 1/4) from
+    the relabelled initial state end in relabelled states (to round-off of the stepping)."""
+    a = _case1d("noise", N=16, t_end=2.0, amplitude=1e-2, seed=4)
+    b = _case1d("noise", N=16, t_end=2.0, mixture={**FIG7, "x1": 0.8, "mass_ratio": 0.25}, amplitude=1e-2, seed=4)
+    ra = run_box_1d(a)
+    y0 = ra.final_state  # start b from a's state relabelled, run both on for the same time
+    yb = y0[[1, 0, 2, 3, 4]]
+    a2 = run_box_1d(a, resume=runs.ResumePoint(t=0.0, state=y0)).final_state
+    b2 = run_box_1d(b, resume=runs.ResumePoint(t=0.0, state=yb)).final_state
+    assert np.max(np.abs(a2[[1, 0, 2, 3, 4]] - b2)) < 1e-11 * np.max(np.abs(a2))

@@ -333,10 +333,8 @@ def _equation(disc: str, bp, N: int, case: dict):
         return HCSBox2D(bp)
     from ..spectral import SpectralBox
 
-    eq = SpectralBox(bp, (N, N), scheme=str(case.get("run", {}).get("scheme", "sbdf2")),
-                     dealias=str(case["scene"].get("dealias", "2/3")))
-    eq.hou_li = bool(case["scene"].get("hou_li", False))
-    return eq
+    return SpectralBox(bp, (N, N), scheme=str(case.get("run", {}).get("scheme", "sbdf2")),
+                       dealias=str(case["scene"].get("dealias", "2/3")))
 
 
 def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compile_s, stepping_s, hist, zH,

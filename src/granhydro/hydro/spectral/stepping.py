@@ -24,12 +24,13 @@ Schemes (``scheme``):
 Adaptive dt (``cfl`` > 0): at every output interval dt = min(dt_max, cfl min(dx, dy)/max(|w| + c_s))
 (c_s the adiabatic sound speed), rounded so that a whole number of steps fills the interval.
 
-Positivity (``positivity``, default on): after each output interval the state is checked; where
-n_i or T~ fell below ``floor`` times its mean the rows are filtered by the exponential filter
-exp(-36 (|m|/m_max)^36) (Hou & Li 2007) and, if still needed, the offending cells are lifted to
-the floor conservatively (the lifted amount taken from the other cells in proportion to their
-excess), so species numbers stay conserved to round-off.  ``diagnostics["limited_cells"]``
-counts the cells touched.
+Positivity (``positivity_floor``, default 1e-3): after each output interval, cells where n_i or
+T~ fell below the floor times the row's mean are lifted to it, the species rows conservatively
+(the lifted amount taken from the other cells in proportion to their excess), so species numbers
+stay conserved to round-off; the solver info counts the cells touched (``limited_cells``).
+Measured: this does not carry the 2D cluster run past tau ~ 52.5 (256^2, Fig. 7 mixture); neither
+did 3/2 padding, no dealiasing, a Hou-Li filter, spectral vanishing viscosity or a smaller CFL
+(README fragment of issue 11).
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ __all__ = ["SCHEMES", "SpectralCore", "SpectralBox", "SpectralSolver", "phi_func
 log = logging.getLogger(__name__)
 
 SCHEMES = ("etdrk4", "sbdf2")
-SIGMA_MARGIN = float(__import__("os").environ.get("GRANHYDRO_SIGMA_MARGIN", "2.0"))  # stabilising diffusion: margin over the measured excess
+SIGMA_MARGIN = 2.0  # stabilising diffusion: margin over the measured excess diffusivity (SBDF2)
 
 
 def _phi_scalar(z: np.ndarray, p: int) -> list[np.ndarray]:
@@ -131,10 +132,6 @@ class SpectralCore:
         Lx, Ly = self.Nx * dx, self.Ny * dy
         self.kxf, self.kyf = wavenumbers(self.Mx, Lx / self.Mx), wavenumbers(self.My, Ly / self.My, real=True)
         self.mask = np.ascontiguousarray(dealias_mask((self.Nx, self.Ny), dealias))
-        # Hou & Li (2007) exponential filter exp(-36 (|m_a|/m_max,a)^36) per axis, m_max = N_a/2
-        fx = np.exp(-36.0 * (np.abs(np.fft.fftfreq(self.Nx)) * 2.0) ** 36)
-        fy = np.exp(-36.0 * (np.abs(np.fft.rfftfreq(self.Ny)) * 2.0) ** 36) if self.Ny > 1 else np.ones(1)
-        self.filter = np.ascontiguousarray(np.outer(fx, fy))
         if linear:
             self.coeffs = hcs_linear_coefficients(bp, rate=_compiled_rate_1d)
             LH = linear_operator(self.coeffs, self.kx, self.ky)
@@ -342,7 +339,6 @@ class SpectralSolver(compat.SolverBase):
         super().__init__(pde, backend=backend)
         self.cfl, self.dt_max, self.stabilise = float(cfl), float(dt_max), bool(stabilise)
         self.floor = float(positivity_floor)
-        self.hou_li = bool(getattr(pde, "hou_li", False))
 
     def make_stepper(self, state, dt=None):
         if dt is None:
@@ -380,8 +376,6 @@ class SpectralSolver(compat.SolverBase):
             if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
                 core.reset()
             U = core.advance(core.hat(y5), dt_now, steps)
-            if self.hou_li:
-                U = U * core.filter[None]
             y_new = core.phys(U)
             if self.floor > 0 and np.all(np.isfinite(y_new)):
                 touched = positivity_limit(y_new, self.floor)
