@@ -23,6 +23,12 @@ k_2 = 2 sin(k dx/2)/dx (fluxes); e.g. s_perp,h - s_perp = eta* (k^2 - k_2^2) ~ e
 summary.json reports both ``theory`` (Eq. 8.20 / 8.28 at k) and ``theory_grid`` (at the modified
 wavenumbers), with ``relative_error`` against the former and ``relative_error_grid`` against
 the latter (the remaining time-stepping, nonlinear and fit error).
+
+Discretization (``scene.discretization``, default "spectral"; cases naming a finite-volume solver
+keep "finite_volume"): "finite_volume" (:mod:`..finite_volume`, solver granhydro-rk4 etc.) or the
+Fourier pseudo-spectral box (:mod:`..spectral`, solver granhydro-spectral, ETDRK4 with the HCS
+linear operator).  For the spectral box there is no modified wavenumber: ``theory_grid`` is the
+continuum eigenvalue and ``relative_error`` is time-stepping, nonlinear and fit error alone.
 """
 
 from __future__ import annotations

@@ -29,6 +29,10 @@ Diagnostics (every t_end/n_samples): species numbers, momentum * exp(-zeta_H tau
 energy E = <rho w^2>/2 split into longitudinal and transverse parts by an FFT Helmholtz projection
 of sqrt(rho) w (so E_par + E_perp = E exactly), rms and max |vorticity| (d_x w_y - d_y w_x,
 central differences), density contrast max(n)/<n> and rms(n/<n> - 1), rms(x_1 - x_1H), min n, T.
+
+Discretization (``scene.discretization``): "finite_volume" (default) or "spectral"
+(:mod:`..spectral`: Fourier pseudo-spectral, SBDF2 with the HCS linear operator implicit and CFL-
+adaptive dt, 2/3 dealiasing, conservative positivity limiter; solver granhydro-spectral).
 """
 
 from __future__ import annotations
