@@ -56,6 +56,21 @@ class BoxParameters:
         return float(self.params[1])
 
 
+_TABLES: dict = {}  # (species parameters, approximation) -> CoefficientTable, a few per process
+
+
+def _box_table(mix: Mixture, approximation: str) -> CoefficientTable:
+    """The box's coefficient table (free cooling, default points and clamp), built once per process
+    for each species set (the table does not depend on x_1): repeated runs of one mixture -- growth
+    sweeps, convergence ladders, benchmarks -- skip the kinetic core's 2049-point evaluation."""
+    key = (tuple((k, str(v)) for k, v in sorted(mix.as_dict().items()) if k not in ("x_1", "x1")), approximation)
+    if key not in _TABLES:
+        if len(_TABLES) >= 8:
+            _TABLES.pop(next(iter(_TABLES)))
+        _TABLES[key] = coefficient_table(mix, approximation=approximation)
+    return _TABLES[key]
+
+
 def box_parameters(mix: Mixture, dx: float, table: CoefficientTable | None = None,
                    approximation: str = "maxwellian") -> BoxParameters:
     """Parameters of the scaled box for mixture ``mix`` (its x_1 is the HCS composition x_1H).
@@ -63,7 +78,7 @@ def box_parameters(mix: Mixture, dx: float, table: CoefficientTable | None = Non
     zeta*_H is the table's spline at x_1H (equal to the kinetic core's zeta*(x_1H) to ~1e-13), so
     that the discrete HCS is an exact fixed point.
     """
-    table = coefficient_table(mix, approximation=approximation) if table is None else table
+    table = _box_table(mix, approximation) if table is None else table
     x1H = float(mix.x_1)
     zH = float(evaluate_table(table, x1H)[0])
     params = np.array([dx, zH, float(mix.mu_12), float(mix.mu_21), float(mix.dim), table.h], dtype=float)
