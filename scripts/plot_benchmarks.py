@@ -74,7 +74,7 @@ def plot_hcs_2d(d: dict, path: pathlib.Path) -> None:
                 _error_vs_time(a3, rows, "relative_error", mk + ls, f"{kind}, {name.replace('_', ' ')}",
                                note=lambda r: f"N={r['n_cells']}")
         a3.set(xlabel="wall time of the run [s]", ylabel="relative error",
-               title=f"2D box, L = 40: shear growth vs Eq. 8.20; noise vs {disc['reference']}")
+               title=f"FV vs spectral (L = 40); noise vs {disc['reference']}")
         a3.legend(fontsize=7)
     sc = d["scaling"]
     N = [r["N"] for r in sc]
