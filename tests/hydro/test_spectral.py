@@ -168,16 +168,24 @@ def _signatures() -> int:
 
 
 @pytest.mark.parametrize("disc", ["spectral", "finite_volume"])
-def test_no_compilation_inside_the_timed_stepping(disc):
-    """compile_time_s is the whole compile: no numba signature is added between the first tracker
-    call (the start of the timed stepping) and the end of the run."""
+def test_no_compilation_inside_the_timed_stepping(disc, monkeypatch):
+    """compile_time_s is the whole compile: no numba signature is added inside the timed stepping
+    (the solve call, py-pde's controller included) -- counted before and after it."""
     case = _case1d("transverse", N=24, t_end=2.0)
     case["scene"]["discretization"] = disc
     case["scene"]["n_cells"] = 24 + (disc == "finite_volume") * 8 + 2  # a grid size not seen before
-    seen = []
-    tracker = compat.callback_tracker(lambda st, t: seen.append(_signatures()) if not seen else None, 0.1)
-    run_box_1d(case, extra_trackers=[tracker])
-    assert seen and _signatures() == seen[0]
+    counts = []
+    solve = compat.solve
+
+    def counted(*args, **kwargs):
+        counts.append(_signatures())
+        out = solve(*args, **kwargs)
+        counts.append(_signatures())
+        return out
+
+    monkeypatch.setattr(compat, "solve", counted)
+    run_box_1d(case)
+    assert len(counts) == 2 and counts[0] == counts[1]
 
 
 def test_negative_density_is_reported_as_a_blow_up():

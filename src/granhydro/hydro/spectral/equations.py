@@ -139,7 +139,6 @@ def hcs_linear_coefficients(bp, eps: float = 1e-6, rate=None) -> tuple[np.ndarra
     rate = rhs_numpy if rate is None else rate
     box = bp.box if isinstance(bp, Box2DParameters) else bp
     x1H = box.x_1H
-    m1, m2 = box.params[2], box.params[3]
     N, L = 8, 2.0 * math.pi / 0.05
     k = 2.0 * math.pi / L
     s = (np.arange(N) + 0.5) * L / N
@@ -165,7 +164,6 @@ def hcs_linear_coefficients(bp, eps: float = 1e-6, rate=None) -> tuple[np.ndarra
     A0[2, 2] = A0[3, 3] = 0.5 * box.zeta_H  # d G/d tau = (zeta*_H/2) G exactly (Eq. 2.10)
     A1 = Lk.imag / k
     A2 = (Lk.real - A0) / k**2
-    _ = (m1, m2)
     return A0, A1, A2
 
 
