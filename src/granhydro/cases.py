@@ -30,7 +30,8 @@ SCENES = {
                "k_over_kc": float, "transverse": bool},
     # fully periodic square 2D box around the HCS (granhydro.hydro.scenes.box2d); length 0 = boxes * 2 pi/min(k_c)
     "hcs_2d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
-               "boxes": float, "efolds": float, "max_mach": float},
+               "boxes": float, "efolds": float, "max_mach": float, "flux": str, "min_cluster_cells": float,
+               "max_knudsen": float},
     # vertical column under gravity (granhydro.hydro.scenes.column); inputs as in granhydro.column.steady
     "column": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "particles_per_area": float,
                "cooling_number": float, "gravity": float, "top": str, "temperature_ratio": float, "height": float},
@@ -42,10 +43,11 @@ TOP_SECTIONS = {"mixture", "scene", "output", "initial", "run", "stress"}
 STRESS_KEYS = {"solvers": list, "sweep_key": str, "sweep_values": list, "quick": list}
 OUTPUT_KEYS = {"figures": bool, "snapshots": int}
 # [initial] and [run] of the hydrodynamic scenes (hcs_1d)
-INITIAL_KEYS = {"mode": str, "branch": int, "n": int, "amplitude": float, "seed": int}
+INITIAL_KEYS = {"mode": str, "branch": int, "n": int, "amplitude": float, "seed": int,
+                "path": str}  # path: the state file of mode "file" (granhydro.hydro.states), relative to the case
 RUN_KEYS = {"t_end": float, "dt": float, "solver": str, "method": str, "rtol": float, "atol": float,
             "fit_window": list, "n_samples": int, "cfl": float}
-INITIAL_MODES = ("transverse", "longitudinal", "noise")
+INITIAL_MODES = ("transverse", "longitudinal", "noise", "file")
 RUN_SOLVERS = ("granhydro-rk4", "runge-kutta", "scipy", "granhydro-imex", "py-pde-explicit-adaptive",
                "py-pde-implicit")
 SCIPY_METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
@@ -173,7 +175,12 @@ def _validate_hydro(data: dict) -> None:
     _require(sc.get("k_over_kc", 0.5) > 0, f"scene.k_over_kc must be > 0, got {sc.get('k_over_kc')}")
     _require(sc.get("boxes", 4.0) > 0, f"scene.boxes must be > 0, got {sc.get('boxes')}")
     _require(sc.get("efolds", 12.0) > 0, f"scene.efolds must be > 0, got {sc.get('efolds')}")
-    _require(sc.get("max_mach", 2.0) > 0, f"scene.max_mach must be > 0, got {sc.get('max_mach')}")
+    _require(sc.get("max_mach", 0.0) >= 0, f"scene.max_mach must be >= 0 (0 = off), got {sc.get('max_mach')}")
+    _require(sc.get("flux", "muscl") in ("muscl", "central"), f"scene.flux must be 'muscl' or 'central', "
+             f"got {sc.get('flux')!r}")
+    _require(sc.get("min_cluster_cells", 2.0) >= 0, f"scene.min_cluster_cells must be >= 0 (0 = off), "
+             f"got {sc.get('min_cluster_cells')}")
+    _require(sc.get("max_knudsen", 0.0) >= 0, f"scene.max_knudsen must be >= 0 (0 = off), got {sc.get('max_knudsen')}")
     ini = _section(data, "initial", INITIAL_KEYS)
     mode = ini.get("mode", "transverse")
     _require(mode in INITIAL_MODES, f"initial.mode must be one of {', '.join(INITIAL_MODES)}, got {mode!r}")
@@ -186,10 +193,14 @@ def _validate_hydro(data: dict) -> None:
     n_cells = sc.get("n_cells", 128)
     _require(2 * ini.get("n", 1) < n_cells, f"initial.n = {ini.get('n')} is too large for scene.n_cells = {n_cells}: the "
              f"grid resolves k dx = 2 pi n/n_cells < pi only, so n must be < n_cells/2 = {n_cells / 2:g}")
+    _require(mode != "file" or bool(ini.get("path")), "initial.mode = 'file' needs initial.path (an HDF5 state "
+             "file, relative to the case file; layout in granhydro.hydro.states)")
+    _require(mode == "file" or "path" not in ini, f"initial.path is read only with initial.mode = 'file', "
+             f"not {mode!r}")
     run = _section(data, "run", RUN_KEYS)
     if sc["kind"] == "hcs_2d":
-        _require(mode in ("noise", "transverse"), f"initial.mode must be 'noise' or 'transverse' for scene hcs_2d, "
-                 f"got {mode!r}")
+        _require(mode in ("noise", "transverse", "file"), f"initial.mode must be 'noise', 'transverse' or 'file' "
+                 f"for scene hcs_2d, got {mode!r}")
         _require(run.get("solver", "granhydro-imex") != "runge-kutta",
                  "run.solver must be granhydro-imex, granhydro-rk4 or scipy for scene hcs_2d, got 'runge-kutta'")
         _require(run.get("t_end", 0.0) >= 0, f"run.t_end must be >= 0 (0 = scene.efolds * 2/zeta*), "
@@ -282,4 +293,12 @@ def load_case(path, overrides=()) -> Case:
     except OSError as exc:
         raise CaseError(f"cannot read case file {path}: {exc.strerror or exc}") from None
     apply_overrides(data, overrides)
-    return Case(str(p), validate(data))
+    data = validate(data)
+    ini = data.get("initial", {})
+    if ini.get("mode") == "file":  # a state file is named relative to the case file
+        state = pathlib.Path(ini["path"]).expanduser()
+        state = state if state.is_absolute() else p.parent / state
+        if not state.is_file():
+            raise CaseError(f"initial.path: state file not found: {state}")
+        ini["path"] = str(state.resolve())
+    return Case(str(p), data)

@@ -484,6 +484,26 @@ def cmd_stress(a) -> int:
     return 1 if n_crash else 0
 
 
+def cmd_export(a) -> int:
+    """granhydro export: frames of a box run's fields.h5 as a state file (granhydro.hydro.states)."""
+    if a.all and a.frame is not None:
+        _fail("--frame and --all exclude each other")
+    out = pathlib.Path(a.out)
+    if out.exists() and not a.overwrite:
+        _fail(f"--out {a.out} exists (use --overwrite)")
+    try:
+        from .hydro import states
+        info = states.export_run(a.run_dir, out, frame=a.frame, all_frames=a.all)
+    except ImportError as exc:
+        _fail(f"export needs the optional dependencies py-pde and h5py ({exc})")
+    except (ValueError, KeyError, OSError) as exc:
+        _fail(str(exc) if isinstance(exc, ValueError) else f"export: cannot read {a.run_dir}: {exc}")
+    what = (f"{info['frames']} frames, tau {info['tau'][0]:.6g}..{info['tau'][-1]:.6g}" if a.all
+            else f"frame {info['frame']} (tau = {info['tau']:.6g})")
+    print(f"wrote {out}: {what}, N = {info['n_cells']}, L = {info['length']:.6g}")
+    return 0
+
+
 def _add_case_output_flags(p: argparse.ArgumentParser) -> None:
     """--out, --set and --overwrite, shared by the subcommands that run a case file."""
     p.add_argument("--out", default="out", help="output directory")
@@ -558,6 +578,14 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="out/stress", help="output directory")
     st.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
     st.set_defaults(func=cmd_stress)
+    ex = sub.add_parser("export", help="write frames of a box run (RUN_DIR/fields.h5) as an HDF5 state file")
+    ex.add_argument("run_dir", metavar="RUN_DIR", help="output directory of an hcs_1d or hcs_2d run")
+    ex.add_argument("--out", required=True, metavar="FILE.h5", help="state file to write")
+    ex.add_argument("--frame", type=int, default=None, metavar="K", help="stored frame index (default: the last; "
+                    "negative counts from the end)")
+    ex.add_argument("--all", action="store_true", help="every frame, with a leading frame axis and a tau dataset")
+    ex.add_argument("--overwrite", action="store_true", help="replace an existing FILE.h5")
+    ex.set_defaults(func=cmd_export)
     return p
 
 

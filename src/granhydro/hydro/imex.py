@@ -153,6 +153,8 @@ class IMEXSolver(compat.SolverBase):
             dt_want = current["dt"]
             if self.cfl > 0 and hasattr(eq, "max_signal_speed"):
                 dt_want = min(self.dt_max, self.cfl * h / max(eq.max_signal_speed(y), 1e-300))
+                if hasattr(eq, "max_source_rate"):  # local relaxation (e.g. cooling of dense clusters)
+                    dt_want = min(dt_want, self.cfl / max(eq.max_source_rate(y), 1e-300))
             steps = max(1, math.ceil(span / dt_want - 1e-9))
             dt_now = span / steps
             if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):

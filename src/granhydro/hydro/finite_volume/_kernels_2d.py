@@ -3,8 +3,10 @@
 The scheme of :func:`granhydro.hydro.equations_2d.rhs_numpy_2d` (equations, stencils and the
 split of the viscous heating are documented there) as explicit loops with periodic wrap.  As in
 :mod:`._kernels`, the mixture, the grid spacings and the coefficient splines enter as DATA
-(``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy], ``coefs``), so one disk-cached compilation
-serves every mixture and every grid size.  Serial loops (the machines this runs on are shared).
+(``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy[, flux]], ``coefs``), so one disk-cached
+compilation serves every mixture, every grid size and both advective fluxes: ``flux`` = 0 (or
+absent) is the central scheme, 1 the positivity-preserving MUSCL-Rusanov flux (van Leer-limited
+primitive reconstruction; see :mod:`.equations_2d`).  Serial loops (the machines this runs on are shared).
 """
 
 from __future__ import annotations
@@ -19,6 +21,14 @@ from ._kernels_1d import _locate, _spline, face_coefficients
 __all__ = ["rhs_hcs_2d", "rk4_steps_2d"]
 
 _ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)
+
+
+@nb.njit(cache=True, inline="always")
+def _van_leer(dm, dp):  # pragma: no cover - compiled
+    """van Leer's limited slope 2 dm dp/(dm + dp) if dm dp > 0, else 0 (face values stay between the
+    neighbouring cell values; second order where the profile is monotone)."""
+    prod = dm * dp
+    return 2.0 * prod / (dm + dp) if prod > 0.0 else 0.0
 
 
 @nb.njit(cache=True)
@@ -57,9 +67,31 @@ def rhs_hcs_2d(y, params, coefs):  # pragma: no cover - compiled
             cb[i, j] = (wy[ip, j] - wy[im, j]) / (2.0 * dx)
             cc[i, j] = (wx[i, jp] - wx[i, jm]) / (2.0 * dy)
             ce[i, j] = (wy[i, jp] - wy[i, jm]) / (2.0 * dy)
-    # face fluxes: [0] x-face (i+1/2, j), [1] y-face (i, j+1/2); rows n1, n2, gx, gy, J1, Q, phi
-    fx = np.empty((7, Nx, Ny))
-    fy = np.empty((7, Nx, Ny))
+    upwind = params.shape[0] > 7 and params[7] > 0.5
+    # limited slopes of the primitive variables (n1, n2, wx, wy, T) along x [0] and y [1] (MUSCL)
+    sl = np.zeros((2, 5, Nx, Ny))
+    if upwind:
+        for i in range(Nx):
+            ip = i + 1 if i + 1 < Nx else 0
+            im = i - 1 if i > 0 else Nx - 1
+            for j in range(Ny):
+                jp = j + 1 if j + 1 < Ny else 0
+                jm = j - 1 if j > 0 else Ny - 1
+                for f in range(5):
+                    if f == 2:
+                        a0, ax_p, ax_m, ay_p, ay_m = wx[i, j], wx[ip, j], wx[im, j], wx[i, jp], wx[i, jm]
+                    elif f == 3:
+                        a0, ax_p, ax_m, ay_p, ay_m = wy[i, j], wy[ip, j], wy[im, j], wy[i, jp], wy[i, jm]
+                    else:
+                        r = f if f < 2 else 4
+                        a0, ax_p, ax_m, ay_p, ay_m = y[r, i, j], y[r, ip, j], y[r, im, j], y[r, i, jp], y[r, i, jm]
+                    sl[0, f, i, j] = _van_leer(a0 - ax_m, ax_p - a0)
+                    sl[1, f, i, j] = _van_leer(a0 - ay_m, ay_p - a0)
+    cs2 = (d + 2.0) / d * theta_H  # c_s^2 = cs2 T~/X, adiabatic sound speed (scaled)
+    # face fluxes: [0] x-face (i+1/2, j), [1] y-face (i, j+1/2); rows n1, n2, gx, gy, J1, Q, phi,
+    # T w_n (advected T~) and the face normal velocity
+    fx = np.empty((9, Nx, Ny))
+    fy = np.empty((9, Nx, Ny))
     for ax in range(2):
         hh = dx if ax == 0 else dy
         for i in range(Nx):
@@ -103,14 +135,47 @@ def rhs_hcs_2d(y, params, coefs):  # pragma: no cover - compiled
                 pnn = theta_H * pf - eta * (2.0 * dn_wn - (2.0 / d) * (dn_wn + dt_wt))  # Eq. (4.4)
                 pnt = -eta * (dn_wt + dt_wn)
                 f = fx if ax == 0 else fy
-                f[0, i, j] = n1f * wnf + j1
-                f[1, i, j] = n2f * wnf - (m1 / m2) * j1
-                if ax == 0:
-                    f[2, i, j] = gnf * wxf + pnn
-                    f[3, i, j] = gnf * wyf + pnt
+                if upwind:  # Rusanov flux of the Euler part from the limited face states
+                    n1L = y[0, i, j] + 0.5 * sl[ax, 0, i, j]
+                    n1R = y[0, i2, j2] - 0.5 * sl[ax, 0, i2, j2]
+                    n2L = y[1, i, j] + 0.5 * sl[ax, 1, i, j]
+                    n2R = y[1, i2, j2] - 0.5 * sl[ax, 1, i2, j2]
+                    wxL = wx[i, j] + 0.5 * sl[ax, 2, i, j]
+                    wxR = wx[i2, j2] - 0.5 * sl[ax, 2, i2, j2]
+                    wyL = wy[i, j] + 0.5 * sl[ax, 3, i, j]
+                    wyR = wy[i2, j2] - 0.5 * sl[ax, 3, i2, j2]
+                    TL = y[4, i, j] + 0.5 * sl[ax, 4, i, j]
+                    TR = y[4, i2, j2] - 0.5 * sl[ax, 4, i2, j2]
+                    rL = m1 * n1L + m2 * n2L
+                    rR = m1 * n1R + m2 * n2R
+                    wnL = wxL if ax == 0 else wyL
+                    wnR = wxR if ax == 0 else wyR
+                    sL = abs(wnL) + math.sqrt(cs2 * TL * (n1L + n2L) / rL)
+                    sR = abs(wnR) + math.sqrt(cs2 * TR * (n1R + n2R) / rR)
+                    a = sL if sL > sR else sR
+                    pe = 0.5 * theta_H * ((n1L + n2L) * TL + (n1R + n2R) * TR)
+                    f[0, i, j] = 0.5 * (n1L * wnL + n1R * wnR - a * (n1R - n1L)) + j1
+                    f[1, i, j] = 0.5 * (n2L * wnL + n2R * wnR - a * (n2R - n2L)) - (m1 / m2) * j1
+                    fgx = 0.5 * (rL * wxL * wnL + rR * wxR * wnR - a * (rR * wxR - rL * wxL))
+                    fgy = 0.5 * (rL * wyL * wnL + rR * wyR * wnR - a * (rR * wyR - rL * wyL))
+                    vnn = pnn - theta_H * pf  # viscous parts, central as in the central scheme
+                    if ax == 0:
+                        f[2, i, j] = fgx + pe + vnn
+                        f[3, i, j] = fgy + pnt
+                    else:
+                        f[2, i, j] = fgx + pnt
+                        f[3, i, j] = fgy + pe + vnn
+                    f[7, i, j] = 0.5 * (TL * wnL + TR * wnR - a * (TR - TL))
+                    f[8, i, j] = 0.5 * (wnL + wnR)
                 else:
-                    f[2, i, j] = gnf * wxf + pnt
-                    f[3, i, j] = gnf * wyf + pnn
+                    f[0, i, j] = n1f * wnf + j1
+                    f[1, i, j] = n2f * wnf - (m1 / m2) * j1
+                    if ax == 0:
+                        f[2, i, j] = gnf * wxf + pnn
+                        f[3, i, j] = gnf * wyf + pnt
+                    else:
+                        f[2, i, j] = gnf * wxf + pnt
+                        f[3, i, j] = gnf * wyf + pnn
                 f[4, i, j] = j1
                 f[5, i, j] = q
                 f[6, i, j] = eta * (cv * dn_wn * dn_wn + dn_wt * dn_wt)
@@ -134,8 +199,12 @@ def rhs_hcs_2d(y, params, coefs):  # pragma: no cover - compiled
             divQ = (fx[5, i, j] - fx[5, im, j]) / dx + (fy[5, i, j] - fy[5, i, jm]) / dy
             phi = 0.5 * (fx[6, i, j] + fx[6, im, j]) + 0.5 * (fy[6, i, j] + fy[6, i, jm])
             phi += eta_c * (2.0 * cb[i, j] * cc[i, j] - (4.0 / d) * ca[i, j] * ce[i, j])
-            rate = -(wx[i, j] * (y[4, ip, j] - y[4, im, j]) / (2.0 * dx)
-                     + wy[i, j] * (y[4, i, jp] - y[4, i, jm]) / (2.0 * dy))
+            if upwind:  # -w.grad T~ = -div(T~ w) + T~ div w, both from the same face values
+                rate = (-(fx[7, i, j] - fx[7, im, j]) / dx - (fy[7, i, j] - fy[7, i, jm]) / dy
+                        + T * ((fx[8, i, j] - fx[8, im, j]) / dx + (fy[8, i, j] - fy[8, i, jm]) / dy))
+            else:
+                rate = -(wx[i, j] * (y[4, ip, j] - y[4, im, j]) / (2.0 * dx)
+                         + wy[i, j] * (y[4, i, jp] - y[4, i, jm]) / (2.0 * dy))
             rate += (T / nn) * (1.0 - m1 / m2) * divJ
             rate -= 2.0 / (d * nn) * (divQ + p[i, j] * (ca[i, j] + ce[i, j]) - phi / theta_H)
             rate += zH * T - nn * math.sqrt(T) * zeta * T  # Eq. (2.11)

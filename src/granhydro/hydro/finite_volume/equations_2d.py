@@ -37,8 +37,21 @@ Linearised, the scheme's symbols are those of the 1D box along each axis (modifi
 k_1 = sin(k dx)/dx, k_2 = 2 sin(k dx/2)/dx), so a shear mode w_y ~ cos(k s_x) grows at
 s_perp,h = zeta*/2 - eta* k_2^2 (Eq. 8.20 at the modified wavenumber).
 
+Advective flux (``flux``, the 8th entry of ``params``).  "central" (0) is the scheme above.
+"muscl" (1) replaces the Euler part -- the fluxes n~_i w_n, g w_n + Theta p~ n and the advection of T~
+-- by a Rusanov (local Lax-Friedrichs) flux F = [F(q_L) + F(q_R)]/2 - (a/2)(q_R - q_L),
+a = max(|w_n| + c_s) over the two face states, c_s^2 = ((d+2)/d) Theta T~/X, with q_L, q_R from a
+MUSCL reconstruction of the primitive variables (n~_1, n~_2, w_x, w_y, T~) with van Leer's limiter
+(van Leer 1979; Rusanov 1961).  w.grad T~ is written -div(T~ w) + T~ div w with the same face
+values, so that the T~ row reads T~_i multiplied by a factor plus non-negative multiples of its
+neighbours: with the limiter's face values between the neighbouring cell values, n~_i > 0 and T~ > 0
+are kept by a forward-Euler step of the Euler part for a dt/dx <= 1/4 (2D; Perthame & Shu 1996 for
+the conservative rows).  The Navier-Stokes fluxes J_1, Q and the viscous stress stay central
+(compact face gradients, as above), as do p div w and Phi.  Smooth monotone flow keeps second order;
+the limiter clips at extrema (the usual local first-order dissipation there).
+
 State layout: data[f, i, j] with f in ``FIELDS_2D`` = (n1, n2, gx, gy, T); axis 1 is x, axis 2 is y
-(py-pde's CartesianGrid order).  ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy].
+(py-pde's CartesianGrid order).  ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy, flux].
 """
 
 from __future__ import annotations
@@ -51,14 +64,15 @@ from ...kinetic import Mixture
 from .equations_1d import BoxParameters, box_parameters
 from ..tables import evaluate_table
 
-__all__ = ["FIELDS_2D", "Box2DParameters", "box_parameters_2d", "rhs_numpy_2d", "reference_diffusivities"]
+__all__ = ["FIELDS_2D", "FLUXES", "Box2DParameters", "box_parameters_2d", "rhs_numpy_2d", "reference_diffusivities"]
 
 FIELDS_2D = ("n1", "n2", "gx", "gy", "T")
+FLUXES = {"central": 0.0, "muscl": 1.0}  # scene.flux -> params[7] (module docstring)
 
 
 @dataclass(frozen=True)
 class Box2DParameters:
-    """The 1D :class:`BoxParameters` plus dy: ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy]."""
+    """The 1D :class:`BoxParameters` plus dy and the flux: ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy, flux]."""
 
     box: BoxParameters
     params: np.ndarray
@@ -77,9 +91,11 @@ class Box2DParameters:
 
 
 def box_parameters_2d(mix: Mixture, dx: float, dy: float | None = None, approximation: str = "maxwellian",
-                      table=None) -> Box2DParameters:
+                      table=None, flux: str = "central") -> Box2DParameters:
+    if flux not in FLUXES:
+        raise ValueError(f"scene.flux must be one of {', '.join(FLUXES)}, got {flux!r}")
     bp = box_parameters(mix, dx, table=table, approximation=approximation)
-    params = np.append(bp.params, float(dx if dy is None else dy))
+    params = np.append(bp.params, [float(dx if dy is None else dy), FLUXES[flux]])
     return Box2DParameters(box=bp, params=np.ascontiguousarray(params))
 
 
@@ -90,7 +106,8 @@ def _sh(a, shift, axis):
 
 def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
     """Readable numpy d y/d tau of the scaled 2D equations (module docstring); y has shape (5, Nx, Ny)."""
-    dx, zH, m1, m2, d, _, dy = bp.params
+    dx, zH, m1, m2, d, _, dy = bp.params[:7]
+    upwind = bp.params.size > 7 and bp.params[7] > 0.5
     theta_H, cv = 0.5 * m1 * m2, 2.0 * (d - 1.0) / d
     n1, n2, gx, gy, T = y
     n = n1 + n2
@@ -104,6 +121,7 @@ def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
     out = np.empty_like(y)
     div = [np.zeros_like(n) for _ in range(4)]  # divergences of the n1, n2, gx, gy fluxes
     divJ, divQ, phi = np.zeros_like(n), np.zeros_like(n), np.zeros_like(n)
+    adv_T = np.zeros_like(n)  # -w.grad T~ (muscl: -div(T~ w) + T~ div w)
     for ax in (0, 1):  # faces normal to axis ax (0: x-faces, 1: y-faces)
         tr = 1 - ax
 
@@ -139,6 +157,14 @@ def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
         def back(f):  # (f_{+1/2} - f_{-1/2}) / h
             return (f - _sh(f, -1, ax)) / h[ax]
 
+        if upwind:
+            fluxes, fT, wface = _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d)
+            viscous = (Pgx - (theta_H * pf if ax == 0 else 0.0), Pgy - (theta_H * pf if ax == 1 else 0.0))
+            fluxes = (fluxes[0] + J1, fluxes[1] - (m1 / m2) * J1, fluxes[2] + viscous[0], fluxes[3] + viscous[1])
+            adv_T += -back(fT) + T * back(wface)
+        else:
+            adv_T += -wn * cdiff(T, ax)
+
         for r in range(4):
             div[r] += back(fluxes[r])
         divJ += back(J1)
@@ -153,9 +179,41 @@ def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
     out[2] = -div[2] + 0.5 * zH * gx  # Eq. (2.10)
     out[3] = -div[3] + 0.5 * zH * gy
     heat = divQ + p * (a + e) - phi / theta_H
-    out[4] = (-(wx * cdiff(T, 0) + wy * cdiff(T, 1)) + (T / n) * (1.0 - m1 / m2) * divJ - 2.0 / (d * n) * heat
+    out[4] = (adv_T + (T / n) * (1.0 - m1 / m2) * divJ - 2.0 / (d * n) * heat
               + zH * T - n * np.sqrt(T) * coef[0] * T)  # Eq. (2.11)
     return out
+
+
+def _van_leer(dm, dp):
+    """van Leer's limited slope 2 dm dp/(dm + dp) where dm dp > 0, else 0."""
+    prod = dm * dp
+    return np.where(prod > 0.0, 2.0 * prod / np.where(prod > 0.0, dm + dp, 1.0), 0.0)
+
+
+def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d):
+    """Rusanov fluxes of the Euler part at the faces normal to ``ax`` from van Leer-limited MUSCL face
+    states of (n~_1, n~_2, w_x, w_y, T~): ((n1, n2, gx, gy) fluxes incl. Theta p~, T~ w_n, face w_n)."""
+    theta_H = 0.5 * m1 * m2
+    L, R = [], []
+    for a in (n1, n2, wx, wy, T):
+        s = _van_leer(a - _sh(a, -1, ax), _sh(a, 1, ax) - a)
+        L.append(a + 0.5 * s)
+        R.append(_sh(a - 0.5 * s, 1, ax))
+    out = []
+    for q in (L, R):
+        nn1, nn2, vx, vy, TT = q
+        r = m1 * nn1 + m2 * nn2
+        wn = vx if ax == 0 else vy
+        speed = np.abs(wn) + np.sqrt((d + 2.0) / d * theta_H * TT * (nn1 + nn2) / r)
+        p = theta_H * (nn1 + nn2) * TT
+        cons = (nn1, nn2, r * vx, r * vy, TT)
+        flux = (nn1 * wn, nn2 * wn, r * vx * wn + (p if ax == 0 else 0.0), r * vy * wn + (p if ax == 1 else 0.0),
+                TT * wn)
+        out.append((cons, flux, speed, wn))
+    (cL, fL, sL, wL), (cR, fR, sR, wR) = out
+    a = np.maximum(sL, sR)
+    F = [0.5 * (fL[r] + fR[r] - a * (cR[r] - cL[r])) for r in range(5)]
+    return F[:4], F[4], 0.5 * (wL + wR)
 
 
 @dataclass(frozen=True)

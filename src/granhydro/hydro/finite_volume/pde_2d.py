@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import _pde_compat as compat
 from ._kernels_2d import rhs_hcs_2d, rk4_steps_2d
+from ..tables import evaluate_table
 from .equations_2d import FIELDS_2D, Box2DParameters, reference_diffusivities, rhs_numpy_2d
 
 __all__ = ["HCSBox2D"]
@@ -54,3 +55,10 @@ class HCSBox2D(compat.KernelPDE):
         X = rho / (y[0] + y[1])
         cs = np.sqrt((d + 2.0) / d * 0.5 * m1 * m2 * np.maximum(y[4], 0.0) / X)
         return float(np.max(np.hypot(y[2], y[3]) / rho + cs))
+
+    def max_source_rate(self, y: np.ndarray) -> float:
+        """max over cells of the local cooling rate (3/2) zeta*(x_1) n~ T~^(1/2) (the T~ row's
+        d(rate)/dT~, Eq. 2.11 scaled) plus zeta*_H: the explicit step must resolve it in dense clusters."""
+        n = y[0] + y[1]
+        zeta = np.abs(evaluate_table(self.box.table, y[0] / n)[0])
+        return float(np.max(1.5 * zeta * n * np.sqrt(np.maximum(y[4], 0.0)))) + abs(float(self.params[1]))

@@ -11,6 +11,9 @@ Initial conditions ([initial].mode):
   of M(k) (Eq. 8.28) by O((k dx)^2); seeding the operator's own eigenvector keeps the run a pure
   mode.  Mapped to the state by x_1 = x_1H (1 + rho), T~ = 1 + theta, n~ = (1 + Pi)/(1 + theta).
 * "noise": every field perturbed by amplitude * N(0, 1) per cell (explicit numpy Generator, seed).
+* "file": the state file ``initial.path`` (layout and resampling: :mod:`..states`); its ``length``
+  is L when ``scene.length`` = 0 and must agree with a nonzero one; ``scene.transverse`` defaults
+  to whether the file carries ``wy``.
 
 Growth measurement.  Every output interval the tracker records the Fourier amplitude at k,
 z_k = (1/N) sum_j z(s_j) exp(-i k s_j), projected on the branch's left eigenvector of M_h(k)
@@ -38,7 +41,7 @@ import numpy as np
 
 from ...linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
 from .. import _pde_compat as compat
-from .. import runs
+from .. import runs, states
 from ..tables import hcs_reference
 from ..finite_volume.equations_1d import (box_parameters, check_well_posed, discrete_matrices, discrete_wavenumbers,
                         state_from_linear)
@@ -98,10 +101,13 @@ def _setup(case: dict):
     mode = init.get("mode", "transverse")
     n_mode = int(init.get("n", 1))
     N = int(scene.get("n_cells", 128))
-    transverse = bool(scene.get("transverse", mode in ("transverse", "noise")))
+    transverse = bool(scene.get("transverse", mode in ("transverse", "noise")
+                                or (mode == "file" and states.file_has_wy(init["path"]))))
     if mode == "transverse" and not transverse:
         raise ValueError("initial.mode = 'transverse' needs scene.transverse = true")
     L = float(scene.get("length", 0.0))
+    if mode == "file":
+        L = states.check_length(init["path"], L)
     if L <= 0.0:  # size the box so that mode n sits at k = k_over_kc * k_c of the seeded branch
         kc = critical_wavenumbers(tc)
         k_c = float(kc.longitudinal if mode == "longitudinal" else kc.transverse)
@@ -132,6 +138,8 @@ def _initial_state(mode, init, bp, s, k, vec, transverse, rng, perturbation=None
     x1H, (m1, m2) = bp.x_1H, bp.params[2:4]
     amp = float(init.get("amplitude", 1e-4))
     rho = theta = Pi = wx = wy = np.zeros(N)
+    if mode == "file":
+        return states.initial_rows(init["path"], 1, N, m1, m2, x1H, transverse=transverse)
     if mode == "transverse":
         wy = amp * np.cos(k * s)
     elif mode == "longitudinal":

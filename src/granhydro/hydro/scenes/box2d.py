@@ -14,21 +14,38 @@ Initial conditions ([initial].mode):
   box's integer wave vectors, so the same seed gives the same field on every grid (convergence
   studies); the mean momentum is removed (the k = 0 momentum mode grows at zeta*/2 too).
 * "transverse": w_y = amplitude cos(k s_x), k = 2 pi n/L (shear mode, Eq. 8.17, for tests).
+* "file": the state file ``initial.path`` (layout and resampling: :mod:`..states`); its
+  ``length`` is the box side when ``scene.length`` = 0, and must agree with a nonzero one.
 
 Run.  ``run.t_end`` > 0, or 0: t_end = scene.efolds * 2/zeta*_H (e-folding times of the fastest
 linear growth, s_perp(0) = zeta*/2).  Solver "granhydro-imex" (default; dt adaptive with
 ``run.cfl`` unless ``run.dt`` > 0), "granhydro-rk4" (fixed dt from the RK4 diffusive/acoustic
 limit times cfl), or "scipy".  A blow-up (non-finite value, n_i < 0 or T~ <= 0) stops the run
 with :class:`BlowUp` naming time, field and location; frames written so far stay in fields.h5.
-The run also stops (normally, status "stopped") once the local Mach number |w|/(Theta T~/X)^(1/2)
-exceeds ``scene.max_mach`` (default 2): the free-cooling flow turns supersonic relative to the
-cold clusters, shocklets of mean-free-path width form, and neither Navier-Stokes hydrodynamics
-nor this central scheme (which then loses positivity within ~1 tau) is meaningful beyond.
+
+Advective flux ``scene.flux``: "muscl" (default; positivity-preserving MUSCL-Rusanov on the Euler
+part, :mod:`..finite_volume.equations_2d`) or "central" (the scheme whose linearisation is exactly
+Eq. 8.20 at the modified wavenumber; it loses positivity in the cluster regime).
+
+The cluster regime.  Free cooling forms clusters that, in the dilute Navier-Stokes model, end in a
+finite-time density collapse.  The run follows them while the grid resolves them and then stops
+cleanly, before the numerics decide the outcome:
+* status "unresolved": once the densest cell holds more than twice the mean density (a cluster,
+  not noise), the cluster's width sigma = [(n_max - <n>)/kappa]^(1/2) (kappa the
+  largest curvature -d^2 n/ds^2 at the density maximum, 3-point Hessian; sigma is the standard
+  deviation for a Gaussian peak) has fallen below ``scene.min_cluster_cells`` (default 2) cells;
+* status "knudsen": the local Knudsen number max_cells l(s) |grad ln n~|, with the local mean
+  free path l = 1/n~ (dilute gas, in HCS mean free paths), exceeds ``scene.max_knudsen`` (0 = off);
+* status "stopped": the local Mach number |w|/(Theta T~/X)^(1/2) exceeds ``scene.max_mach``
+  (0 = off, the default; earlier versions stopped there).
 
 Diagnostics (every t_end/n_samples): species numbers, momentum * exp(-zeta_H tau/2), kinetic
 energy E = <rho w^2>/2 split into longitudinal and transverse parts by an FFT Helmholtz projection
 of sqrt(rho) w (so E_par + E_perp = E exactly), rms and max |vorticity| (d_x w_y - d_y w_x,
-central differences), density contrast max(n)/<n> and rms(n/<n> - 1), rms(x_1 - x_1H), min n, T.
+central differences), density contrast max(n)/<n> and rms(n/<n> - 1), rms(x_1 - x_1H), min n, T;
+peak n~, mean T~, rms |w|; species in clusters: the mole fraction of the dense cells (n~ > 2<n~>),
+sum n~_1/sum n~ over them, against the box's, their area fraction, and the correlation coefficient
+of x_1 with n~ over the cells; the cluster width (cells) and the local Knudsen number above.
 """
 
 from __future__ import annotations
@@ -46,6 +63,7 @@ from ...linear import critical_wavenumbers, dispersion_matrices
 from .. import _pde_compat as compat
 from .. import runs
 from .. import imex  # noqa: F401  (registers solver "granhydro-imex")
+from .. import states
 from ..tables import hcs_reference
 from ..finite_volume.equations_1d import check_well_posed, state_from_linear
 from ..finite_volume.equations_2d import FIELDS_2D, box_parameters_2d
@@ -68,6 +86,33 @@ class Box2DResult:
     final_state: np.ndarray = field(repr=False)
 
 
+def cluster_width(n: np.ndarray, dx: float) -> float:
+    """Width sigma [same units as dx] of the densest cluster: [(n_max - <n>)/kappa]^(1/2), kappa the
+    largest eigenvalue of -Hessian(n) at the maximum (3-point differences); inf if not a peak."""
+    i, j = np.unravel_index(int(np.argmax(n)), n.shape)
+    N1, N2 = n.shape
+    ip, im, jp, jm = (i + 1) % N1, (i - 1) % N1, (j + 1) % N2, (j - 1) % N2
+    nxx = (n[ip, j] - 2.0 * n[i, j] + n[im, j]) / dx**2
+    nyy = (n[i, jp] - 2.0 * n[i, j] + n[i, jm]) / dx**2
+    nxy = (n[ip, jp] - n[ip, jm] - n[im, jp] + n[im, jm]) / (4.0 * dx**2)
+    kappa = -(0.5 * (nxx + nyy) - math.sqrt(0.25 * (nxx - nyy) ** 2 + nxy**2))  # largest of -H's eigenvalues
+    excess = float(n[i, j] - n.mean())
+    return math.sqrt(excess / kappa) if kappa > 0 and excess > 0 else math.inf
+
+
+def species_in_clusters(y: np.ndarray) -> dict:
+    """Mole fraction of the dense cells (n~ > 2<n~>) against the box's, their area fraction, and the
+    correlation coefficient of x_1 with n~ over the cells (None where undefined)."""
+    n = y[0] + y[1]
+    dense = n > 2.0 * n.mean()
+    x1 = y[0] / n
+    sx, sn = float(np.std(x1)), float(np.std(n))
+    corr = float(np.mean((x1 - x1.mean()) * (n - n.mean())) / (sx * sn)) if sx > 0 and sn > 0 else None
+    return {"x1_mean": float(y[0].sum() / n.sum()),
+            "x1_dense": float(y[0][dense].sum() / n[dense].sum()) if dense.any() else None,
+            "dense_fraction": float(dense.mean()), "x1_n_correlation": corr}
+
+
 def diagnostics_2d(y: np.ndarray, m1: float, m2: float, x_1H: float, dx: float) -> dict:
     """Scalar diagnostics of one state (module docstring); all [-] in the scaled units."""
     n = y[0] + y[1]
@@ -87,13 +132,17 @@ def diagnostics_2d(y: np.ndarray, m1: float, m2: float, x_1H: float, dx: float) 
     e_tot = float(0.5 * np.mean(v[0] ** 2 + v[1] ** 2))
     vort = (np.roll(wy, -1, 0) - np.roll(wy, 1, 0) - np.roll(wx, -1, 1) + np.roll(wx, 1, 1)) / (2.0 * dx)
     nm = n.mean()
+    gl = np.hypot(np.roll(n, -1, 0) - np.roll(n, 1, 0), np.roll(n, -1, 1) - np.roll(n, 1, 1)) / (2.0 * dx * n)
     return {"kinetic_energy": e_tot, "kinetic_energy_longitudinal": e_par,
             "kinetic_energy_transverse": e_tot - e_par,
             "vorticity_rms": float(np.sqrt(np.mean(vort**2))), "vorticity_max": float(np.max(np.abs(vort))),
             "density_contrast_max": float(n.max() / nm), "density_contrast_rms": float(np.std(n) / nm),
             "x1_rms": float(np.sqrt(np.mean((y[0] / n - x_1H) ** 2))),
             "n_min": float(n.min()), "T_min": float(y[4].min()), "T_max": float(y[4].max()),
-            "mach_max": float(np.max(np.hypot(wx, wy) / np.sqrt(np.maximum(y[4], 1e-300) * 0.5 * m1 * m2 * n / rho)))}
+            "mach_max": float(np.max(np.hypot(wx, wy) / np.sqrt(np.maximum(y[4], 1e-300) * 0.5 * m1 * m2 * n / rho))),
+            "n_max": float(n.max()), "T_mean": float(y[4].mean()), "w_rms": float(np.sqrt(np.mean(wx**2 + wy**2))),
+            "cluster_width_cells": cluster_width(n, dx) / dx, "knudsen_max": float(np.max(gl / n)),
+            **species_in_clusters(y)}
 
 
 def check_state(y: np.ndarray, t: float, dx: float) -> None:
@@ -108,6 +157,8 @@ def initial_state_2d(mode: str, init: dict, bp, N: int, L: float, k_band: float,
     amp = float(init.get("amplitude", 1e-2))
     zero = np.zeros((N, N))
     rho = theta = Pi = wx = wy = zero
+    if mode == "file":  # the file's state as it is (no mean-momentum removal)
+        return states.initial_rows(init["path"], 2, N, m1, m2, x1H)
     if mode == "transverse":
         s = (np.arange(N) + 0.5) * dx
         k = 2.0 * math.pi * int(init.get("n", 1)) / L
@@ -132,7 +183,7 @@ def initial_state_2d(mode: str, init: dict, bp, N: int, L: float, k_band: float,
             fields.append(amp * f / max(float(np.std(f)), 1e-300))
         rho, theta, Pi, wx, wy = fields
     else:
-        raise ValueError(f"initial.mode must be 'noise' or 'transverse' for scene hcs_2d, got {mode!r}")
+        raise ValueError(f"initial.mode must be 'noise', 'transverse' or 'file' for scene hcs_2d, got {mode!r}")
     y = state_from_linear(x1H, m1, m2, rho, theta, Pi, (wx, wy))
     y[2:4] -= y[2:4].mean(axis=(1, 2), keepdims=True)  # zero total momentum
     return y
@@ -147,6 +198,8 @@ def _setup(case: dict):
     if not ks:
         raise ValueError("the HCS of this mixture has no unstable band (zeta* <= 0?): nothing to simulate")
     L = float(scene.get("length", 0.0))
+    if init.get("mode") == "file":
+        L = states.check_length(init["path"], L)
     if L <= 0.0:
         L = float(scene.get("boxes", 4.0)) * 2.0 * math.pi / min(ks)
     N = int(scene.get("n_cells", 128))
@@ -186,7 +239,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
         raise ValueError(f"scene.n_cells = {N} is too small for this box: the grid Nyquist wavenumber pi/dx = "
                          f"{math.pi / dx:.3g} must exceed 2 max(k_perp_c, k_par_c) = {2 * k_max:.3g} "
                          f"(use n_cells >= {math.ceil(2 * k_max * L / math.pi)})")
-    bp = box_parameters_2d(mix, dx, dx, approximation=approximation)
+    bp = box_parameters_2d(mix, dx, dx, approximation=approximation, flux=str(case["scene"].get("flux", "muscl")))
     eq = HCSBox2D(bp)
     grid = compat.periodic_grid_2d((L, L), (N, N))
     mode = init.get("mode", "noise")
@@ -234,8 +287,10 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     n_frames = int(case.get("output", {}).get("snapshots", 24))
     frame_dt = t_end / max(n_frames, 1)
     hist_path = None if out_dir is None else pathlib.Path(out_dir) / "history.json"
-    max_mach = float(case["scene"].get("max_mach", 2.0))
-    stopped: list = []
+    max_mach = float(case["scene"].get("max_mach", 0.0))
+    min_cells = float(case["scene"].get("min_cluster_cells", 2.0))
+    max_kn = float(case["scene"].get("max_knudsen", 0.0))
+    stopped: list = []  # (status, message) of a clean early stop
     last: list = []  # the latest checked state (for the figures after an early stop)
 
     def record(st, t):
@@ -254,10 +309,20 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
             hist.setdefault(key, []).append(val)
         if hist_path is not None and abs(t / frame_dt - round(t / frame_dt)) < 1e-6:
             runs.write_json_atomic(hist_path, hist)
-        if diag["mach_max"] > max_mach:
-            stopped.append(f"stopped at tau = {t:.6g}: local Mach number |w|/(Theta T/X)^(1/2) = "
-                           f"{diag['mach_max']:.3g} > scene.max_mach = {max_mach:g}")
-            raise compat.FinishedSimulation(stopped[0])
+        if max_mach > 0 and diag["mach_max"] > max_mach:
+            stopped.append(("stopped", f"stopped at tau = {t:.6g}: local Mach number |w|/(Theta T/X)^(1/2) = "
+                                       f"{diag['mach_max']:.3g} > scene.max_mach = {max_mach:g}"))
+        elif min_cells > 0 and diag["density_contrast_max"] > 2.0 and diag["cluster_width_cells"] < min_cells:
+            stopped.append(("unresolved", f"stopped at tau = {t:.6g}: the densest cluster (peak n = {diag['n_max']:.3g} "
+                                          f"n_H) is sigma = {diag['cluster_width_cells']:.3g} cells wide, below "
+                                          f"scene.min_cluster_cells = {min_cells:g}: the grid no longer resolves the "
+                                          f"collapse (refine scene.n_cells to follow it further)"))
+        elif max_kn > 0 and diag["knudsen_max"] > max_kn:
+            stopped.append(("knudsen", f"stopped at tau = {t:.6g}: local Knudsen number l |grad ln n| = "
+                                       f"{diag['knudsen_max']:.3g} > scene.max_knudsen = {max_kn:g} (l = 1/n~ mean free "
+                                       f"paths): Navier-Stokes hydrodynamics no longer applies there"))
+        if stopped:
+            raise compat.FinishedSimulation(stopped[0][1])
 
     trackers = [compat.callback_tracker(record, interval), *extra_trackers]
     out = None
@@ -296,7 +361,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
         info = dict(getattr(eq, "diagnostics", {}))
     stepping_s = time.perf_counter() - t1
     if stopped:
-        status, message = "stopped", stopped[0]
+        status, message = stopped[0]
     elif status == "ok" and compat.was_interrupted(info):
         t_reached = hist["tau"][-1] if hist["tau"] else t_start
         status = "interrupted"
@@ -336,7 +401,11 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
                 "momentum_max_drift_relative_to_L1": float(np.max(np.abs(g - g[:, :1])) / gabs),
                 "note": "momentum as int g d^2s * exp(-zeta_H tau/2) (Eq. 2.10 scaled), relative to max int |g|"}
     keys = ("kinetic_energy", "kinetic_energy_longitudinal", "kinetic_energy_transverse", "vorticity_rms",
-            "vorticity_max", "density_contrast_max", "density_contrast_rms", "x1_rms", "n_min", "T_min", "T_max", "mach_max")
+            "vorticity_max", "density_contrast_max", "density_contrast_rms", "x1_rms", "n_min", "T_min", "T_max", "mach_max",
+            "n_max", "T_mean", "w_rms", "cluster_width_cells", "knudsen_max", "x1_mean", "x1_dense", "dense_fraction",
+            "x1_n_correlation")
+    last = {k: hist[k][-1] for k in ("x1_mean", "x1_dense", "dense_fraction", "x1_n_correlation", "n_max")
+            if hist.get(k)}
     return {
         "scene": "hcs_2d", "status": status, "message": message, "mixture": mix.as_dict(),
         "approximation": approximation,
@@ -347,6 +416,9 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
         "compile_time_s": compile_s, "stepping_time_s": stepping_s,
         "stepping_time_per_cell_step_s": stepping_s / max(steps * N * N, 1),
         "conservation": cons,
+        "t_reached": hist["tau"][-1] if hist["tau"] else None, "flux": str(case["scene"].get("flux", "muscl")),
+        "peak_density": max(hist["n_max"]) if hist.get("n_max") else None,
+        "species_in_clusters": {**last, "note": "x1_dense = sum n1/sum n over cells with n > 2<n> (final state)"},
         "history": {"tau": hist["tau"], **{k: hist.get(k, []) for k in keys}},
         "zeta_star_H": zH, "k_critical": {"transverse": k_perp, "longitudinal": k_par}, "warnings": kin_warnings,
         "units": "s in l = v0H/nu0H, tau in 1/nu0H; energies per unit area in n_H (m1+m2) v0H^2",
