@@ -121,7 +121,7 @@ def test_2d_export_then_import_is_the_identity(tmp_path, capsys):
     assert main(["run", str(tmp_path / "c.toml"), "--out", str(tmp_path / "again")]) == 0
     with h5py.File(tmp_path / "again" / "fields.h5", "r") as f:
         assert np.max(np.abs(np.array(f["data"][0]) - frames[2])) < 1e-14
-        assert json.loads(f.attrs["parameters"])["length"] == 30.0
+        assert json.loads(json.loads(f.attrs["parameters"]))["length"] == 30.0  # py-pde encodes info twice
     # --all: a leading frame axis and tau
     assert main(["export", str(out), "--out", str(tmp_path / "all.h5"), "--all"]) == 0
     with h5py.File(tmp_path / "all.h5", "r") as f:
@@ -153,8 +153,8 @@ def test_1d_export_then_import_is_the_identity(tmp_path):
 
 BAD = {
     "missing_dataset": (lambda f: {k: v for k, v in f.items() if k != "T"}, {}, "dataset 'T' is missing"),
-    "wrong_shape": (lambda f: {**f, "wy": f["wy"][:, :7]}, {}, "'wy' has shape (16, 7)"),
-    "not_square": (lambda f: {k: v[:, :12] for k, v in f.items()}, {}, "needs (N, N)"),
+    "wrong_shape": (lambda f: {**f, "wy": f["wy"][:, :7]}, {}, r"'wy' has shape \(16, 7\)"),
+    "not_square": (lambda f: {k: v[:, :12] for k, v in f.items()}, {}, r"needs \(N, N\)"),
     "non_finite": (lambda f: {**f, "wx": np.where(f["wx"] > 0.06, np.nan, f["wx"])}, {}, "non-finite value"),
     "n_not_positive": (lambda f: {**f, "n": f["n"] - 2.0}, {}, "n <= 0"),
     "T_not_positive": (lambda f: {**f, "T": -f["T"]}, {}, "T <= 0"),

@@ -128,11 +128,12 @@ class IMEXSolver(compat.SolverBase):
     name = "granhydro-imex"
 
     def __init__(self, pde, *, backend="auto", kappa_safety: float = 1.0, cfl: float = 0.0,
-                 dt_max: float = math.inf, workers: int = 1):
+                 dt_max: float = math.inf, workers: int = 1, recheck: int = 0):
         super().__init__(pde, backend=backend)
         if kappa_safety < 0.75:
             raise ValueError(f"kappa_safety must be >= 0.75 (SBDF2 stiff-limit stability), got {kappa_safety}")
         self.kappa_safety, self.cfl, self.dt_max, self.workers = float(kappa_safety), float(cfl), float(dt_max), workers
+        self.recheck = int(recheck)  # > 0: re-choose dt and kappa every `recheck` steps (fast collapse), else per interval
 
     def make_stepper(self, state, dt=None):
         if dt is None:
@@ -146,28 +147,36 @@ class IMEXSolver(compat.SolverBase):
         h = min(eq.spacing)
         current = {"dt": float(dt)}
 
-        def stepper(st, t_start: float, t_end: float) -> float:
-            y = st.data
-            core.update_kappa(y, self.kappa_safety)
-            span = t_end - t_start
+        def wanted(u) -> float:
+            core.update_kappa(u, self.kappa_safety)
             dt_want = current["dt"]
             if self.cfl > 0 and hasattr(eq, "max_signal_speed"):
-                dt_want = min(self.dt_max, self.cfl * h / max(eq.max_signal_speed(y), 1e-300))
+                dt_want = min(self.dt_max, self.cfl * h / max(eq.max_signal_speed(u), 1e-300))
                 if hasattr(eq, "max_source_rate"):  # local relaxation (e.g. cooling of dense clusters)
-                    dt_want = min(dt_want, self.cfl / max(eq.max_source_rate(y), 1e-300))
-            steps = max(1, math.ceil(span / dt_want - 1e-9))
-            dt_now = span / steps
-            if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
-                core.reset()  # keep the step ratio inside VSBDF2's zero-stable range (< 1 + sqrt 2)
+                    dt_want = min(dt_want, self.cfl / max(eq.max_source_rate(u), 1e-300))
+            return dt_want
+
+        def stepper(st, t_start: float, t_end: float) -> float:
+            y = st.data
             u = np.array(y, copy=True)
-            for _ in range(steps):
+            dt_want = wanted(u)
+            t, steps, dt_now = t_start, 0, current["dt"]
+            while t_end - t > 1e-12 * max(1.0, abs(t_end)):
+                if self.recheck > 0 and steps and steps % self.recheck == 0:
+                    dt_want = wanted(u)
+                n_left = max(1, math.ceil((t_end - t) / dt_want - 1e-9))  # equal steps to t_end
+                dt_now = (t_end - t) / n_left
+                if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
+                    core.reset()  # keep the step ratio inside VSBDF2's zero-stable range (< 1 + sqrt 2)
                 u = core.step(u, dt_now)
+                t = t_end if n_left == 1 else t + dt_now
+                steps += 1
             y[...] = u
             current["dt"] = dt_now
             self.info["steps"] += steps
             self.info["dt"] = dt_now
             self.info["kappa"] = core.kappa.tolist()
             self.info["rhs_evaluations"] = core.n_rhs
-            return t_start + span
+            return t_end
 
         return stepper

@@ -21,6 +21,7 @@ from ._kernels_1d import _locate, _spline, face_coefficients
 __all__ = ["rhs_hcs_2d", "rk4_steps_2d"]
 
 _ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)
+_BETA = 0.5  # muscl: diffusion velocities bounded by this fraction of the local signal speed (equations_2d)
 
 
 @nb.njit(cache=True, inline="always")
@@ -153,6 +154,21 @@ def rhs_hcs_2d(y, params, coefs):  # pragma: no cover - compiled
                     sL = abs(wnL) + math.sqrt(cs2 * TL * (n1L + n2L) / rL)
                     sR = abs(wnR) + math.sqrt(cs2 * TR * (n1R + n2R) / rR)
                     a = sL if sL > sR else sR
+                    # bounded diffusion velocities: |J_i| <= BETA a n_i(donor), |Q| <= BETA a (d/2) n T(donor),
+                    # the species pair scaled together so that m_1 J_1 + m_2 J_2 = 0 stays exact
+                    th = 1.0
+                    n1d = y[0, i, j] if j1 > 0.0 else y[0, i2, j2]
+                    n2d = y[1, i2, j2] if j1 > 0.0 else y[1, i, j]
+                    cap = _BETA * a
+                    if abs(j1) > cap * n1d:
+                        th = cap * n1d / abs(j1)
+                    if (m1 / m2) * abs(j1) * th > cap * n2d:
+                        th = cap * n2d / ((m1 / m2) * abs(j1))
+                    j1 *= th
+                    ed = (0.5 * d * (y[0, i, j] + y[1, i, j]) * y[4, i, j] if q > 0.0
+                          else 0.5 * d * (y[0, i2, j2] + y[1, i2, j2]) * y[4, i2, j2])
+                    if abs(q) > cap * ed:
+                        q *= cap * ed / abs(q)
                     pe = 0.5 * theta_H * ((n1L + n2L) * TL + (n1R + n2R) * TR)
                     f[0, i, j] = 0.5 * (n1L * wnL + n1R * wnR - a * (n1R - n1L)) + j1
                     f[1, i, j] = 0.5 * (n2L * wnL + n2R * wnR - a * (n2R - n2L)) - (m1 / m2) * j1

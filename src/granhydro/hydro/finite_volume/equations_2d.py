@@ -47,7 +47,12 @@ values, so that the T~ row reads T~_i multiplied by a factor plus non-negative m
 neighbours: with the limiter's face values between the neighbouring cell values, n~_i > 0 and T~ > 0
 are kept by a forward-Euler step of the Euler part for a dt/dx <= 1/4 (2D; Perthame & Shu 1996 for
 the conservative rows).  The Navier-Stokes fluxes J_1, Q and the viscous stress stay central
-(compact face gradients, as above), as do p div w and Phi.  Smooth monotone flow keeps second order;
+(compact face gradients, as above), as do p div w and Phi, except that the diffusion velocities are
+bounded by the signal speed: |J_i| <= beta a n~_i and |Q| <= beta a (d/2) n~ T~ of the donor cell
+(beta = 1/2; J_1 and J_2 = -(m_1/m_2) J_1 scaled together, so m_1 J_1 + m_2 J_2 = 0 stays exact).  In
+smooth flow the diffusion velocities are orders below a and nothing changes; where they are not
+(cluster edges at Knudsen numbers ~ 1, where Navier-Stokes has left its validity), the cap keeps a
+forward-Euler step from emptying a cell of a species or of its thermal energy.  Smooth monotone flow keeps second order;
 the limiter clips at extrema (the usual local first-order dissipation there).
 
 State layout: data[f, i, j] with f in ``FIELDS_2D`` = (n1, n2, gx, gy, T); axis 1 is x, axis 2 is y
@@ -158,7 +163,8 @@ def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
             return (f - _sh(f, -1, ax)) / h[ax]
 
         if upwind:
-            fluxes, fT, wface = _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d)
+            fluxes, fT, wface, speed = _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d)
+            J1, Q = _bounded_diffusion(J1, Q, n1, n2, T, ax, speed, m1, m2, d)
             viscous = (Pgx - (theta_H * pf if ax == 0 else 0.0), Pgy - (theta_H * pf if ax == 1 else 0.0))
             fluxes = (fluxes[0] + J1, fluxes[1] - (m1 / m2) * J1, fluxes[2] + viscous[0], fluxes[3] + viscous[1])
             adv_T += -back(fT) + T * back(wface)
@@ -213,7 +219,28 @@ def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d):
     (cL, fL, sL, wL), (cR, fR, sR, wR) = out
     a = np.maximum(sL, sR)
     F = [0.5 * (fL[r] + fR[r] - a * (cR[r] - cL[r])) for r in range(5)]
-    return F[:4], F[4], 0.5 * (wL + wR)
+    return F[:4], F[4], 0.5 * (wL + wR), a
+
+
+BETA = 0.5  # muscl: |J_i| <= BETA a n_i and |Q| <= BETA a (d/2) n T of the donor cell (module docstring)
+
+
+def _bounded_diffusion(J1, Q, n1, n2, T, ax, a, m1, m2, d):
+    """The face fluxes J_1 (with J_2 = -(m_1/m_2) J_1, scaled together) and Q capped so that a
+    diffusion velocity never exceeds BETA times the face's signal speed a (donor-cell densities)."""
+    up = J1 > 0.0
+    n1d = np.where(up, n1, _sh(n1, 1, ax))
+    n2d = np.where(up, _sh(n2, 1, ax), n2)
+    cap = BETA * a
+    aj = np.abs(J1)
+    th = np.minimum(1.0, np.where(aj > cap * n1d, cap * n1d / np.where(aj > 0, aj, 1.0), 1.0))
+    aj2 = (m1 / m2) * aj * th
+    th = np.where(aj2 > cap * n2d, cap * n2d / np.where(aj > 0, (m1 / m2) * aj, 1.0), th)
+    e = 0.5 * d * (n1 + n2) * T
+    ed = np.where(Q > 0.0, e, _sh(e, 1, ax))
+    aq = np.abs(Q)
+    Q = np.where(aq > cap * ed, Q * cap * ed / np.where(aq > 0, aq, 1.0), Q)
+    return J1 * th, Q
 
 
 @dataclass(frozen=True)

@@ -74,6 +74,7 @@ __all__ = ["BlowUp", "Box2DResult", "run_box_2d", "diagnostics_2d", "initial_sta
 log = logging.getLogger(__name__)
 
 RK4_RADIUS = 2.78
+IMEX_RECHECK = 4  # adaptive IMEX: dt and kappa re-chosen every 4 steps (a collapsing cluster outruns an interval)
 
 
 BlowUp = runs.BlowUp  # one exception type for every scene (granhydro.hydro.runs)
@@ -265,7 +266,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     if solver == "granhydro-imex":
         if dt <= 0.0:
             dt = min(cfl * dx / speed, 0.2 / zH)
-            solver_kwargs = dict(cfl=cfl, dt_max=0.2 / zH)
+            solver_kwargs = dict(cfl=cfl, dt_max=0.2 / zH, recheck=IMEX_RECHECK)
     elif solver == "granhydro-rk4":
         if dt <= 0.0:
             with np.errstate(invalid="ignore", divide="ignore"):
