@@ -24,10 +24,16 @@ _ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)
 _BETA = 0.5  # muscl: diffusion velocities bounded by this fraction of the local signal speed (equations_2d)
 
 
+_SMOOTH = 0.05  # muscl: unlimited central slope where |second difference| <= _SMOOTH * scale (equations_2d)
+
+
 @nb.njit(cache=True, inline="always")
-def _van_leer(dm, dp):  # pragma: no cover - compiled
-    """van Leer's limited slope 2 dm dp/(dm + dp) if dm dp > 0, else 0 (face values stay between the
-    neighbouring cell values; second order where the profile is monotone)."""
+def _slope(dm, dp, scale):  # pragma: no cover - compiled
+    """MUSCL slope from the backward/forward differences: the central (dm + dp)/2 where the profile is
+    smooth on the cell's own scale (|dp - dm| <= _SMOOTH scale and |dm + dp| <= scale), else van Leer's
+    2 dm dp/(dm + dp) (0 at a sharp extremum)."""
+    if abs(dp - dm) <= _SMOOTH * scale and abs(dm + dp) <= scale:
+        return 0.5 * (dm + dp)
     prod = dm * dp
     return 2.0 * prod / (dm + dp) if prod > 0.0 else 0.0
 
@@ -78,6 +84,7 @@ def rhs_hcs_2d(y, params, coefs):  # pragma: no cover - compiled
             for j in range(Ny):
                 jp = j + 1 if j + 1 < Ny else 0
                 jm = j - 1 if j > 0 else Ny - 1
+                cs_c = math.sqrt((d + 2.0) / d * theta_H * y[4, i, j] * n[i, j] / (m1 * y[0, i, j] + m2 * y[1, i, j]))
                 for f in range(5):
                     if f == 2:
                         a0, ax_p, ax_m, ay_p, ay_m = wx[i, j], wx[ip, j], wx[im, j], wx[i, jp], wx[i, jm]
@@ -86,8 +93,9 @@ def rhs_hcs_2d(y, params, coefs):  # pragma: no cover - compiled
                     else:
                         r = f if f < 2 else 4
                         a0, ax_p, ax_m, ay_p, ay_m = y[r, i, j], y[r, ip, j], y[r, im, j], y[r, i, jp], y[r, i, jm]
-                    sl[0, f, i, j] = _van_leer(a0 - ax_m, ax_p - a0)
-                    sl[1, f, i, j] = _van_leer(a0 - ay_m, ay_p - a0)
+                    scale = cs_c if (f == 2 or f == 3) else a0  # velocities on the sound speed, n_i, T~ on themselves
+                    sl[0, f, i, j] = _slope(a0 - ax_m, ax_p - a0, scale)
+                    sl[1, f, i, j] = _slope(a0 - ay_m, ay_p - a0, scale)
     cs2 = (d + 2.0) / d * theta_H  # c_s^2 = cs2 T~/X, adiabatic sound speed (scaled)
     # face fluxes: [0] x-face (i+1/2, j), [1] y-face (i, j+1/2); rows n1, n2, gx, gy, J1, Q, phi,
     # T w_n (advected T~) and the face normal velocity

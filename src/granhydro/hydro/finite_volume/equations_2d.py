@@ -41,8 +41,12 @@ Advective flux (``flux``, the 8th entry of ``params``).  "central" (0) is the sc
 "muscl" (1) replaces the Euler part -- the fluxes n~_i w_n, g w_n + Theta p~ n and the advection of T~
 -- by a Rusanov (local Lax-Friedrichs) flux F = [F(q_L) + F(q_R)]/2 - (a/2)(q_R - q_L),
 a = max(|w_n| + c_s) over the two face states, c_s^2 = ((d+2)/d) Theta T~/X, with q_L, q_R from a
-MUSCL reconstruction of the primitive variables (n~_1, n~_2, w_x, w_y, T~) with van Leer's limiter
-(van Leer 1979; Rusanov 1961).  w.grad T~ is written -div(T~ w) + T~ div w with the same face
+MUSCL reconstruction of the primitive variables (n~_1, n~_2, w_x, w_y, T~) (van Leer 1979; Rusanov
+1961).  Slopes: the unlimited central slope where the profile is smooth on the cell's own scale
+(|second difference| <= 0.05 of the value for n~_i, T~, of the sound speed for w, and |central
+slope| <= that scale, so face values of n~_i, T~ stay >= half the cell value), van Leer's limited
+slope elsewhere (a TVB-type relaxation, Shu 1987, made relative: smooth extrema are not clipped,
+so small-amplitude flow keeps the O(dx^3) Rusanov jumps of a centred reconstruction).  w.grad T~ is written -div(T~ w) + T~ div w with the same face
 values, so that the T~ row reads T~_i multiplied by a factor plus non-negative multiples of its
 neighbours: with the limiter's face values between the neighbouring cell values, n~_i > 0 and T~ > 0
 are kept by a forward-Euler step of the Euler part for a dt/dx <= 1/4 (2D; Perthame & Shu 1996 for
@@ -52,8 +56,7 @@ bounded by the signal speed: |J_i| <= beta a n~_i and |Q| <= beta a (d/2) n~ T~ 
 (beta = 1/2; J_1 and J_2 = -(m_1/m_2) J_1 scaled together, so m_1 J_1 + m_2 J_2 = 0 stays exact).  In
 smooth flow the diffusion velocities are orders below a and nothing changes; where they are not
 (cluster edges at Knudsen numbers ~ 1, where Navier-Stokes has left its validity), the cap keeps a
-forward-Euler step from emptying a cell of a species or of its thermal energy.  Smooth monotone flow keeps second order;
-the limiter clips at extrema (the usual local first-order dissipation there).
+forward-Euler step from emptying a cell of a species or of its thermal energy.  Smooth flow keeps second order (measured, tests/hydro).
 
 State layout: data[f, i, j] with f in ``FIELDS_2D`` = (n1, n2, gx, gy, T); axis 1 is x, axis 2 is y
 (py-pde's CartesianGrid order).  ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy, flux].
@@ -190,10 +193,16 @@ def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
     return out
 
 
-def _van_leer(dm, dp):
-    """van Leer's limited slope 2 dm dp/(dm + dp) where dm dp > 0, else 0."""
+SMOOTH = 0.05  # muscl: the central slope where |second difference| <= SMOOTH * the cell's scale
+
+
+def _slope(dm, dp, scale):
+    """Central slope (dm + dp)/2 where smooth on the cell's scale (|dp - dm| <= SMOOTH scale and
+    |dm + dp| <= scale), else van Leer's 2 dm dp/(dm + dp) where dm dp > 0, else 0."""
     prod = dm * dp
-    return np.where(prod > 0.0, 2.0 * prod / np.where(prod > 0.0, dm + dp, 1.0), 0.0)
+    vl = np.where(prod > 0.0, 2.0 * prod / np.where(prod > 0.0, dm + dp, 1.0), 0.0)
+    smooth = (np.abs(dp - dm) <= SMOOTH * scale) & (np.abs(dm + dp) <= scale)
+    return np.where(smooth, 0.5 * (dm + dp), vl)
 
 
 def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d):
@@ -201,8 +210,9 @@ def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d):
     states of (n~_1, n~_2, w_x, w_y, T~): ((n1, n2, gx, gy) fluxes incl. Theta p~, T~ w_n, face w_n)."""
     theta_H = 0.5 * m1 * m2
     L, R = [], []
-    for a in (n1, n2, wx, wy, T):
-        s = _van_leer(a - _sh(a, -1, ax), _sh(a, 1, ax) - a)
+    cs = np.sqrt((d + 2.0) / d * theta_H * T * (n1 + n2) / (m1 * n1 + m2 * n2))
+    for f, a in enumerate((n1, n2, wx, wy, T)):
+        s = _slope(a - _sh(a, -1, ax), _sh(a, 1, ax) - a, cs if f in (2, 3) else a)
         L.append(a + 0.5 * s)
         R.append(_sh(a - 0.5 * s, 1, ax))
     out = []
