@@ -117,10 +117,12 @@ def test_2d_export_then_import_is_the_identity(tmp_path, capsys):
     y = states.initial_rows(tmp_path / "f2.h5", 2, 32, M1, M2, 0.2)
     assert np.max(np.abs(y - frames[2])) < 1e-15 * np.max(np.abs(frames[2])) * 10
     # a run started from it (scene.length = 0: the file's) stores exactly that state at tau = 0
-    (tmp_path / "c.toml").write_text(_case_text("hcs_2d", 32, "f2.h5", "length = 0.0"))
+    # and the run continues the file's clock (tau), so t_end must lie after it
+    (tmp_path / "c.toml").write_text(_case_text("hcs_2d", 32, "f2.h5", "length = 0.0", t_end=times[2] + 0.3))
     assert main(["run", str(tmp_path / "c.toml"), "--out", str(tmp_path / "again")]) == 0
     with h5py.File(tmp_path / "again" / "fields.h5", "r") as f:
         assert np.max(np.abs(np.array(f["data"][0]) - frames[2])) < 1e-14
+        assert f["times"][0] == pytest.approx(times[2], abs=1e-12)
         assert json.loads(json.loads(f.attrs["parameters"]))["length"] == 30.0  # py-pde encodes info twice
     # --all: a leading frame axis and tau
     assert main(["export", str(out), "--out", str(tmp_path / "all.h5"), "--all"]) == 0
@@ -145,8 +147,12 @@ def test_1d_export_then_import_is_the_identity(tmp_path):
     # started on 96 cells: resampled band-limited, and back to 64 it is the file state again
     y96 = states.initial_rows(tmp_path / "s1.h5", 1, 96, M1, M2, 0.2, transverse=True)
     assert np.max(np.abs(states.resample(y96, 64, axes=(1,)) - last)) < 1e-13
-    (tmp_path / "c1.toml").write_text(_case_text("hcs_1d", 96, "s1.h5"))
+    (tmp_path / "c1.toml").write_text(_case_text("hcs_1d", 96, "s1.h5", t_end=0.8))
     assert main(["run", str(tmp_path / "c1.toml"), "--out", str(tmp_path / "r96")]) == 0
+    (tmp_path / "c2.toml").write_text(_case_text("hcs_1d", 96, "s1.h5", t_end=0.3))
+    with pytest.raises(SystemExit) as exc:
+        main(["run", str(tmp_path / "c2.toml"), "--out", str(tmp_path / "r96b")])
+    assert exc.value.code == 2
 
 
 # --- bad files: exit 2, one line naming the problem ------------------------------------------------

@@ -68,6 +68,24 @@ def file_length(path) -> float:
     return L
 
 
+def start_time(path) -> float:
+    """The ``tau`` attribute of a state file (0 if absent): a run started from it continues that clock."""
+    with _open(path) as f:
+        tau = float(np.asarray(f.attrs["tau"]).reshape(-1)[0]) if "tau" in f.attrs else 0.0
+    if not math.isfinite(tau):
+        raise StateFileError(f"state file {path}: attribute tau must be finite, got {tau}")
+    return tau
+
+
+def check_start(path, t_end: float) -> float:
+    """Start time of a file start (its ``tau``), which must lie before run.t_end."""
+    tau = start_time(path)
+    if tau >= t_end:
+        raise StateFileError(f"run.t_end = {t_end:g} is not after the state file's tau = {tau:g} ({path}): a run "
+                             f"from a state file continues its clock; give a later run.t_end")
+    return tau
+
+
 def file_has_wy(path) -> bool:
     with _open(path) as f:
         return "wy" in f

@@ -224,6 +224,8 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     state = compat.state_collection(grid, y0, eq.labels)
 
     t_end = float(run.get("t_end", 20.0))
+    if mode == "file" and resume is None:  # a state file's tau starts the clock
+        t_start = states.check_start(init["path"], t_end)
     n_samples = int(run.get("n_samples", 200))
     interval = t_end / n_samples
     solver = str(run.get("solver", "granhydro-rk4"))

@@ -254,6 +254,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     t_end = float(run.get("t_end", 0.0))
     if t_end <= 0.0:
         t_end = float(case["scene"].get("efolds", 12.0)) * 2.0 / zH
+    if mode == "file" and resume is None:  # a state file's tau starts the clock
+        t_start = states.check_start(init["path"], t_end)
     n_samples = int(run.get("n_samples", 200))
     interval = t_end / n_samples
     solver = str(run.get("solver", "granhydro-imex"))

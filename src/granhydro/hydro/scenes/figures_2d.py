@@ -1,4 +1,4 @@
-"""Figures of an hcs_2d run: snapshots (density n1 + n2, vorticity) and diagnostic histories.
+"""Figures of an hcs_2d run: snapshots (density n1 + n2, mole fraction x1, vorticity) and diagnostic histories.
 
 Reads stored results only (fields.h5 through py-pde's storage, the history dict of the runner);
 matplotlib (Agg) is imported inside the functions.
@@ -20,7 +20,8 @@ def _vorticity(y, m1, m2, dx):
 
 
 def plot_snapshots(h5_path, png_path, m1: float, m2: float, dx: float, n_panels: int = 6, final=None) -> None:
-    """Density n~ = n~_1 + n~_2 (top row) and vorticity (bottom row) at up to n_panels stored times
+    """Density n~ = n~_1 + n~_2 (top row), mole fraction x_1 = n~_1/n~ (middle row: the species in the
+    clusters) and vorticity (bottom row) at up to n_panels stored times
     (evenly spaced over the stored frames, the last one included; ``final`` = (tau, state) replaces
     the last panel when it is later than every stored frame, e.g. after an early stop); colour
     scale per panel."""
@@ -39,22 +40,26 @@ def plot_snapshots(h5_path, png_path, m1: float, m2: float, dx: float, n_panels:
         if len(frames) == n_panels:
             frames.pop()
         frames.append((float(final[0]), np.asarray(final[1])))
-    fig, axes = plt.subplots(2, len(frames), figsize=(2.6 * len(frames), 5.4), squeeze=False)
+    fig, axes = plt.subplots(3, len(frames), figsize=(2.6 * len(frames), 8.0), squeeze=False)
     L = dx * frames[0][1].shape[-1]
     for c, (tau, y) in enumerate(frames):
         n = y[0] + y[1]
         im = axes[0, c].imshow(n.T, origin="lower", extent=(0, L, 0, L), cmap="viridis")
         fig.colorbar(im, ax=axes[0, c], fraction=0.046, pad=0.03)
         axes[0, c].set_title(f"n, tau = {tau:.3g}", fontsize=9)
+        im = axes[1, c].imshow((y[0] / n).T, origin="lower", extent=(0, L, 0, L), cmap="PuOr_r")
+        fig.colorbar(im, ax=axes[1, c], fraction=0.046, pad=0.03)
+        axes[1, c].set_title("x1", fontsize=9)
         w = _vorticity(y, m1, m2, dx)
         vm = max(float(np.max(np.abs(w))), 1e-300)
-        im = axes[1, c].imshow(w.T, origin="lower", extent=(0, L, 0, L), cmap="RdBu_r", vmin=-vm, vmax=vm)
-        fig.colorbar(im, ax=axes[1, c], fraction=0.046, pad=0.03)
-        axes[1, c].set_title("vorticity", fontsize=9)
-        for r in range(2):
+        im = axes[2, c].imshow(w.T, origin="lower", extent=(0, L, 0, L), cmap="RdBu_r", vmin=-vm, vmax=vm)
+        fig.colorbar(im, ax=axes[2, c], fraction=0.046, pad=0.03)
+        axes[2, c].set_title("vorticity", fontsize=9)
+        for r in range(3):
             axes[r, c].set_xticks([])
             axes[r, c].set_yticks([])
-    fig.suptitle(f"hcs_2d: density (top) and vorticity (bottom); box L = {L:.3g} mean free paths", fontsize=10)
+    fig.suptitle(f"hcs_2d: density (top), x1 (middle), vorticity (bottom); box L = {L:.3g} mean free paths",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(png_path, dpi=110)
     plt.close(fig)
@@ -69,7 +74,8 @@ def plot_history(hist: dict, zeta_H: float, png_path) -> None:
     import matplotlib.pyplot as plt
 
     t = np.asarray(hist["tau"])
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    species = bool(hist.get("x1_n_correlation"))
+    fig, axes = plt.subplots(1, 4 if species else 3, figsize=(17 if species else 13, 3.8))
     ax = axes[0]
     ax.semilogy(t, hist["kinetic_energy_transverse"], label="transverse (vortical)")
     ax.semilogy(t, hist["kinetic_energy_longitudinal"], label="longitudinal")
@@ -86,6 +92,16 @@ def plot_history(hist: dict, zeta_H: float, png_path) -> None:
     axes[2].semilogy(t, hist["x1_rms"], label=r"rms $x_1 - x_{1H}$")
     axes[2].set(xlabel=r"$\tau$", title="density contrast, segregation")
     axes[2].legend(fontsize=8)
+    if species:  # the species in the clusters
+        x1d = np.array([np.nan if v is None else v for v in hist["x1_dense"]], dtype=float)
+        axes[3].plot(t, x1d, label=r"$x_1$ of dense cells ($n > 2\langle n\rangle$)")
+        axes[3].plot(t, hist["x1_mean"], "k:", label=r"mean $x_1$")
+        axes[3].set(xlabel=r"$\tau$", ylabel=r"$x_1$", title="species in clusters")
+        ax2 = axes[3].twinx()
+        ax2.plot(t, [np.nan if v is None else v for v in hist["x1_n_correlation"]], "C3--", lw=0.9,
+                 label="corr(x1, n)")
+        ax2.set_ylabel("corr(x1, n)", color="C3")
+        axes[3].legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     fig.savefig(png_path, dpi=110)
     plt.close(fig)
