@@ -137,7 +137,7 @@ def main(argv=None) -> int:
     runs = sorted((read_run(d) for d in dirs), key=lambda r: r["n_cells"])
     import tomllib
 
-    min_cells = float(tomllib.loads(CASE.read_text())["scene"].get("min_cluster_cells", 2.0))
+    min_cells = float(tomllib.loads(CASE.read_text())["scene"].get("min_cluster_cells", 1.0))
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     rec = {"case": str(CASE.relative_to(ROOT)), "min_cluster_cells": min_cells,

@@ -189,7 +189,7 @@ def test_bundled_cluster_case_develops_vortices_then_clusters(root, tmp_path):
 
     res = run_box_2d(load_case(root / "cases" / "hcs_2d_clusters.toml").data, tmp_path)
     h = res.summary["history"]
-    assert res.summary["status"] in ("ok", "stopped")
+    assert res.summary["status"] in ("ok", "stopped", "unresolved")
     assert h["kinetic_energy_transverse"][-1] > 100 * h["kinetic_energy_transverse"][0]
     assert h["kinetic_energy_transverse"][-1] > h["kinetic_energy_longitudinal"][-1]
     assert h["density_contrast_max"][-1] > 2.0

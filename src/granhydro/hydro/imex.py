@@ -33,7 +33,10 @@ sum of N's n-rows; int g follows SBDF2's discretisation of d/dtau G = (zeta*_H/2
 :class:`IMEXSolver` is the py-pde face (a SolverBase registered as "granhydro-imex"; it uses
 py-pde 0.59's make_stepper/info/_select_backend protocol like :class:`._pde_compat.SharedKernelRK4`).
 The PDE must provide ``explicit_rate(y)`` (compiled N), ``diffusivities(y)`` (per-row bounds),
-``spacing`` (dx, dy) and optionally ``max_signal_speed(y)`` for the adaptive step.
+``spacing`` (dx, dy) and optionally ``max_signal_speed(y)`` for the adaptive step.  SBDF2 is not
+positivity-preserving (its history term and the stabilising kappa split are not monotone), so a PDE
+with ``admissible(y)`` (e.g. n_i >= 0, T > 0) gets step rejection: a step that leaves the admissible
+set is redone from the last state with the one-step starter at half the step, up to 12 times.
 """
 
 from __future__ import annotations
@@ -47,6 +50,8 @@ import scipy.fft as sfft
 from . import _pde_compat as compat
 
 __all__ = ["laplacian_symbol", "SBDF2", "IMEXSolver"]
+
+MAX_REJECTIONS = 12  # consecutive halvings of a step that leaves the admissible set before giving up
 
 log = logging.getLogger(__name__)
 
@@ -156,19 +161,33 @@ class IMEXSolver(compat.SolverBase):
                     dt_want = min(dt_want, self.cfl / max(eq.max_source_rate(u), 1e-300))
             return dt_want
 
+        admissible = getattr(eq, "admissible", None)
+        self.info.setdefault("rejected_steps", 0)
+
         def stepper(st, t_start: float, t_end: float) -> float:
             y = st.data
             u = np.array(y, copy=True)
             dt_want = wanted(u)
-            t, steps, dt_now = t_start, 0, current["dt"]
+            t, steps, dt_now, fails = t_start, 0, current["dt"], 0
             while t_end - t > 1e-12 * max(1.0, abs(t_end)):
                 if self.recheck > 0 and steps and steps % self.recheck == 0:
-                    dt_want = wanted(u)
+                    dt_want = min(wanted(u), current.get("cap", math.inf))
                 n_left = max(1, math.ceil((t_end - t) / dt_want - 1e-9))  # equal steps to t_end
                 dt_now = (t_end - t) / n_left
                 if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
                     core.reset()  # keep the step ratio inside VSBDF2's zero-stable range (< 1 + sqrt 2)
-                u = core.step(u, dt_now)
+                new = core.step(u, dt_now)
+                if admissible is not None and fails < MAX_REJECTIONS and not admissible(new):
+                    # a negative density or temperature: reject, restart the multistep history and halve dt
+                    # (as dt -> 0 a positive state stays positive); the cap relaxes by 1.25 per accepted step
+                    core.reset()
+                    fails += 1
+                    self.info["rejected_steps"] += 1
+                    dt_want = current["cap"] = 0.5 * dt_now
+                    continue
+                fails = 0
+                current["cap"] = 1.25 * current.get("cap", math.inf)
+                u = new
                 t = t_end if n_left == 1 else t + dt_now
                 steps += 1
             y[...] = u

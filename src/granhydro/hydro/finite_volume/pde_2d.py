@@ -62,3 +62,9 @@ class HCSBox2D(compat.KernelPDE):
         n = y[0] + y[1]
         zeta = np.abs(evaluate_table(self.box.table, y[0] / n)[0])
         return float(np.max(1.5 * zeta * n * np.sqrt(np.maximum(y[4], 0.0)))) + abs(float(self.params[1]))
+
+    def admissible(self, y: np.ndarray) -> bool:
+        """All values finite, n_i >= -1e-12 n (an absent species lives at round-off) and T~ > 0."""
+        n = y[0] + y[1]
+        floor = -1e-12 * np.abs(n)
+        return bool(np.all(np.isfinite(y)) and np.all(y[0] >= floor) and np.all(y[1] >= floor) and np.all(y[4] > 0))

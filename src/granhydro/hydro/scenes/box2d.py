@@ -33,7 +33,9 @@ cleanly, before the numerics decide the outcome:
 * status "unresolved": once the densest cell holds more than twice the mean density (a cluster,
   not noise), the cluster's width sigma = [(n_max - <n>)/kappa]^(1/2) (kappa the
   largest curvature -d^2 n/ds^2 at the density maximum, 3-point Hessian; sigma is the standard
-  deviation for a Gaussian peak) has fallen below ``scene.min_cluster_cells`` (default 2) cells;
+  deviation for a Gaussian peak) has fallen below ``scene.min_cluster_cells`` (default 1) cells.  A
+  Gaussian of sigma = dx keeps exp(-pi^2/2) < 1 % of its spectrum at the grid's Nyquist wavenumber
+  pi/dx; at sigma = 0.7 dx it would be 9 %: below one cell the cluster is no longer resolved;
 * status "knudsen": the local Knudsen number max_cells l(s) |grad ln n~|, with the local mean
   free path l = 1/n~ (dilute gas, in HCS mean free paths), exceeds ``scene.max_knudsen`` (0 = off);
 * status "stopped": the local Mach number |w|/(Theta T~/X)^(1/2) exceeds ``scene.max_mach``
@@ -291,7 +293,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     frame_dt = t_end / max(n_frames, 1)
     hist_path = None if out_dir is None else pathlib.Path(out_dir) / "history.json"
     max_mach = float(case["scene"].get("max_mach", 0.0))
-    min_cells = float(case["scene"].get("min_cluster_cells", 2.0))
+    min_cells = float(case["scene"].get("min_cluster_cells", 1.0))
     max_kn = float(case["scene"].get("max_knudsen", 0.0))
     stopped: list = []  # (status, message) of a clean early stop
     last: list = []  # the latest checked state (for the figures after an early stop)
@@ -415,7 +417,8 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
         "grid": {"length": L, "n_cells": [N, N], "dx": dx, "k_perp_c_L_over_2pi": k_perp * L / (2 * math.pi),
                  "k_par_c_L_over_2pi": k_par * L / (2 * math.pi)},
         "run": {"solver": solver, "dt": sinfo.get("dt", dt), "t_end": t_end, "steps": steps,
-                "dt_adaptive": bool(sinfo.get("dt_adaptive", False)), "kappa": sinfo.get("kappa")},
+                "dt_adaptive": bool(sinfo.get("dt_adaptive", False)), "kappa": sinfo.get("kappa"),
+                "rejected_steps": int(sinfo.get("rejected_steps", 0))},
         "compile_time_s": compile_s, "stepping_time_s": stepping_s,
         "stepping_time_per_cell_step_s": stepping_s / max(steps * N * N, 1),
         "conservation": cons,
