@@ -39,14 +39,25 @@ def run_case(n_cells: int, out_dir: pathlib.Path) -> None:
     subprocess.run(cmd, check=False)
 
 
-def read_run(d: pathlib.Path) -> dict:
-    s = json.loads((d / "summary.json").read_text())
-    h = s["history"]
+def read_run(spec: str) -> dict:
+    """One run, or a run continued from its own exported frames: "DIR" or "DIR1+DIR2+..." (the later
+    pieces started from a frame of the earlier one through initial.mode = "file"; histories joined)."""
+    pieces = [pathlib.Path(p) for p in str(spec).split("+")]
+    runs = [json.loads((d / "summary.json").read_text()) for d in pieces]
+    s = runs[-1]
+    h = {"tau": []}
+    for r in runs:
+        t0 = r["history"]["tau"][0]
+        keep = [i for i, t in enumerate(h["tau"]) if t < t0 - 1e-9]
+        h = {k: [h[k][i] for i in keep] + list(r["history"][k]) for k in ("tau",) + KEYS} if h["tau"] else \
+            {k: list(r["history"][k]) for k in ("tau",) + KEYS}
+    s = {**s, "peak_density": max(h["n_max"]), "stepping_time_s": sum(r["stepping_time_s"] for r in runs),
+         "run": {**s["run"], "steps": sum(r["run"]["steps"] for r in runs)}, "pieces": [str(p) for p in pieces]}
     n = s["grid"]["n_cells"][0]
     return {"n_cells": n, "dx": s["grid"]["dx"], "status": s["status"], "message": s["message"],
             "t_reached": s["t_reached"], "peak_density": s["peak_density"], "steps": s["run"]["steps"],
             "stepping_time_s": s["stepping_time_s"], "compile_time_s": s["compile_time_s"],
-            "species_in_clusters": s["species_in_clusters"],
+            "species_in_clusters": s["species_in_clusters"], "pieces": s.get("pieces"),
             "history": {"tau": h["tau"], **{k: h[k] for k in KEYS}}}
 
 
@@ -121,7 +132,8 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float) -> None:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--run", default=None, help="comma-separated n_cells to run (e.g. 128,256)")
-    p.add_argument("--dirs", default=None, help="comma-separated existing run directories to read instead")
+    p.add_argument("--dirs", default=None, help="comma-separated existing run directories to read instead "
+                   "(DIR1+DIR2: a run continued from an exported frame of DIR1)")
     p.add_argument("--work", default="out/collapse", help="where --run writes its runs")
     p.add_argument("--out", default=str(ROOT / "benchmarks"), help="directory of the JSON and PNG")
     p.add_argument("--quick", action="store_true", help="one 64^2 run (smoke test)")
@@ -133,11 +145,11 @@ def main(argv=None) -> int:
             run_case(n, d)
             dirs.append(d)
     if a.dirs:
-        dirs += [pathlib.Path(v) for v in a.dirs.split(",")]
+        dirs += a.dirs.split(",")
     runs = sorted((read_run(d) for d in dirs), key=lambda r: r["n_cells"])
     import tomllib
 
-    min_cells = float(tomllib.loads(CASE.read_text())["scene"].get("min_cluster_cells", 1.0))
+    min_cells = float(tomllib.loads(CASE.read_text())["scene"].get("min_cluster_cells", 1.5))
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     rec = {"case": str(CASE.relative_to(ROOT)), "min_cluster_cells": min_cells,

@@ -149,7 +149,7 @@ def test_cluster_run_stops_cleanly_when_the_grid_no_longer_resolves_it(tmp_path,
     assert "scene.min_cluster_cells" in s["message"] and "cells wide" in s["message"]
     assert s["t_reached"] < 60.0 and s["peak_density"] > 2.0
     h = s["history"]
-    assert h["cluster_width_cells"][-1] < 1.0 and h["density_contrast_max"][-1] > 2.0
+    assert h["cluster_width_cells"][-1] < 1.5 and h["density_contrast_max"][-1] > 2.0
     sic = s["species_in_clusters"]
     assert abs(sic["x1_mean"] - 0.2) < 1e-3 and 0 < sic["x1_dense"] < 1 and -1 <= sic["x1_n_correlation"] <= 1
     assert s["conservation"]["n1_max_relative_drift"] < 1e-13

@@ -33,9 +33,11 @@ cleanly, before the numerics decide the outcome:
 * status "unresolved": once the densest cell holds more than twice the mean density (a cluster,
   not noise), the cluster's width sigma = [(n_max - <n>)/kappa]^(1/2) (kappa the
   largest curvature -d^2 n/ds^2 at the density maximum, 3-point Hessian; sigma is the standard
-  deviation for a Gaussian peak) has fallen below ``scene.min_cluster_cells`` (default 1) cells.  A
-  Gaussian of sigma = dx keeps exp(-pi^2/2) < 1 % of its spectrum at the grid's Nyquist wavenumber
-  pi/dx; at sigma = 0.7 dx it would be 9 %: below one cell the cluster is no longer resolved;
+  deviation for a Gaussian peak) has fallen below ``scene.min_cluster_cells`` (default 1.5) cells.
+  Measured (cases/hcs_2d_collapse.toml at 128^2-512^2): a collapsing cluster narrows to sigma ~ 1.3-1.5
+  cells and then stays pinned at that grid width while its peak keeps growing -- from there the
+  grid, not the model, sets its shape; at sigma = 2.3-2.5 cells the peak density of the 128^2 run is
+  still within 4-7 % of the 256^2 run's;
 * status "knudsen": the local Knudsen number max_cells l(s) |grad ln n~|, with the local mean
   free path l = 1/n~ (dilute gas, in HCS mean free paths), exceeds ``scene.max_knudsen`` (0 = off);
 * status "stopped": the local Mach number |w|/(Theta T~/X)^(1/2) exceeds ``scene.max_mach``
@@ -293,7 +295,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     frame_dt = t_end / max(n_frames, 1)
     hist_path = None if out_dir is None else pathlib.Path(out_dir) / "history.json"
     max_mach = float(case["scene"].get("max_mach", 0.0))
-    min_cells = float(case["scene"].get("min_cluster_cells", 1.0))
+    min_cells = float(case["scene"].get("min_cluster_cells", 1.5))
     max_kn = float(case["scene"].get("max_knudsen", 0.0))
     stopped: list = []  # (status, message) of a clean early stop
     last: list = []  # the latest checked state (for the figures after an early stop)
