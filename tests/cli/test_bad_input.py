@@ -128,7 +128,7 @@ def test_key_types(root, tmp_path, capsys, case, override, needle):
     (H1, "run.cfl=1.5", "run.cfl"),
     (H2, "scene.boxes=0", "scene.boxes"),
     (H2, "scene.efolds=-1", "scene.efolds"),
-    (H2, "scene.max_mach=0", "scene.max_mach"),
+    (H2, "scene.max_mach=-1", "scene.max_mach"),
     (H1, "output.snapshots=0", "output.snapshots"),
     (H1, "output.snapshots=-3", "output.snapshots"),
     (T, "run.t_end=1", "[run]"),
