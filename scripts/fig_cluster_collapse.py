@@ -28,8 +28,8 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "hcs_2d_collapse.toml"
-KEYS = ("n_max", "w_rms", "vorticity_rms", "T_mean", "cluster_width_cells", "knudsen_max", "x1_dense",
-        "x1_n_correlation")
+KEYS = ("n_max", "w_rms", "vorticity_rms", "T_mean", "cluster_width_cells", "cluster_width", "knudsen_max",
+        "x1_dense", "x1_n_correlation")
 
 
 def run_case(n_cells: int, out_dir: pathlib.Path) -> None:
@@ -46,6 +46,8 @@ def read_run(spec: str) -> dict:
     runs = [json.loads((d / "summary.json").read_text()) for d in pieces]
     s = runs[-1]
     h = {"tau": []}
+    for r in runs:  # the width in mean free paths (pieces may differ in dx)
+        r["history"]["cluster_width"] = [w * r["grid"]["dx"] for w in r["history"]["cluster_width_cells"]]
     for r in runs:
         t0 = r["history"]["tau"][0]
         keep = [i for i, t in enumerate(h["tau"]) if t < t0 - 1e-9]
@@ -58,6 +60,7 @@ def read_run(spec: str) -> dict:
             "t_reached": s["t_reached"], "peak_density": s["peak_density"], "steps": s["run"]["steps"],
             "stepping_time_s": s["stepping_time_s"], "compile_time_s": s["compile_time_s"],
             "species_in_clusters": s["species_in_clusters"], "pieces": s.get("pieces"),
+            "note": "steps and stepping_time_s sum every piece's whole run" if s.get("pieces", [0, 0])[1:] else "",
             "history": {"tau": h["tau"], **{k: h[k] for k in KEYS}}}
 
 
@@ -103,7 +106,7 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float) -> None:
         h, lab = r["history"], f"{r['n_cells']}$^2$"
         t = np.asarray(h["tau"])
         ax[0].semilogy(t, h["n_max"], label=lab)
-        ax[1].semilogy(t, np.asarray(h["cluster_width_cells"]) * r["dx"], label=lab)
+        ax[1].semilogy(t, h["cluster_width"], label=lab)
         ax[1].axhline(min_cells * r["dx"], ls=":", lw=0.8, color=ax[1].lines[-1].get_color())
         ax[2].semilogy(t, h["w_rms"], label=f"rms |w|, {lab}")
         ax[2].semilogy(t, h["vorticity_rms"], "--", color=ax[2].lines[-1].get_color(), label=f"rms vorticity, {lab}")
@@ -119,8 +122,8 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float) -> None:
                        textcoords="offset points", xytext=(4, -10))
     ax[3].axhline(55.0, color="k", ls=":", lw=0.8, label=r"model collapse $\tau \approx 55$ (issue 11)")
     ax[3].set(xscale="log", xlabel="N (cells per side)", ylabel=r"stop time $\tau$", title="stop time vs N")
-    ax[3].set_xticks(ns)
-    ax[3].set_xticklabels([str(n) for n in ns])
+    ax[3].set_xticks(ns, [str(n) for n in ns])
+    ax[3].minorticks_off()
     for a in ax[:3]:
         a.legend(fontsize=7)
     ax[3].legend(fontsize=8)
