@@ -238,7 +238,7 @@ def _run_2d(data: dict, row: StressRow) -> None:
                    "tau_end": h["tau"][-1] if h["tau"] else None,
                    "density_contrast_max": max(h.get("density_contrast_max", [float("nan")])),
                    "n1_drift": s["conservation"].get("n1_max_relative_drift")}
-    if s["status"] == "stopped":
+    if s["status"] in ("stopped", "unresolved", "knudsen"):  # clean early stops (scene.max_mach, min_cluster_cells, max_knudsen)
         row.message = s["message"]
     if data.get("initial", {}).get("mode") == "transverse":
         tau, e = np.array(h["tau"]), np.array(h["kinetic_energy_transverse"])

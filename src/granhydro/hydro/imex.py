@@ -37,6 +37,8 @@ The PDE must provide ``explicit_rate(y)`` (compiled N), ``diffusivities(y)`` (pe
 positivity-preserving (its history term and the stabilising kappa split are not monotone), so a PDE
 with ``admissible(y)`` (e.g. n_i >= 0, T > 0) gets step rejection: a step that leaves the admissible
 set is redone from the last state with the one-step starter at half the step, up to 12 times.
+``recheck`` > 0 re-chooses dt (and kappa) every that many steps instead of once per output interval
+(a collapsing cluster changes the signal speed and the diffusivity bounds within an interval).
 """
 
 from __future__ import annotations
