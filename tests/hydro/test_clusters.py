@@ -102,7 +102,6 @@ def test_muscl_shear_mode_converges_at_second_order_or_better():
     assert err[2] < 1e-3
 
 
-@pytest.mark.slow
 def test_muscl_smooth_nonlinear_flow_is_second_order(rng):
     """A finite-amplitude smooth state (10 % in n, T, w, 2 % in x1; modes 1-2) evolved to tau = 1:
     the difference to a 4x finer run (sampled band-limited) falls by >= 3.4 per halving of dx."""
