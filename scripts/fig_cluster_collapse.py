@@ -64,6 +64,13 @@ def read_run(spec: str) -> dict:
             "history": {"tau": h["tau"], **{k: h[k] for k in KEYS}}}
 
 
+def _thin(h: dict, every: int = 5, tail: float = 3.0) -> dict:
+    """Every ``every``-th sample, and all of the last ``tail`` collision times (the collapse)."""
+    t = np.asarray(h["tau"])
+    keep = [i for i in range(t.size) if i % every == 0 or t[i] >= t[-1] - tail]
+    return {k: [v[i] for i in keep] for k, v in h.items()}
+
+
 def rhs_cost(sizes=(128, 256), repeats: int = 7) -> list[dict]:
     """Median wall time of one compiled RHS call, central vs muscl (warm; first call timed apart)."""
     from granhydro.hydro.finite_volume._kernels_2d import rhs_hcs_2d
@@ -157,7 +164,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     rec = {"case": str(CASE.relative_to(ROOT)), "min_cluster_cells": min_cells,
            "runs": [{k: v for k, v in r.items() if k != "history"} for r in runs],
-           "histories": {str(r["n_cells"]): r["history"] for r in runs},
+           "histories": {str(r["n_cells"]): _thin(r["history"]) for r in runs},
            "rhs_cost": rhs_cost(), "note": "timings on a shared 2-core machine; medians of warm calls"}
     (out / "cluster_collapse.json").write_text(json.dumps(rec, indent=1))
     if runs:
