@@ -3,7 +3,7 @@ r"""What both periodic HCS boxes share, whatever the discretization (finite volu
 * the state rows ``n1, n2, gx[, gy], T`` (:func:`field_names`; g = rho~ w, Eq. 8.13 scaling) and the
   grid positions s_j = (j + 1/2) L/N;
 * the parameters as data (:class:`BoxParameters`, :class:`Box2DParameters`):
-  ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table(, dy)], masses in units of m_1 + m_2;
+  ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table(, dy, flux)], masses in units of m_1 + m_2;
 * the map from the linear variables of Eq. (8.15) to the state (:func:`state_from_linear`);
 * the grid symbol of each discretization (:func:`grid_wavenumbers`, :func:`grid_matrices`): what a
   discretization's first- and second-derivative operators see of exp(i k s).  Finite volumes see
@@ -27,7 +27,7 @@ from ..kinetic import Mixture
 from ..linear import DispersionMatrices
 from .tables import CoefficientTable, coefficient_table, evaluate_table
 
-__all__ = ["DISCRETIZATIONS", "BoxParameters", "Box2DParameters", "box_parameters", "box_parameters_2d", "field_names",
+__all__ = ["DISCRETIZATIONS", "FLUXES", "BoxParameters", "Box2DParameters", "box_parameters", "box_parameters_2d", "field_names",
            "state_from_linear", "grid_wavenumbers", "grid_matrices", "check_well_posed"]
 
 DISCRETIZATIONS = ("finite_volume", "spectral")
@@ -87,7 +87,7 @@ def box_parameters(mix: Mixture, dx: float, table: CoefficientTable | None = Non
 
 @dataclass(frozen=True)
 class Box2DParameters:
-    """The 1D :class:`BoxParameters` plus dy: ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy]."""
+    """The 1D :class:`BoxParameters` plus dy and the flux: ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy, flux]."""
 
     box: BoxParameters
     params: np.ndarray
@@ -105,10 +105,17 @@ class Box2DParameters:
         return self.box.x_1H
 
 
+# scene.flux of the finite-volume 2D box -> params[7] (granhydro.hydro.finite_volume.equations_2d); the
+# spectral box ignores it
+FLUXES = {"central": 0.0, "muscl": 1.0}
+
+
 def box_parameters_2d(mix: Mixture, dx: float, dy: float | None = None, approximation: str = "maxwellian",
-                      table=None) -> Box2DParameters:
+                      table=None, flux: str = "central") -> Box2DParameters:
+    if flux not in FLUXES:
+        raise ValueError(f"scene.flux must be one of {', '.join(FLUXES)}, got {flux!r}")
     bp = box_parameters(mix, dx, table=table, approximation=approximation)
-    params = np.append(bp.params, float(dx if dy is None else dy))
+    params = np.append(bp.params, [float(dx if dy is None else dy), FLUXES[flux]])
     return Box2DParameters(box=bp, params=np.ascontiguousarray(params))
 
 

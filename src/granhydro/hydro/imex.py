@@ -33,7 +33,12 @@ sum of N's n-rows; int g follows SBDF2's discretisation of d/dtau G = (zeta*_H/2
 :class:`IMEXSolver` is the py-pde face (a SolverBase registered as "granhydro-imex"; it uses
 py-pde 0.59's make_stepper/info/_select_backend protocol like :class:`._pde_compat.SharedKernelRK4`).
 The PDE must provide ``explicit_rate(y)`` (compiled N), ``diffusivities(y)`` (per-row bounds),
-``spacing`` (dx, dy) and optionally ``max_signal_speed(y)`` for the adaptive step.
+``spacing`` (dx, dy) and optionally ``max_signal_speed(y)`` for the adaptive step.  SBDF2 is not
+positivity-preserving (its history term and the stabilising kappa split are not monotone), so a PDE
+with ``admissible(y)`` (e.g. n_i >= 0, T > 0) gets step rejection: a step that leaves the admissible
+set is redone from the last state with the one-step starter at half the step, up to 12 times.
+``recheck`` > 0 re-chooses dt (and kappa) every that many steps instead of once per output interval
+(a collapsing cluster changes the signal speed and the diffusivity bounds within an interval).
 """
 
 from __future__ import annotations
@@ -47,6 +52,8 @@ import scipy.fft as sfft
 from . import _pde_compat as compat
 
 __all__ = ["laplacian_symbol", "SBDF2", "IMEXSolver"]
+
+MAX_REJECTIONS = 12  # consecutive halvings of a step that leaves the admissible set before giving up
 
 log = logging.getLogger(__name__)
 
@@ -128,11 +135,12 @@ class IMEXSolver(compat.SolverBase):
     name = "granhydro-imex"
 
     def __init__(self, pde, *, backend="auto", kappa_safety: float = 1.0, cfl: float = 0.0,
-                 dt_max: float = math.inf, workers: int = 1):
+                 dt_max: float = math.inf, workers: int = 1, recheck: int = 0):
         super().__init__(pde, backend=backend)
         if kappa_safety < 0.75:
             raise ValueError(f"kappa_safety must be >= 0.75 (SBDF2 stiff-limit stability), got {kappa_safety}")
         self.kappa_safety, self.cfl, self.dt_max, self.workers = float(kappa_safety), float(cfl), float(dt_max), workers
+        self.recheck = int(recheck)  # > 0: re-choose dt and kappa every `recheck` steps (fast collapse), else per interval
 
     def make_stepper(self, state, dt=None):
         if dt is None:
@@ -146,26 +154,50 @@ class IMEXSolver(compat.SolverBase):
         h = min(eq.spacing)
         current = {"dt": float(dt)}
 
-        def stepper(st, t_start: float, t_end: float) -> float:
-            y = st.data
-            core.update_kappa(y, self.kappa_safety)
-            span = t_end - t_start
+        def wanted(u) -> float:
+            core.update_kappa(u, self.kappa_safety)
             dt_want = current["dt"]
             if self.cfl > 0 and hasattr(eq, "max_signal_speed"):
-                dt_want = min(self.dt_max, self.cfl * h / max(eq.max_signal_speed(y), 1e-300))
-            steps = max(1, math.ceil(span / dt_want - 1e-9))
-            dt_now = span / steps
-            if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
-                core.reset()  # keep the step ratio inside VSBDF2's zero-stable range (< 1 + sqrt 2)
+                dt_want = min(self.dt_max, self.cfl * h / max(eq.max_signal_speed(u), 1e-300))
+                if hasattr(eq, "max_source_rate"):  # local relaxation (e.g. cooling of dense clusters)
+                    dt_want = min(dt_want, self.cfl / max(eq.max_source_rate(u), 1e-300))
+            return dt_want
+
+        admissible = getattr(eq, "admissible", None)
+        self.info.setdefault("rejected_steps", 0)
+
+        def stepper(st, t_start: float, t_end: float) -> float:
+            y = st.data
             u = np.array(y, copy=True)
-            for _ in range(steps):
-                u = core.step(u, dt_now)
+            dt_want = wanted(u)
+            t, steps, dt_now, fails = t_start, 0, current["dt"], 0
+            while t_end - t > 1e-12 * max(1.0, abs(t_end)):
+                if self.recheck > 0 and steps and steps % self.recheck == 0:
+                    dt_want = min(wanted(u), current.get("cap", math.inf))
+                n_left = max(1, math.ceil((t_end - t) / dt_want - 1e-9))  # equal steps to t_end
+                dt_now = (t_end - t) / n_left
+                if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
+                    core.reset()  # keep the step ratio inside VSBDF2's zero-stable range (< 1 + sqrt 2)
+                new = core.step(u, dt_now)
+                if admissible is not None and fails < MAX_REJECTIONS and not admissible(new):
+                    # a negative density or temperature: reject, restart the multistep history and halve dt
+                    # (as dt -> 0 a positive state stays positive); the cap relaxes by 1.25 per accepted step
+                    core.reset()
+                    fails += 1
+                    self.info["rejected_steps"] += 1
+                    dt_want = current["cap"] = 0.5 * dt_now
+                    continue
+                fails = 0
+                current["cap"] = 1.25 * current.get("cap", math.inf)
+                u = new
+                t = t_end if n_left == 1 else t + dt_now
+                steps += 1
             y[...] = u
             current["dt"] = dt_now
             self.info["steps"] += steps
             self.info["dt"] = dt_now
             self.info["kappa"] = core.kappa.tolist()
             self.info["rhs_evaluations"] = core.n_rhs
-            return t_start + span
+            return t_end
 
         return stepper

@@ -37,8 +37,29 @@ Linearised, the scheme's symbols are those of the 1D box along each axis (modifi
 k_1 = sin(k dx)/dx, k_2 = 2 sin(k dx/2)/dx), so a shear mode w_y ~ cos(k s_x) grows at
 s_perp,h = zeta*/2 - eta* k_2^2 (Eq. 8.20 at the modified wavenumber).
 
+Advective flux (``flux``, the 8th entry of ``params``).  "central" (0) is the scheme above.
+"muscl" (1) replaces the Euler part -- the fluxes n~_i w_n, g w_n + Theta p~ n and the advection of T~
+-- by a Rusanov (local Lax-Friedrichs) flux F = [F(q_L) + F(q_R)]/2 - (a/2)(q_R - q_L),
+a = max(|w_n| + c_s) over the two face states, c_s^2 = ((d+2)/d) Theta T~/X, with q_L, q_R from a
+MUSCL reconstruction of the primitive variables (n~_1, n~_2, w_x, w_y, T~) (van Leer 1979; Rusanov
+1961).  Slopes: the unlimited central slope where the profile is smooth on the cell's own scale
+(|second difference| <= 0.05 of the value for n~_i, T~, of the sound speed for w, and |central
+slope| <= that scale, so face values of n~_i, T~ stay >= half the cell value), van Leer's limited
+slope elsewhere (a TVB-type relaxation, Shu 1987, made relative: smooth extrema are not clipped,
+so small-amplitude flow keeps the O(dx^3) Rusanov jumps of a centred reconstruction).  w.grad T~ is written -div(T~ w) + T~ div w with the same face
+values, so that the T~ row reads T~_i multiplied by a factor plus non-negative multiples of its
+neighbours: with the limiter's face values between the neighbouring cell values, n~_i > 0 and T~ > 0
+are kept by a forward-Euler step of the Euler part for a dt/dx <= 1/4 (2D; Perthame & Shu 1996 for
+the conservative rows).  The Navier-Stokes fluxes J_1, Q and the viscous stress stay central
+(compact face gradients, as above), as do p div w and Phi, except that the diffusion velocities are
+bounded by the signal speed: |J_i| <= beta a n~_i and |Q| <= beta a (d/2) n~ T~ of the donor cell
+(beta = 1/2; J_1 and J_2 = -(m_1/m_2) J_1 scaled together, so m_1 J_1 + m_2 J_2 = 0 stays exact).  In
+smooth flow the diffusion velocities are orders below a and nothing changes; where they are not
+(cluster edges at Knudsen numbers ~ 1, where Navier-Stokes has left its validity), the cap keeps a
+forward-Euler step from emptying a cell of a species or of its thermal energy.  Smooth flow keeps second order (measured, tests/hydro).
+
 State layout: data[f, i, j] with f in ``FIELDS_2D`` = (n1, n2, gx, gy, T); axis 1 is x, axis 2 is y
-(py-pde's CartesianGrid order).  ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy].
+(py-pde's CartesianGrid order).  ``params`` = [dx, zeta*_H, m_1, m_2, d, h_table, dy, flux].
 """
 
 from __future__ import annotations
@@ -47,10 +68,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..boxes import Box2DParameters, box_parameters_2d  # noqa: F401  (shared by both discretizations)
+from ..boxes import FLUXES, Box2DParameters, box_parameters_2d  # noqa: F401  (shared by both discretizations)
 from ..tables import evaluate_table
 
-__all__ = ["FIELDS_2D", "Box2DParameters", "box_parameters_2d", "rhs_numpy_2d", "reference_diffusivities"]
+__all__ = ["FIELDS_2D", "FLUXES", "Box2DParameters", "box_parameters_2d", "rhs_numpy_2d", "reference_diffusivities"]
 
 FIELDS_2D = ("n1", "n2", "gx", "gy", "T")
 
@@ -62,7 +83,8 @@ def _sh(a, shift, axis):
 
 def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
     """Readable numpy d y/d tau of the scaled 2D equations (module docstring); y has shape (5, Nx, Ny)."""
-    dx, zH, m1, m2, d, _, dy = bp.params
+    dx, zH, m1, m2, d, _, dy = bp.params[:7]
+    upwind = bp.params.size > 7 and bp.params[7] > 0.5
     theta_H, cv = 0.5 * m1 * m2, 2.0 * (d - 1.0) / d
     n1, n2, gx, gy, T = y
     n = n1 + n2
@@ -76,6 +98,7 @@ def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
     out = np.empty_like(y)
     div = [np.zeros_like(n) for _ in range(4)]  # divergences of the n1, n2, gx, gy fluxes
     divJ, divQ, phi = np.zeros_like(n), np.zeros_like(n), np.zeros_like(n)
+    adv_T = np.zeros_like(n)  # -w.grad T~ (muscl: -div(T~ w) + T~ div w)
     for ax in (0, 1):  # faces normal to axis ax (0: x-faces, 1: y-faces)
         tr = 1 - ax
 
@@ -111,6 +134,15 @@ def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
         def back(f):  # (f_{+1/2} - f_{-1/2}) / h
             return (f - _sh(f, -1, ax)) / h[ax]
 
+        if upwind:
+            fluxes, fT, wface, speed = _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d)
+            J1, Q = _bounded_diffusion(J1, Q, n1, n2, T, ax, speed, m1, m2, d)
+            viscous = (Pgx - (theta_H * pf if ax == 0 else 0.0), Pgy - (theta_H * pf if ax == 1 else 0.0))
+            fluxes = (fluxes[0] + J1, fluxes[1] - (m1 / m2) * J1, fluxes[2] + viscous[0], fluxes[3] + viscous[1])
+            adv_T += -back(fT) + T * back(wface)
+        else:
+            adv_T += -wn * cdiff(T, ax)
+
         for r in range(4):
             div[r] += back(fluxes[r])
         divJ += back(J1)
@@ -125,9 +157,69 @@ def rhs_numpy_2d(y: np.ndarray, bp: Box2DParameters) -> np.ndarray:
     out[2] = -div[2] + 0.5 * zH * gx  # Eq. (2.10)
     out[3] = -div[3] + 0.5 * zH * gy
     heat = divQ + p * (a + e) - phi / theta_H
-    out[4] = (-(wx * cdiff(T, 0) + wy * cdiff(T, 1)) + (T / n) * (1.0 - m1 / m2) * divJ - 2.0 / (d * n) * heat
+    out[4] = (adv_T + (T / n) * (1.0 - m1 / m2) * divJ - 2.0 / (d * n) * heat
               + zH * T - n * np.sqrt(T) * coef[0] * T)  # Eq. (2.11)
     return out
+
+
+SMOOTH = 0.05  # muscl: the central slope where |second difference| <= SMOOTH * the cell's scale
+
+
+def _slope(dm, dp, scale):
+    """Central slope (dm + dp)/2 where smooth on the cell's scale (|dp - dm| <= SMOOTH scale and
+    |dm + dp| <= scale), else van Leer's 2 dm dp/(dm + dp) where dm dp > 0, else 0."""
+    prod = dm * dp
+    vl = np.where(prod > 0.0, 2.0 * prod / np.where(prod > 0.0, dm + dp, 1.0), 0.0)
+    smooth = (np.abs(dp - dm) <= SMOOTH * scale) & (np.abs(dm + dp) <= scale)
+    return np.where(smooth, 0.5 * (dm + dp), vl)
+
+
+def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d):
+    """Rusanov fluxes of the Euler part at the faces normal to ``ax`` from van Leer-limited MUSCL face
+    states of (n~_1, n~_2, w_x, w_y, T~): ((n1, n2, gx, gy) fluxes incl. Theta p~, T~ w_n, face w_n)."""
+    theta_H = 0.5 * m1 * m2
+    L, R = [], []
+    cs = np.sqrt((d + 2.0) / d * theta_H * T * (n1 + n2) / (m1 * n1 + m2 * n2))
+    for f, a in enumerate((n1, n2, wx, wy, T)):
+        s = _slope(a - _sh(a, -1, ax), _sh(a, 1, ax) - a, cs if f in (2, 3) else a)
+        L.append(a + 0.5 * s)
+        R.append(_sh(a - 0.5 * s, 1, ax))
+    out = []
+    for q in (L, R):
+        nn1, nn2, vx, vy, TT = q
+        r = m1 * nn1 + m2 * nn2
+        wn = vx if ax == 0 else vy
+        speed = np.abs(wn) + np.sqrt((d + 2.0) / d * theta_H * TT * (nn1 + nn2) / r)
+        p = theta_H * (nn1 + nn2) * TT
+        cons = (nn1, nn2, r * vx, r * vy, TT)
+        flux = (nn1 * wn, nn2 * wn, r * vx * wn + (p if ax == 0 else 0.0), r * vy * wn + (p if ax == 1 else 0.0),
+                TT * wn)
+        out.append((cons, flux, speed, wn))
+    (cL, fL, sL, wL), (cR, fR, sR, wR) = out
+    a = np.maximum(sL, sR)
+    F = [0.5 * (fL[r] + fR[r] - a * (cR[r] - cL[r])) for r in range(5)]
+    return F[:4], F[4], 0.5 * (wL + wR), a
+
+
+BETA = 0.5  # muscl: |J_i| <= BETA a n_i and |Q| <= BETA a (d/2) n T of the donor cell (module docstring)
+
+
+def _bounded_diffusion(J1, Q, n1, n2, T, ax, a, m1, m2, d):
+    """The face fluxes J_1 (with J_2 = -(m_1/m_2) J_1, scaled together) and Q capped so that a
+    diffusion velocity never exceeds BETA times the face's signal speed a (donor-cell densities)."""
+    up = J1 > 0.0
+    n1d = np.where(up, n1, _sh(n1, 1, ax))
+    n2d = np.where(up, _sh(n2, 1, ax), n2)
+    cap = BETA * a
+    aj = np.abs(J1)
+    th = np.minimum(1.0, np.where(aj > cap * n1d, cap * n1d / np.where(aj > 0, aj, 1.0), 1.0))
+    aj2 = (m1 / m2) * aj * th
+    th = np.where(aj2 > cap * n2d, cap * n2d / np.where(aj > 0, (m1 / m2) * aj, 1.0), th)
+    e = 0.5 * d * (n1 + n2) * T
+    ed = np.where(Q > 0.0, e, _sh(e, 1, ax))
+    aq = np.abs(Q)
+    Q = np.where(aq > cap * ed, Q * cap * ed / np.where(aq > 0, aq, 1.0), Q)
+    return J1 * th, Q
 
 
 @dataclass(frozen=True)
