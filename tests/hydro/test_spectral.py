@@ -150,8 +150,12 @@ def _box2d(disc, N, t_end):
 def test_spectral_and_finite_volume_2d_follow_the_same_trajectory():
     """Short 2D noise run (64^2, L = 40, tau = 8): kinetic energy and vorticity histories of the two
     discretizations agree within 8 % (the finite-volume O(dx^2) error on the decaying |k| ~ 2 k_c
-    noise: 25 % at 32^2, 2-7 % at 64^2); conservation to round-off."""
-    fv = run_box_2d(_box2d("finite_volume", 64, 8.0)).summary
+    noise: 25 % at 32^2, 2-7 % at 64^2) with the central flux; conservation to round-off.  The
+    default MUSCL-Rusanov flux is not compared here: its limiter acts on noise at k dx ~ 1.4 (64^2)
+    and damps it by up to 20 % over tau = 8 (it converges with N; see the README's cluster numbers)."""
+    case = _box2d("finite_volume", 64, 8.0)
+    case["scene"]["flux"] = "central"
+    fv = run_box_2d(case).summary
     sp = run_box_2d(_box2d("spectral", 64, 8.0)).summary
     for key in ("kinetic_energy", "vorticity_rms"):
         a, b = np.array(fv["history"][key]), np.array(sp["history"][key])

@@ -279,7 +279,9 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     if solver in ("granhydro-imex", "granhydro-spectral"):
         if dt <= 0.0:
             dt = min(cfl * dx / speed, 0.2 / zH)
-            solver_kwargs = dict(cfl=cfl, dt_max=0.2 / zH, recheck=IMEX_RECHECK)
+            solver_kwargs = dict(cfl=cfl, dt_max=0.2 / zH)
+            if solver == "granhydro-imex":  # the finite-volume IMEX re-chooses dt within an interval
+                solver_kwargs["recheck"] = IMEX_RECHECK
     elif solver == "granhydro-rk4":
         if dt <= 0.0:
             with np.errstate(invalid="ignore", divide="ignore"):

@@ -91,7 +91,7 @@ def rhs_numpy(y: np.ndarray, bp) -> np.ndarray:
             full[3, :, 0] = y[3]
         out = rhs_numpy(full, Box2DParameters(box=bp, params=np.append(bp.params, bp.params[0])))[:, :, 0]
         return out if nf == 5 else out[[0, 1, 2, 4]]
-    dx, zH, m1, m2, d, _, dy = bp.params
+    dx, zH, m1, m2, d, _, dy = bp.params[:7]  # params[7] (flux) is the finite-volume scheme's
     theta_H = 0.5 * m1 * m2
     _, Nx, Ny = y.shape
     ks = (wavenumbers(Nx, dx), wavenumbers(Ny, dy))
