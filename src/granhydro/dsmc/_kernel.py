@@ -1,0 +1,361 @@
+"""Compiled DSMC kernels (numba, ``cache=True``, ``nogil=True``): parameters are data.
+
+One compiled :func:`advance` serves every mixture, dimension and driving: species, pair
+tables and modes are arrays and integers, never compile-time constants.
+
+Storage: ``vel[N, 3]`` holds u = v/s, with v the true velocity and s = ``sc[SCALE]`` a global
+factor (s = 1 except under the Gaussian thermostat, where s keeps the gas energy fixed, so
+that rescaling all velocities costs O(1)).  For d = 2 the third column stays exactly 0.
+Particles are sorted by species: species k occupies ``off[k]:off[k+1]``.
+
+Collision scheme (majorant / null-collision, "no-time-counter" in event form; Bird,
+*Molecular Gas Dynamics and the Direct Simulation of Gas Flows*, 1994, Sec. 11.1):
+pair type p = (i, j) has majorant rate R_p = pref_p * bound * (vmax_i + vmax_j) with
+pref_p = w_p sigma_ij^(d-1) B_d / V, w_p = N_i N_j (i != j) or N_i^2/2 (i = j), and
+B_d = int dsigma Theta(sigma.g)(sigma.g)/|g| = pi^((d-1)/2)/Gamma((d+1)/2) (2 for disks, pi
+for spheres), so that the per-particle collision frequency of species i with j is exactly
+n_j sigma_ij^(d-1) B_d <|g|> (Eq. 2.2; the Boltzmann frequency with n_i = N_i/V).  Candidates
+arrive at the total rate R = sum_p R_p (deterministic spacing 1/(s R)); a candidate picks p
+with probability R_p/R, a random i-particle and a distinct random j-particle, and collides
+with probability |g|/(bound (vmax_i + vmax_j)).  ``vmax`` is the exact largest speed of each
+species (kept up to date after every velocity change), so |g| <= vmax_i + vmax_j is a true
+majorant and the thinning is exact; only lazily streamed particles (force, shear, noise) can
+exceed it, and then the candidate collides and the bound grows (counted in ``cnt[EXCEED]``).
+
+Collision rule (Eq. 2.3 inverted): sigma is drawn with weight Theta(sigma.g)(sigma.g), and
+v_a' = v_a - mu_ba (1 + alpha_ab)(sigma.g) sigma,  v_b' = v_b + mu_ab (1 + alpha_ab)(sigma.g) sigma,
+mu_ab = m_a/(m_a + m_b); the energy lost is (1 - alpha_ab^2) m_a m_b/(2(m_a + m_b)) (sigma.g)^2.
+A passive species (tracer) changes, its partner does not (Boltzmann-Lorentz limit).
+
+Lazy streaming between collisions (exact for each term alone, applied when a particle is
+touched, and to all particles by :func:`sync_all`): constant acceleration ``accel[k]``
+(v += a dt), Lagrangian uniform shear (v_x -= a_shear v_y dt, exact since v_y is unchanged),
+white noise of variance ``xi2[k] dt`` per Cartesian component (Eq. 3.6: the Wiener increment over
+any interval is exactly Gaussian).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._rng import normal_pair, uniform
+
+# slots of the float state vector sc
+T_NOW, T_NEXT, SCALE, E_U, E_REF, I_INV, DE_ACC, J_S, SHEAR, BOUND, E_VMAX = range(11)
+N_SCALARS = 11
+RESCALE_AT = 1.1  # Gaussian thermostat: rescale u (O(N)) once the gas energy in u units fell by this factor
+# slots of the integer counters cnt (then one collision counter per pair type)
+CANDIDATES, COLLISIONS, EXCEED, PAIR0 = 0, 1, 2, 3
+
+MODE_NONE, MODE_GAUSSIAN, MODE_STOCHASTIC = 0, 1, 2
+
+
+@njit(cache=True, nogil=True)
+def majorant(pa, pb, pref, vmax, bound, cum):
+    """Cumulative majorant rates of the pair types (u units); returns the total."""
+    tot = 0.0
+    for p in range(pa.size):
+        tot += pref[p] * bound * (vmax[pa[p]] + vmax[pb[p]])
+        cum[p] = tot
+    return tot
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _touch(vel, pos, tlast, ilast, jlast, q, k, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
+           stream, track, rng):
+    """Bring particle q (species k) to time t: lazy streaming, then its position.
+
+    Returns the change of its kinetic energy in u units (0 for passive species)."""
+    u0x, u0y, u0z = vel[q, 0], vel[q, 1], vel[q, 2]
+    if stream:
+        dtp = t - tlast[q]
+        if dtp > 0.0:
+            di = iinv - ilast[q]
+            ux = u0x + accel[k, 0] * di
+            uy = u0y + accel[k, 1] * di
+            uz = u0z + accel[k, 2] * di
+            ux -= shear * uy * dtp
+            if xi2[k] > 0.0:
+                sd = np.sqrt(xi2[k] * dtp) / s
+                n1, n2 = normal_pair(rng)
+                ux += sd * n1
+                uy += sd * n2
+                if dim == 3:
+                    n1, n2 = normal_pair(rng)
+                    uz += sd * n1
+            vel[q, 0], vel[q, 1], vel[q, 2] = ux, uy, uz
+        tlast[q] = t
+        ilast[q] = iinv
+    if track:
+        dj = js - jlast[q]
+        pos[q, 0] += 0.5 * (u0x + vel[q, 0]) * dj
+        pos[q, 1] += 0.5 * (u0y + vel[q, 1]) * dj
+        pos[q, 2] += 0.5 * (u0z + vel[q, 2]) * dj
+        jlast[q] = js
+    if passive[k]:
+        return 0.0
+    return 0.5 * mass[k] * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2 - u0x * u0x - u0y * u0y - u0z * u0z)
+
+
+@njit(cache=True, nogil=True)
+def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pref, alpha, mua, mub, mred, vmax,
+            accel, xi2, dim, mode, stream, track, rng, sc, cnt, t_end, max_collisions):
+    """Run candidates until the time t_end or max_collisions collisions (whichever first).
+
+    Mutates vel, pos, tlast, ilast, jlast, vmax, rng, sc and cnt in place.  Returns the
+    number of collisions done.
+    """
+    npt = pa.size
+    cum = np.empty(npt)
+    t = sc[T_NOW]
+    tn = sc[T_NEXT]
+    s = sc[SCALE]
+    eu = sc[E_U]
+    eref = sc[E_REF]
+    iinv = sc[I_INV]
+    de = sc[DE_ACC]
+    js = sc[J_S]
+    shear = sc[SHEAR]
+    bound = sc[BOUND]
+    rate = majorant(pa, pb, pref, vmax, bound, cum)
+    if rate <= 0.0:  # nothing can collide: pure streaming up to t_end
+        if t_end < np.inf:
+            sc[I_INV] += (t_end - t) / s
+            sc[J_S] += (t_end - t) * s
+            sc[T_NOW] = t_end
+        return 0
+    if tn < t:
+        tn = t + 1.0 / (s * rate)
+    ncoll = 0
+    ncand = 0
+    nexc = 0
+    lazy = stream or track
+    while ncoll < max_collisions and tn <= t_end:
+        dt = tn - t
+        iinv += dt / s
+        js += dt * s
+        t = tn
+        ncand += 1
+        # pair type with probability R_p/R, then the two particles (distinct within a species)
+        r = uniform(rng) * rate
+        p = 0
+        while p < npt - 1 and r >= cum[p]:
+            p += 1
+        i = pa[p]
+        j = pb[p]
+        ni = off[i + 1] - off[i]
+        a = off[i] + int(uniform(rng) * ni)
+        if a >= off[i + 1]:
+            a = off[i + 1] - 1
+        if i == j:
+            b = off[i] + int(uniform(rng) * (ni - 1))
+            if b >= off[i + 1] - 1:
+                b = off[i + 1] - 2
+            if b >= a:
+                b += 1
+        else:
+            nj = off[j + 1] - off[j]
+            b = off[j] + int(uniform(rng) * nj)
+            if b >= off[j + 1]:
+                b = off[j + 1] - 1
+        changed = False
+        if lazy:
+            eu += _touch(vel, pos, tlast, ilast, jlast, a, i, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
+                         stream, track, rng)
+            eu += _touch(vel, pos, tlast, ilast, jlast, b, j, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
+                         stream, track, rng)
+            if stream:
+                for q, k in ((a, i), (b, j)):
+                    v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
+                    if v2 > vmax[k] * vmax[k]:
+                        vmax[k] = np.sqrt(v2)
+                        changed = True
+                if mode == MODE_GAUSSIAN and eu > 0.0:
+                    s = np.sqrt(eref / eu)
+        gx = vel[a, 0] - vel[b, 0]
+        gy = vel[a, 1] - vel[b, 1]
+        gz = vel[a, 2] - vel[b, 2]
+        gm = np.sqrt(gx * gx + gy * gy + gz * gz)
+        gmax = bound * (vmax[i] + vmax[j])
+        accept = gm > 0.0
+        if gm > gmax:
+            nexc += 1
+        elif uniform(rng) * gmax >= gm:
+            accept = False
+        if accept:
+            hx, hy, hz = gx / gm, gy / gm, gz / gm
+            if dim == 3:
+                # impact parameter uniform in the unit disk: cos(theta) = sqrt(1 - b^2) has weight cos(theta)
+                while True:
+                    bx = 2.0 * uniform(rng) - 1.0
+                    by = 2.0 * uniform(rng) - 1.0
+                    b2 = bx * bx + by * by
+                    if b2 < 1.0:
+                        break
+                ct = np.sqrt(1.0 - b2)
+                if abs(hx) < 0.6:
+                    e1x, e1y, e1z = 0.0, hz, -hy
+                else:
+                    e1x, e1y, e1z = -hz, 0.0, hx
+                nrm = 1.0 / np.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+                e1x *= nrm
+                e1y *= nrm
+                e1z *= nrm
+                e2x = hy * e1z - hz * e1y
+                e2y = hz * e1x - hx * e1z
+                e2z = hx * e1y - hy * e1x
+                sx = ct * hx + bx * e1x + by * e2x
+                sy = ct * hy + bx * e1y + by * e2y
+                sz = ct * hz + bx * e1z + by * e2z
+            else:
+                bx = 2.0 * uniform(rng) - 1.0
+                ct = np.sqrt(1.0 - bx * bx)
+                sx = ct * hx - bx * hy
+                sy = ct * hy + bx * hx
+                sz = 0.0
+            gn = gm * ct  # sigma . g > 0
+            f = (1.0 + alpha[p]) * gn
+            fa = mua[p] * f
+            vel[a, 0] -= fa * sx
+            vel[a, 1] -= fa * sy
+            vel[a, 2] -= fa * sz
+            if not passive[i]:
+                fb = mub[p] * f
+                vel[b, 0] += fb * sx
+                vel[b, 1] += fb * sy
+                vel[b, 2] += fb * sz
+                loss = 0.5 * mred[p] * (1.0 - alpha[p] * alpha[p]) * gn * gn
+                eu -= loss
+                de += loss * s * s
+                if mode == MODE_GAUSSIAN and eu > 0.0:
+                    s = np.sqrt(eref / eu)
+            for q, k in ((a, i), (b, j)):
+                v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
+                if v2 > vmax[k] * vmax[k]:
+                    vmax[k] = np.sqrt(v2)
+                    changed = True
+            ncoll += 1
+            cnt[PAIR0 + p] += 1
+        if not stream and eu * RESCALE_AT < sc[E_VMAX]:
+            # the gas cooled in u units: rescale u (Gaussian thermostat; O(N), exact in c = v/v0)
+            # and recompute the exact per-species vmax so that the acceptance stays high
+            f = s if mode == MODE_GAUSSIAN else 1.0
+            if track:  # positions integrate s u dt: settle them before u changes scale
+                for q in range(vel.shape[0]):
+                    dj = js - jlast[q]
+                    pos[q, 0] += vel[q, 0] * dj
+                    pos[q, 1] += vel[q, 1] * dj
+                    pos[q, 2] += vel[q, 2] * dj
+                    jlast[q] = js
+            # the gas momentum (zero up to round-off) is removed first: a thermostat acting on
+            # lab-frame velocities would amplify it exponentially (Eq. 3.5 acts on peculiar velocities)
+            px = 0.0
+            py = 0.0
+            pz = 0.0
+            mt = 0.0
+            for k in range(off.size - 1):
+                if not passive[k]:
+                    for q in range(off[k], off[k + 1]):
+                        px += mass[k] * vel[q, 0]
+                        py += mass[k] * vel[q, 1]
+                        pz += mass[k] * vel[q, 2]
+                    mt += mass[k] * (off[k + 1] - off[k])
+            px /= mt
+            py /= mt
+            pz /= mt
+            eu = 0.0  # recomputed exactly: a tracked sum would carry its round-off through every rescale
+            for k in range(off.size - 1):
+                vm = 0.0
+                cx, cy, cz = (0.0, 0.0, 0.0) if passive[k] else (px, py, pz)
+                for q in range(off[k], off[k + 1]):
+                    vel[q, 0] = (vel[q, 0] - cx) * f
+                    vel[q, 1] = (vel[q, 1] - cy) * f
+                    vel[q, 2] = (vel[q, 2] - cz) * f
+                    v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
+                    if v2 > vm:
+                        vm = v2
+                    if not passive[k]:
+                        eu += 0.5 * mass[k] * v2
+                vmax[k] = np.sqrt(vm)
+            s = np.sqrt(eref / eu) if mode == MODE_GAUSSIAN else s
+            sc[E_VMAX] = eu
+            changed = True
+        if changed:
+            rate = majorant(pa, pb, pref, vmax, bound, cum)
+        tn = t + 1.0 / (s * rate)
+    if tn > t_end and t < t_end:
+        iinv += (t_end - t) / s
+        js += (t_end - t) * s
+        t = t_end
+    cnt[CANDIDATES] += ncand
+    cnt[COLLISIONS] += ncoll
+    cnt[EXCEED] += nexc
+    sc[T_NOW] = t
+    sc[T_NEXT] = tn
+    sc[SCALE] = s
+    sc[E_U] = eu
+    sc[I_INV] = iinv
+    sc[DE_ACC] = de
+    sc[J_S] = js
+    return ncoll
+
+
+@njit(cache=True, nogil=True)
+def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim, stream, track, rng, sc):
+    """Bring every particle to the current time (lazy streaming and positions)."""
+    t, iinv, js, s, shear = sc[T_NOW], sc[I_INV], sc[J_S], sc[SCALE], sc[SHEAR]
+    de = 0.0
+    for q in range(vel.shape[0]):
+        de += _touch(vel, pos, tlast, ilast, jlast, q, spec[q], mass, passive, accel, xi2, dim, t, iinv, js, s,
+                     shear, stream, track, rng)
+    sc[E_U] += de
+
+
+@njit(cache=True, nogil=True)
+def species_moments(vel, off, dim, out):
+    """Per species k: out[k] = (sum u^2, sum u^4, sum u_x, sum u_y, sum u_z, max |u|^2) in u units."""
+    for k in range(off.size - 1):
+        s2 = 0.0
+        s4 = 0.0
+        mx = 0.0
+        my = 0.0
+        mz = 0.0
+        vm = 0.0
+        for q in range(off[k], off[k + 1]):
+            v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
+            s2 += v2
+            s4 += v2 * v2
+            mx += vel[q, 0]
+            my += vel[q, 1]
+            mz += vel[q, 2]
+            if v2 > vm:
+                vm = v2
+        out[k, 0] = s2
+        out[k, 1] = s4
+        out[k, 2] = mx
+        out[k, 3] = my
+        out[k, 4] = mz
+        out[k, 5] = vm
+
+
+@njit(cache=True, nogil=True)
+def accumulate_histograms(vel, off, scale_k, cmax, hist_speed, hist_comp):
+    """Histogram the reduced speeds c = |v|/v0 and the components c_x (all d axes) per species.
+
+    scale_k[k] converts u to c for species k; bins are uniform on [0, cmax) (speed) and
+    [-cmax, cmax) (components); overflow is dropped (counted by the caller from N)."""
+    nb = hist_speed.shape[1]
+    nbc = hist_comp.shape[1]
+    for k in range(off.size - 1):
+        f = scale_k[k]
+        for q in range(off[k], off[k + 1]):
+            cx, cy, cz = vel[q, 0] * f, vel[q, 1] * f, vel[q, 2] * f
+            c = np.sqrt(cx * cx + cy * cy + cz * cz)
+            ib = int(c / cmax * nb)
+            if ib < nb:
+                hist_speed[k, ib] += 1.0
+            for comp in (cx, cy):
+                ic = int((comp + cmax) / (2.0 * cmax) * nbc)
+                if 0 <= ic < nbc:
+                    hist_comp[k, ic] += 1.0

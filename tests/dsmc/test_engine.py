@@ -1,0 +1,77 @@
+"""The DSMC engine: conservation per collision, reproducibility, tracers, streaming terms."""
+
+import numpy as np
+import pytest
+
+from granhydro.dsmc import Simulation, collision_kernel_constant
+from granhydro.kinetic import Mixture
+
+
+def _momentum(sim):
+    v = sim.velocities()
+    return (sim.masses[sim.species][:, None] * v).sum(axis=0)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_momentum_and_energy_per_collision(dim):
+    mix = Mixture.create(dim=dim, mass_ratio=3.0, size_ratio=0.6, alpha_11=0.7, alpha_22=0.9, alpha_12=0.8, x_1=0.3)
+    sim = Simulation(mix, 400, thermostat="none", seed=7)
+    p0, e0 = _momentum(sim), sim.kinetic_energy()
+    for _ in range(50):  # one collision at a time
+        lost0 = sim.energy_lost
+        ek = sim.kinetic_energy()
+        assert sim.advance(max_collisions=1) == 1
+        # energy lost in the collision equals (1 - alpha^2) m_r (sigma.g)^2/2 to round-off
+        assert sim.kinetic_energy() == pytest.approx(ek - (sim.energy_lost - lost0), rel=0, abs=1e-13 * e0)
+        np.testing.assert_allclose(_momentum(sim), p0, rtol=0, atol=1e-14 * np.sqrt(e0))
+    assert sim.energy_lost > 0
+
+
+def test_elastic_gas_conserves_energy():
+    sim = Simulation(Mixture.create(dim=3, mass_ratio=2.0, alpha=1.0), 500, thermostat="none", seed=1)
+    e0 = sim.kinetic_energy()
+    sim.advance(max_collisions=5000)
+    assert sim.kinetic_energy() == pytest.approx(e0, rel=1e-12)
+    assert sim.energy_lost == pytest.approx(0.0, abs=1e-12)
+
+
+def test_reproducible_and_seed_dependent():
+    mix = Mixture.create(dim=2, mass_ratio=0.5, alpha=0.85)
+    runs = []
+    for seed in (3, 3, 4):
+        sim = Simulation(mix, 300, thermostat="gaussian", seed=seed)
+        sim.run_chunks(3, collisions=500)
+        runs.append(sim.velocities())
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert not np.allclose(runs[0], runs[2])
+
+
+def test_tracer_leaves_gas_unchanged():
+    # elastic gas (alpha_22 = 1) with inelastic tracer-gas collisions: the gas energy is conserved
+    mix = Mixture.create(dim=3, mass_ratio=4.0, size_ratio=2.0, alpha_11=0.5, alpha_22=1.0, alpha_12=0.6, x_1=0.0)
+    sim = Simulation(mix, 400, thermostat="none", tracer_particles=50, seed=2)
+    e0 = sim.kinetic_energy()
+    sim.advance(max_collisions=4000)
+    assert sim.counts == (50, 400)
+    assert sim.cnt[3:].sum() == 4000 and sim.pa.tolist() == [0, 1]  # tracer-gas and gas-gas pairs only
+    assert sim.kinetic_energy() == pytest.approx(e0, rel=1e-12)
+
+
+def test_collision_kernel_constant():
+    assert collision_kernel_constant(2) == pytest.approx(2.0)
+    assert collision_kernel_constant(3) == pytest.approx(np.pi)
+
+
+def test_force_accelerates_tracers():
+    mix = Mixture.create(dim=2, alpha=0.9, x_1=0.0)
+    sim = Simulation(mix, 200, thermostat="none", tracer_particles=20, force=[0.5, 0.0], seed=5)
+    sim.advance(duration=1e-3)  # (almost) no collisions: v_x += F/m t
+    v0 = sim.velocities()
+    sim2 = Simulation(mix, 200, thermostat="none", tracer_particles=20, force=[0.5, 0.0], seed=5)
+    t = sim2.time
+    sim2.pref[:] = 0.0  # switch collisions off: pure streaming
+    sim2.advance(duration=2.0)
+    dv = sim2.velocities() - Simulation(mix, 200, thermostat="none", tracer_particles=20, seed=5).velocities()
+    np.testing.assert_allclose(dv[:20, 0], 0.5 * (sim2.time - t), rtol=1e-12)
+    np.testing.assert_allclose(dv[20:], 0.0, atol=1e-15)
+    assert v0.shape == (220, 2)
