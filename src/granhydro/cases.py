@@ -32,6 +32,9 @@ SCENES = {
     "hcs_2d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
                "boxes": float, "efolds": float, "max_mach": float},
     # vertical column under gravity (granhydro.hydro.column); inputs as in granhydro.column.steady
+    # homogeneous DSMC (granhydro.dsmc.run_homogeneous); defaults in granhydro.dsmc.DEFAULTS
+    "dsmc": {"kind": str, "driving": str, "approximation": str, "particles": int, "collisions": float,
+             "replicas": int, "seed": int, "warmup": float},
     "column": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "particles_per_area": float,
                "cooling_number": float, "gravity": float, "top": str, "temperature_ratio": float, "height": float},
 }
@@ -138,6 +141,8 @@ def validate(data: dict) -> dict:
         _validate_hydro(data)
     elif kind == "column":
         _validate_column(data)
+    elif kind == "dsmc":
+        _validate_dsmc(data)
     elif "initial" in data or "run" in data:
         raise CaseError(f"sections [initial] and [run] need a hydrodynamic scene (scene.kind = 'hcs_1d'), "
                         f"not {kind!r}")
@@ -214,6 +219,21 @@ def _validate_hydro(data: dict) -> None:
     w = run.get("fit_window", [0.25, 1.0])
     _require(len(w) == 2 and all(isinstance(v, (int, float)) for v in w) and 0 <= w[0] < w[1] <= 1,
              f"run.fit_window must be [start, stop] fractions of t_end with 0 <= start < stop <= 1, got {w!r}")
+
+
+def _validate_dsmc(data: dict) -> None:
+    """Ranges of the dsmc keys (defaults: granhydro.dsmc.DEFAULTS)."""
+    sc = data["scene"]
+    _require(16 <= sc.get("particles", 10_000) <= 10**8, f"scene.particles must lie in [16, 1e8], got {sc.get('particles')}")
+    _require(0 < sc.get("collisions", 1e7) <= 1e13, f"scene.collisions must lie in (0, 1e13], got {sc.get('collisions')}")
+    _require(1 <= sc.get("replicas", 8) <= 4096, f"scene.replicas must lie in [1, 4096], got {sc.get('replicas')}")
+    _require(sc.get("seed", 0) >= 0, f"scene.seed must be >= 0, got {sc.get('seed')}")
+    _require(0 <= sc.get("warmup", 30.0) <= 1e6, f"scene.warmup must lie in [0, 1e6] collisions per particle, "
+             f"got {sc.get('warmup')}")
+    x1 = data["mixture"].get("x1", 0.5)
+    _require(0.0 < x1 < 1.0, f"mixture.x1 must lie in (0, 1) for scene dsmc (a binary gas), got {x1}")
+    if "initial" in data or "run" in data:
+        raise CaseError("sections [initial] and [run] are not used by scene dsmc (its keys are in [scene])")
 
 
 def _validate_column(data: dict) -> None:

@@ -1,5 +1,5 @@
 """Command line: ``granhydro transport``, ``dispersion``, ``run CASE``, ``growth CASE``, ``convergence CASE``,
-``stress``.
+``stress``, ``dsmc``.
 
 Bad input gives a one-line ``granhydro: error: ...`` on stderr and exit code 2.
 """
@@ -484,6 +484,85 @@ def cmd_stress(a) -> int:
     return 1 if n_crash else 0
 
 
+# ---- granhydro dsmc (issue 9): DSMC of the homogeneous state against the kinetic core ----
+def _dsmc_table(rec: dict) -> str:
+    inp, th = rec["inputs"], rec["theory"]
+    dev = rec["deviation_from_theory"]
+    return "\n".join([
+        f"granhydro dsmc  d={inp['dim']}  m1/m2={inp['mass_ratio']:g}  sigma1/sigma2={inp['size_ratio']:g}  "
+        f"alpha=({inp['alpha_11']:g}, {inp['alpha_22']:g}, {inp['alpha_12']:g})  x1={inp['x_1']:g}",
+        f"driving={inp['driving']}  N={inp['particles']} x {inp['replicas']} replicas  seed={inp['seed']}  "
+        f"{rec['blocks']} blocks (jackknife errors)",
+        "",
+        f"  {'':<10}{'DSMC':>14}{'+- SE':>11}{'Sonine':>12}{'Maxwellian':>12}",
+        f"  {'T1/T2':<10}{rec['temperature_ratio']:>14.6f}{rec['temperature_ratio_error']:>11.2e}"
+        f"{th['temperature_ratio']:>12.6f}{th['maxwellian']['temperature_ratio']:>12.6f}   "
+        f"({dev['temperature_ratio_relative']:+.2e} rel., {dev['temperature_ratio_in_se']:+.2f} SE)",
+        f"  {'zeta*':<10}{rec['cooling_rate']:>14.6f}{rec['cooling_rate_error']:>11.2e}"
+        f"{th['cooling_rate']:>12.6f}{th['maxwellian']['cooling_rate']:>12.6f}",
+        f"  {'c1':<10}{rec['cumulants'][0]:>14.5f}{rec['cumulants_error'][0]:>11.2e}{th['cumulants'][0]:>12.5f}",
+        f"  {'c2':<10}{rec['cumulants'][1]:>14.5f}{rec['cumulants_error'][1]:>11.2e}{th['cumulants'][1]:>12.5f}",
+        "",
+        f"  {rec['collisions']:.4g} collisions in {rec['wall_time_s']:.2f} s ({rec['collisions_per_second']:.3g}/s, "
+        f"{inp['threads']} threads; acceptance {rec['acceptance']:.3f}); compile/load {rec['compile_time_s']:.2f} s",
+    ])
+
+
+def _dsmc_execute(mix: Mixture, driving: str, opts: dict, out: pathlib.Path | None, as_json: bool,
+                  compact: bool = False, progress: bool = False, figures: bool = True) -> dict:
+    try:
+        from .dsmc import run_homogeneous
+    except ImportError as exc:
+        _fail(f"dsmc needs numba ({exc})")
+    try:
+        res = run_homogeneous(mix, driving, progress=progress, **opts)
+    except (ParameterError, RootError) as exc:
+        _fail(str(exc))
+    rec = res.as_dict()
+    if out is not None:
+        (out / "dsmc.json").write_text(json.dumps(res.as_dict(distributions=True), indent=2))
+        if figures:
+            from .dsmc.figures import plot_distributions
+
+            plot_distributions(res, out / "distributions.png")
+    if as_json:
+        print(json.dumps(rec, indent=None if compact else 2))
+    else:
+        print(_dsmc_table(rec))
+        if out is not None:
+            print(f"wrote {out / 'dsmc.json'}" + (f" and {out / 'distributions.png'}" if figures else ""))
+    return rec
+
+
+def cmd_dsmc(a) -> int:
+    mix = _mixture_from_args(a)
+    opts = {"particles": a.particles, "collisions": a.collisions, "replicas": a.replicas, "seed": a.seed,
+            "warmup": a.warmup}
+    if a.threads is not None:
+        opts["threads"] = a.threads
+    for flag, v, ok in (("--particles", a.particles, a.particles >= 16), ("--replicas", a.replicas, a.replicas >= 1),
+                        ("--collisions", a.collisions, 0 < a.collisions < 1e13), ("--seed", a.seed, a.seed >= 0),
+                        ("--warmup", a.warmup, 0 <= a.warmup < 1e6),
+                        ("--threads", a.threads, a.threads is None or a.threads >= 1)):
+        if not ok:
+            _fail(f"{flag} out of range, got {v}")
+    out = _prepare_out(a.out, a.overwrite) if a.out else None
+    _dsmc_execute(mix, a.driving, opts, out, a.json, a.compact, progress=a.progress or sys.stderr.isatty())
+    return 0
+
+
+def _run_dsmc(case, out: pathlib.Path, resume=None) -> None:
+    """Scene dsmc: the homogeneous DSMC of ``granhydro dsmc`` from a case file."""
+    if resume is not None:
+        _fail("--resume is not supported for scene kind 'dsmc' (runs are short; rerun with the same seed)")
+    sc = case.scene
+    from .dsmc import DEFAULTS
+
+    opts = {k: sc.get(k, DEFAULTS[k]) for k in ("particles", "collisions", "replicas", "seed", "warmup")}
+    _dsmc_execute(case.mixture, sc["driving"], opts, out, False, progress=sys.stderr.isatty(),
+                  figures=case.data.get("output", {}).get("figures", True))
+
+
 def _add_case_output_flags(p: argparse.ArgumentParser) -> None:
     """--out, --set and --overwrite, shared by the subcommands that run a case file."""
     p.add_argument("--out", default="out", help="output directory")
@@ -493,7 +572,7 @@ def _add_case_output_flags(p: argparse.ArgumentParser) -> None:
 
 
 # the simulated scenes (run and resume); scene "transport" is handled in cmd_run itself
-SCENE_RUNNERS = {"hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d, "column": _run_column}
+SCENE_RUNNERS = {"hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d, "column": _run_column, "dsmc": _run_dsmc}
 
 
 def _settle_case_and_overrides(args: argparse.Namespace) -> None:
@@ -558,6 +637,20 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="out/stress", help="output directory")
     st.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
     st.set_defaults(func=cmd_stress)
+    dm = sub.add_parser("dsmc", help="DSMC of the homogeneous state (T1/T2, zeta*, c_i) against the kinetic core")
+    _add_mixture_flags(dm)
+    dm.add_argument("--particles", type=int, default=10_000, help="particles N per replica")
+    dm.add_argument("--collisions", type=float, default=2e7, help="measured collisions, summed over replicas")
+    dm.add_argument("--replicas", type=int, default=8, help="independent replicas (run in parallel threads)")
+    dm.add_argument("--seed", type=int, default=0, help="root seed (replica seeds are spawned from it)")
+    dm.add_argument("--warmup", type=float, default=30.0, help="collisions per particle discarded first")
+    dm.add_argument("--threads", type=int, default=None, help="worker threads (default: one per core)")
+    dm.add_argument("--json", action="store_true", help="print one JSON object")
+    dm.add_argument("--compact", action="store_true", help="with --json: one line")
+    dm.add_argument("--out", default=None, metavar="DIR", help="write dsmc.json and distributions.png into DIR")
+    dm.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out directory")
+    dm.add_argument("--progress", action="store_true", help="progress bar on stderr even when not a tty")
+    dm.set_defaults(func=cmd_dsmc)
     return p
 
 

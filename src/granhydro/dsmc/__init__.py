@@ -53,5 +53,7 @@ jackknife errors, theory from the kinetic core (approximation "sonine") and figu
 """
 
 from .engine import THERMOSTATS, Simulation, collision_kernel_constant, compile_kernels
+from .homogeneous import DEFAULTS, DSMCResult, jackknife, run_homogeneous, sonine_marginal, sonine_speed_distribution
 
-__all__ = ["Simulation", "THERMOSTATS", "collision_kernel_constant", "compile_kernels"]
+__all__ = ["DEFAULTS", "DSMCResult", "Simulation", "THERMOSTATS", "collision_kernel_constant", "compile_kernels",
+           "jackknife", "run_homogeneous", "sonine_marginal", "sonine_speed_distribution"]

@@ -268,19 +268,24 @@ class Simulation:
         self.refresh()
 
     def temperatures(self) -> np.ndarray:
-        """Partial temperatures (T_1, T_2) = m_k <|v - u_k|^2>/d [reduced units], peculiar to each species' mean."""
+        """Partial temperatures (T_1, T_2) = m_k <|v|^2>_k/d [reduced units] in the frame of the gas
+        (whose momentum the thermostats keep at zero), Eq. (2.7)."""
         self.sync()
         K.species_moments(self.vel, self.off, self.dim, self._mom)
         s2 = self.sc[K.SCALE] ** 2
-        out = np.empty(2)
+        out = np.full(2, np.nan)
         for k in range(2):
             nk = self.off[k + 1] - self.off[k]
-            if nk == 0:
-                out[k] = np.nan
-                continue
-            mean2 = (self._mom[k, 2:5] ** 2).sum() / nk
-            out[k] = self._sp.mass[k] * s2 * (self._mom[k, 0] - mean2) / (nk * self.dim)
+            if nk:
+                out[k] = self._sp.mass[k] * s2 * self._mom[k, 0] / (nk * self.dim)
         return out
+
+    def moments(self) -> np.ndarray:
+        """Per species (sum |v|^2, sum |v|^4) in true units, after a sync (array (2, 2))."""
+        self.sync()
+        K.species_moments(self.vel, self.off, self.dim, self._mom)
+        s = self.sc[K.SCALE]
+        return self._mom[:, :2] * np.array([s ** 2, s ** 4])
 
     # ---- evolution ----
     def refresh(self) -> None:
