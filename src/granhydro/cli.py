@@ -640,7 +640,7 @@ def build_parser() -> argparse.ArgumentParser:
     dm = sub.add_parser("dsmc", help="DSMC of the homogeneous state (T1/T2, zeta*, c_i) against the kinetic core")
     _add_mixture_flags(dm)
     dm.add_argument("--particles", type=int, default=10_000, help="particles N per replica")
-    dm.add_argument("--collisions", type=float, default=2e7, help="measured collisions, summed over replicas")
+    dm.add_argument("--collisions", type=float, default=1e7, help="measured collisions, summed over replicas")
     dm.add_argument("--replicas", type=int, default=8, help="independent replicas (run in parallel threads)")
     dm.add_argument("--seed", type=int, default=0, help="root seed (replica seeds are spawned from it)")
     dm.add_argument("--warmup", type=float, default=30.0, help="collisions per particle discarded first")

@@ -43,7 +43,7 @@ __all__ = ["DSMCResult", "run_homogeneous", "DEFAULTS", "jackknife"]
 
 log = logging.getLogger(__name__)
 
-DEFAULTS = {"particles": 10_000, "collisions": 20_000_000, "replicas": 8, "warmup": 30.0, "blocks": 16,
+DEFAULTS = {"particles": 10_000, "collisions": 10_000_000, "replicas": 8, "warmup": 30.0, "blocks": 16,
             "seed": 0, "bins": 100}
 MIN_BLOCK = 8  # chunks (of N collisions each) per block at least
 
