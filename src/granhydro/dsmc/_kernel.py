@@ -61,9 +61,9 @@ def majorant(pa, pb, pref, vmax, bound, cum):
     return tot
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _touch(vel, pos, tlast, ilast, jlast, q, k, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
-           stream, track, rng):
+           stream, track, rng, spare):
     """Bring particle q (species k) to time t: lazy streaming, then its position.
 
     Returns the change of its kinetic energy in u units (0 for passive species)."""
@@ -81,9 +81,15 @@ def _touch(vel, pos, tlast, ilast, jlast, q, k, mass, passive, accel, xi2, dim, 
                 n1, n2 = normal_pair(rng)
                 ux += sd * n1
                 uy += sd * n2
-                if dim == 3:
-                    n1, n2 = normal_pair(rng)
-                    uz += sd * n1
+                if dim == 3:  # the spare normal of the last pair serves the next 3D particle
+                    if spare[0] != 0.0:
+                        uz += sd * spare[1]
+                        spare[0] = 0.0
+                    else:
+                        n1, n2 = normal_pair(rng)
+                        uz += sd * n1
+                        spare[0] = 1.0
+                        spare[1] = n2
             vel[q, 0], vel[q, 1], vel[q, 2] = ux, uy, uz
         tlast[q] = t
         ilast[q] = iinv
@@ -108,6 +114,7 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
     """
     npt = pa.size
     cum = np.empty(npt)
+    spare = np.zeros(2)  # (has, value): a cached standard normal
     t = sc[T_NOW]
     tn = sc[T_NEXT]
     s = sc[SCALE]
@@ -162,9 +169,9 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
         changed = False
         if lazy:
             eu += _touch(vel, pos, tlast, ilast, jlast, a, i, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
-                         stream, track, rng)
+                         stream, track, rng, spare)
             eu += _touch(vel, pos, tlast, ilast, jlast, b, j, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
-                         stream, track, rng)
+                         stream, track, rng, spare)
             if stream:
                 for q, k in ((a, i), (b, j)):
                     v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
@@ -304,11 +311,12 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
 @njit(cache=True, nogil=True)
 def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim, stream, track, rng, sc):
     """Bring every particle to the current time (lazy streaming and positions)."""
+    spare = np.zeros(2)
     t, iinv, js, s, shear = sc[T_NOW], sc[I_INV], sc[J_S], sc[SCALE], sc[SHEAR]
     de = 0.0
     for q in range(vel.shape[0]):
         de += _touch(vel, pos, tlast, ilast, jlast, q, spec[q], mass, passive, accel, xi2, dim, t, iinv, js, s,
-                     shear, stream, track, rng)
+                     shear, stream, track, rng, spare)
     sc[E_U] += de
 
 
