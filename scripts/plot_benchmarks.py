@@ -9,6 +9,7 @@ every figure from the committed JSON without rerunning anything (a few seconds):
 * column.png      -- error of x1 vs wall time: time-dependent route per grid (both Jacobians) and BVP
 * baseline_pde.png -- compile and stepping time of granhydro vs the plain pde.PDE baseline
 * kinetic.png     -- points per second of the kinetic core per backend/approximation
+* dsmc.png        -- DSMC collisions per second per core and SE(T1/T2) vs wall time
 
 Usage: python scripts/plot_benchmarks.py [--dir benchmarks]
 """
@@ -141,10 +142,20 @@ def plot_kinetic_folder(folder: pathlib.Path) -> pathlib.Path | None:
     return pathlib.Path(folder) / "kinetic.png"
 
 
+def plot_dsmc(d: dict, path: pathlib.Path) -> None:
+    """dsmc.png: throughput per core and SE(T1/T2) vs wall time (drawn by scripts/bench_dsmc.py)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_dsmc", pathlib.Path(__file__).with_name("bench_dsmc.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.plot(d, path)
+
+
 def plot_all(folder: pathlib.Path) -> list[pathlib.Path]:
     written = []
     for stem, func in (("growth_1d", plot_growth_1d), ("hcs_2d", plot_hcs_2d), ("column", plot_column),
-                       ("baseline_pde", plot_baseline)):
+                       ("baseline_pde", plot_baseline), ("dsmc", plot_dsmc)):
         d = _load(folder / f"{stem}.json")
         if d is not None:
             func(d, folder / f"{stem}.png")
