@@ -38,5 +38,6 @@ def test_benchmark_figures_from_committed_results(tmp_path):
     for p in (SCRIPTS.parent / "benchmarks").glob("*.json"):
         shutil.copy(p, tmp_path / p.name)
     written = _load("plot_benchmarks").plot_all(tmp_path)
-    assert {p.name for p in written} == {"growth_1d.png", "hcs_2d.png", "column.png", "baseline_pde.png", "kinetic.png"}
+    assert {p.name for p in written} == {"growth_1d.png", "hcs_2d.png", "column.png", "baseline_pde.png", "kinetic.png",
+                                        "dsmc.png"}
     assert all(p.stat().st_size > 10_000 for p in written)

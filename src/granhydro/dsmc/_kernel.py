@@ -62,49 +62,6 @@ def majorant(pa, pb, pref, vmax, bound, cum):
 
 
 @njit(cache=True, nogil=True)
-def _touch(vel, pos, tlast, ilast, jlast, q, k, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
-           stream, track, rng, spare):
-    """Bring particle q (species k) to time t: lazy streaming, then its position.
-
-    Returns the change of its kinetic energy in u units (0 for passive species)."""
-    u0x, u0y, u0z = vel[q, 0], vel[q, 1], vel[q, 2]
-    if stream:
-        dtp = t - tlast[q]
-        if dtp > 0.0:
-            di = iinv - ilast[q]
-            ux = u0x + accel[k, 0] * di
-            uy = u0y + accel[k, 1] * di
-            uz = u0z + accel[k, 2] * di
-            ux -= shear * uy * dtp
-            if xi2[k] > 0.0:
-                sd = np.sqrt(xi2[k] * dtp) / s
-                n1, n2 = normal_pair(rng)
-                ux += sd * n1
-                uy += sd * n2
-                if dim == 3:  # the spare normal of the last pair serves the next 3D particle
-                    if spare[0] != 0.0:
-                        uz += sd * spare[1]
-                        spare[0] = 0.0
-                    else:
-                        n1, n2 = normal_pair(rng)
-                        uz += sd * n1
-                        spare[0] = 1.0
-                        spare[1] = n2
-            vel[q, 0], vel[q, 1], vel[q, 2] = ux, uy, uz
-        tlast[q] = t
-        ilast[q] = iinv
-    if track:
-        dj = js - jlast[q]
-        pos[q, 0] += 0.5 * (u0x + vel[q, 0]) * dj
-        pos[q, 1] += 0.5 * (u0y + vel[q, 1]) * dj
-        pos[q, 2] += 0.5 * (u0z + vel[q, 2]) * dj
-        jlast[q] = js
-    if passive[k]:
-        return 0.0
-    return 0.5 * mass[k] * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2 - u0x * u0x - u0y * u0y - u0z * u0z)
-
-
-@njit(cache=True, nogil=True)
 def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pref, alpha, mua, mub, mred, vmax,
             accel, xi2, dim, mode, stream, track, rng, sc, cnt, t_end, max_collisions):
     """Run candidates until the time t_end or max_collisions collisions (whichever first).
@@ -114,7 +71,8 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
     """
     npt = pa.size
     cum = np.empty(npt)
-    spare = np.zeros(2)  # (has, value): a cached standard normal
+    has_spare = False  # a cached standard normal (spare_v)
+    spare_v = 0.0
     t = sc[T_NOW]
     tn = sc[T_NEXT]
     s = sc[SCALE]
@@ -168,18 +126,57 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
                 b = off[j + 1] - 1
         changed = False
         if lazy:
-            eu += _touch(vel, pos, tlast, ilast, jlast, a, i, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
-                         stream, track, rng, spare)
-            eu += _touch(vel, pos, tlast, ilast, jlast, b, j, mass, passive, accel, xi2, dim, t, iinv, js, s, shear,
-                         stream, track, rng, spare)
-            if stream:
-                for q, k in ((a, i), (b, j)):
+            # lazy streaming of both particles up to t (inlined: a numba call with a dozen array
+            # arguments costs ~100 ns in reference counting), then their positions
+            de_touch = 0.0
+            for side in range(2):
+                q = a if side == 0 else b
+                k = i if side == 0 else j
+                u0x, u0y, u0z = vel[q, 0], vel[q, 1], vel[q, 2]
+                if stream:
+                    dtp = t - tlast[q]
+                    if dtp > 0.0:
+                        di = iinv - ilast[q]
+                        ux = u0x + accel[k, 0] * di
+                        uy = u0y + accel[k, 1] * di
+                        uz = u0z + accel[k, 2] * di
+                        ux -= shear * uy * dtp
+                        if xi2[k] > 0.0:
+                            sd = np.sqrt(xi2[k] * dtp) / s
+                            n1, n2 = normal_pair(rng)
+                            ux += sd * n1
+                            uy += sd * n2
+                            if dim == 3:  # the spare normal of a polar pair serves the next 3D particle
+                                if has_spare:
+                                    uz += sd * spare_v
+                                    has_spare = False
+                                else:
+                                    n1, n2 = normal_pair(rng)
+                                    uz += sd * n1
+                                    has_spare = True
+                                    spare_v = n2
+                        vel[q, 0] = ux
+                        vel[q, 1] = uy
+                        vel[q, 2] = uz
+                    tlast[q] = t
+                    ilast[q] = iinv
+                if track:
+                    dj = js - jlast[q]
+                    pos[q, 0] += 0.5 * (u0x + vel[q, 0]) * dj
+                    pos[q, 1] += 0.5 * (u0y + vel[q, 1]) * dj
+                    pos[q, 2] += 0.5 * (u0z + vel[q, 2]) * dj
+                    jlast[q] = js
+                if not passive[k]:
+                    de_touch += 0.5 * mass[k] * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2 - u0x * u0x - u0y * u0y
+                                                 - u0z * u0z)
+                if stream:
                     v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
                     if v2 > vmax[k] * vmax[k]:
                         vmax[k] = np.sqrt(v2)
                         changed = True
-                if mode == MODE_GAUSSIAN and eu > 0.0:
-                    s = np.sqrt(eref / eu)
+            eu += de_touch
+            if stream and mode == MODE_GAUSSIAN and eu > 0.0:
+                s = np.sqrt(eref / eu)
         gx = vel[a, 0] - vel[b, 0]
         gy = vel[a, 1] - vel[b, 1]
         gz = vel[a, 2] - vel[b, 2]
@@ -310,14 +307,51 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
 
 @njit(cache=True, nogil=True)
 def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim, stream, track, rng, sc):
-    """Bring every particle to the current time (lazy streaming and positions)."""
-    spare = np.zeros(2)
+    """Bring every particle to the current time (lazy streaming and positions); same code as in advance."""
     t, iinv, js, s, shear = sc[T_NOW], sc[I_INV], sc[J_S], sc[SCALE], sc[SHEAR]
-    de = 0.0
+    has_spare = False
+    spare_v = 0.0
+    de_touch = 0.0
     for q in range(vel.shape[0]):
-        de += _touch(vel, pos, tlast, ilast, jlast, q, spec[q], mass, passive, accel, xi2, dim, t, iinv, js, s,
-                     shear, stream, track, rng, spare)
-    sc[E_U] += de
+        k = spec[q]
+        u0x, u0y, u0z = vel[q, 0], vel[q, 1], vel[q, 2]
+        if stream:
+            dtp = t - tlast[q]
+            if dtp > 0.0:
+                di = iinv - ilast[q]
+                ux = u0x + accel[k, 0] * di
+                uy = u0y + accel[k, 1] * di
+                uz = u0z + accel[k, 2] * di
+                ux -= shear * uy * dtp
+                if xi2[k] > 0.0:
+                    sd = np.sqrt(xi2[k] * dtp) / s
+                    n1, n2 = normal_pair(rng)
+                    ux += sd * n1
+                    uy += sd * n2
+                    if dim == 3:  # the spare normal of a polar pair serves the next 3D particle
+                        if has_spare:
+                            uz += sd * spare_v
+                            has_spare = False
+                        else:
+                            n1, n2 = normal_pair(rng)
+                            uz += sd * n1
+                            has_spare = True
+                            spare_v = n2
+                vel[q, 0] = ux
+                vel[q, 1] = uy
+                vel[q, 2] = uz
+            tlast[q] = t
+            ilast[q] = iinv
+        if track:
+            dj = js - jlast[q]
+            pos[q, 0] += 0.5 * (u0x + vel[q, 0]) * dj
+            pos[q, 1] += 0.5 * (u0y + vel[q, 1]) * dj
+            pos[q, 2] += 0.5 * (u0z + vel[q, 2]) * dj
+            jlast[q] = js
+        if not passive[k]:
+            de_touch += 0.5 * mass[k] * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2 - u0x * u0x - u0y * u0y
+                                         - u0z * u0z)
+    sc[E_U] += de_touch
 
 
 @njit(cache=True, nogil=True)
