@@ -11,6 +11,7 @@ every figure from the committed JSON without rerunning anything (a few seconds):
 * kinetic.png     -- points per second of the kinetic core per backend/approximation
 * sweep.png       -- granhydro sweep: where the time goes (cluster start, warm-up, compute) serial vs
                      dask workers, and points per second per task granularity
+* dsmc.png        -- DSMC collisions per second per core and SE(T1/T2) vs wall time
 
 Usage: python scripts/plot_benchmarks.py [--dir benchmarks]
 """
@@ -182,10 +183,20 @@ def plot_sweep(d: dict, path: pathlib.Path) -> None:
     _finish(fig, path)
 
 
+def plot_dsmc(d: dict, path: pathlib.Path) -> None:
+    """dsmc.png: throughput per core and SE(T1/T2) vs wall time (drawn by scripts/bench_dsmc.py)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_dsmc", pathlib.Path(__file__).with_name("bench_dsmc.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.plot(d, path)
+
+
 def plot_all(folder: pathlib.Path) -> list[pathlib.Path]:
     written = []
     for stem, func in (("growth_1d", plot_growth_1d), ("hcs_2d", plot_hcs_2d), ("column", plot_column),
-                       ("baseline_pde", plot_baseline), ("sweep", plot_sweep)):
+                       ("baseline_pde", plot_baseline), ("sweep", plot_sweep), ("dsmc", plot_dsmc)):
         d = _load(folder / f"{stem}.json")
         if d is not None:
             func(d, folder / f"{stem}.png")
