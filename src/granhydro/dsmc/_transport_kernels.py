@@ -193,9 +193,10 @@ def step(v, r, n1, n2, tracer, dim, masses, sigma_pow, alpha, weights, b_d, dt, 
     """One time step: half drift, collisions, driving, shear, half drift. Returns the shear rate.
 
     Positions r (n1, dim) of species 1 are integrated only when r.shape[0] == n1 > 0.
-    driving: FREE, GAUSSIAN (rescale all velocities so that the temperature of the reference
-    set -- species 2 in tracer mode, all particles otherwise -- is t_target; the tracer gets
-    the same factor, as in the HCS in scaled variables) or STOCHASTIC (Gaussian kicks of
+    driving: FREE, GAUSSIAN (shift to the centre-of-mass frame of the momentum-carrying
+    particles, then rescale all velocities so that the temperature of the reference set --
+    species 2 in tracer mode, all particles otherwise -- is t_target; the tracer gets the same
+    factor, as in the HCS in scaled variables) or STOCHASTIC (Gaussian kicks of
     variance xi2 dt per component on every particle, Eq. 3.6 with the common covariance of
     Eq. 3.7; the mass-weighted mean kick of the momentum-carrying particles is removed).
     shear_grows: multiply the shear rate by the Gaussian rescaling factor (free cooling at a
@@ -224,6 +225,19 @@ def step(v, r, n1, n2, tracer, dim, masses, sigma_pow, alpha, weights, b_d, dt, 
             v[k, 0] = nvx
         stats[STAT_SHEAR_WORK] += w
     if driving == GAUSSIAN:
+        # The rescaling multiplies any centre-of-mass velocity of the momentum-carrying
+        # particles by lambda each step (an exponential instability at rate zeta/2 seeded by
+        # round-off), so first shift every particle to that frame (Eq. 3.5 acts on V = v - u).
+        mom = np.zeros(dim)
+        mtot = 0.0
+        for k in range(n1 if tracer else 0, n):
+            m = masses[0] if k < n1 else masses[1]
+            for c in range(dim):
+                mom[c] += m * v[k, c]
+            mtot += m
+        for k in range(n):
+            for c in range(dim):
+                v[k, c] -= mom[c] / mtot
         if tracer:
             tcur = _kinetic_temperature(v, n1, n, dim, masses[1])
         else:
