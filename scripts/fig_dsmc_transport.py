@@ -165,10 +165,10 @@ def fig_elastic(results: list[dict], out: pathlib.Path) -> None:
     fig, ax = plt.subplots(figsize=(5, 4))
     mus = np.geomspace(0.2, 6.0, 60)
     for d, color in ((2, "C0"), (3, "C3")):
-        pts = [r for r in results if r["spec"]["mix"]["dim"] == d]
+        pts = [r for r in results if r["mixture"]["dim"] == d]
         d1 = d * math.gamma(d / 2) / (8 * math.pi ** ((d - 1) / 2))
         if pts:
-            x = [r["spec"]["mix"]["mass_ratio"] for r in pts]
+            x = [r["mixture"]["mass_ratio"] for r in pts]
             ax.errorbar(x, [r["D_star"] / d1 for r in pts], [r["D_star_error"] / d1 for r in pts], fmt="o",
                         color=color, label=f"DSMC, d={d}")
         fn = getattr(kinetic, "tracer_diffusion", None)
@@ -287,24 +287,38 @@ def _fmt(v, e) -> str:
     return f"{v:.5g} ± {e:.2g}"
 
 
+def _fresh_tracer_theory(record: dict) -> dict:
+    """Theory at the record's mixture from the kinetic core as imported now (it may have grown)."""
+    from granhydro.dsmc.transport import tracer_theory
+
+    try:
+        return tracer_theory(Mixture(**record["mixture"]), record["driving"])
+    except Exception as exc:  # noqa: BLE001
+        logger.warning("theory for %s failed: %r", record["mixture"], exc)
+        return record.get("theory", {})
+
+
 def markdown(all_results: dict[str, list[dict]]) -> str:
     lines = ["# DSMC against kinetic theory", ""]
     tracer_rows = all_results.get("tracer", []) + all_results.get("einstein", []) + all_results.get("D_alpha", [])
     if tracer_rows:
         lines += ["## Tracer diffusion and mobility (reduced as `granhydro transport`, tracer limit)", "",
-                  "| d | m1/m2 | s1/s2 | a12 | a22 | driving | T1/T2 | D* (MSD) | D* (GK) | chi* | eps' | eps | "
-                  "D* o1 | D* o2 | eps o2 |", "|" + "---|" * 15]
+                  "| d | m1/m2 | s1/s2 | a12 | a22 | driving | T1/T2 | T1/T2 sonine | D* (MSD) | D* (GK) | D* o1 | "
+                  "D* o2 | D* MSA | chi* | chi* o1 | chi* o2 | eps' | eps | eps o2 |", "|" + "---|" * 19]
         for r in tracer_rows:
             m = r["mixture"]
-            th = r["theory"]
+            th = _fresh_tracer_theory(r)
             o1 = th.get("order1_sonine", th.get("order1_maxwellian", {}))
             o2 = th.get("tracer_order2", {})
+            msa = th.get("order1_modified_sonine", {})
             lines.append("| " + " | ".join([
                 str(m["dim"]), f"{m['mass_ratio']:g}", f"{m['size_ratio']:g}", f"{m['alpha_12']:g}",
                 f"{m['alpha_22']:g}", r["driving"], _fmt(r["temperature_ratio"], r["temperature_ratio_error"]),
+                _fmt(o1.get("temperature_ratio"), None),
                 _fmt(r["D_star"], r["D_star_error"]), _fmt(r["D_star_green_kubo"], r["D_star_green_kubo_error"]),
-                _fmt(r["chi_star"], r["chi_star_error"]), _fmt(r["eps_prime"], r["eps_prime_error"]),
-                _fmt(r["eps"], r["eps_error"]), _fmt(o1.get("D_star"), None), _fmt(o2.get("D"), None),
+                _fmt(o1.get("D_star"), None), _fmt(o2.get("D"), None), _fmt(msa.get("D_star"), None),
+                _fmt(r["chi_star"], r["chi_star_error"]), _fmt(o1.get("chi_star"), None), _fmt(o2.get("chi"), None),
+                _fmt(r["eps_prime"], r["eps_prime_error"]), _fmt(r["eps"], r["eps_error"]),
                 _fmt(o2.get("eps"), None)]) + " |")
         lines.append("")
     if all_results.get("usf"):
@@ -323,6 +337,10 @@ def markdown(all_results: dict[str, list[dict]]) -> str:
                 _fmt(r["normal_stress_2"], r["normal_stress_2_error"])]) + " |")
         lines.append("")
     if all_results.get("eta"):
+        from granhydro.dsmc.transport import viscosity_theory
+
+        for r in all_results["eta"]:
+            r["theory"] = viscosity_theory(Mixture(**r["mixture"]), r["driving"])
         approx = sorted({k for r in all_results["eta"] for k in r["theory"]})
         lines += ["## Shear viscosity eta* (a* -> 0)", "",
                   "| d | m1/m2 | x1 | alpha | driving | DSMC | " + " | ".join(approx) + " |",
@@ -336,12 +354,57 @@ def markdown(all_results: dict[str, list[dict]]) -> str:
     return "\n".join(lines)
 
 
+def section_of(record: dict) -> str:
+    """The section a result record belongs to (by its kind, driving and mixture)."""
+    spec = record.get("spec", {})
+    kind = spec.get("kind")
+    m = record["mixture"]
+    if kind == "usf":
+        return "usf"
+    if kind == "eta":
+        return "eta"
+    if record.get("driving") == "free":
+        return "D_alpha"
+    if m["alpha_12"] == 1.0 and m["alpha_22"] == 1.0:
+        return "tracer"
+    return "einstein"
+
+
+def load_results(paths: list[pathlib.Path], only: list[str]) -> dict[str, list[dict]]:
+    """Result records from dsmc_transport.json files or JSON-lines files, grouped by section."""
+    results: dict[str, list[dict]] = {s: [] for s in only}
+    for path in paths:
+        text = path.read_text()
+        try:
+            doc = json.loads(text)
+            records = [r for rs in doc["results"].values() for r in rs] if isinstance(doc, dict) and "results" in doc \
+                else [doc]
+        except json.JSONDecodeError:
+            records = [json.loads(line) for line in text.splitlines() if line.strip()]
+        for rec in records:
+            sec = section_of(rec)
+            if sec in results:
+                results[sec].append(rec)
+    return results
+
+
+def _draw(results: dict[str, list[dict]], only: list[str], out: pathlib.Path) -> None:
+    drawers = {"tracer": fig_elastic, "einstein": fig_einstein, "D_alpha": fig_d_alpha, "usf": fig_usf,
+               "eta": fig_eta}
+    for section in only:
+        drawers[section](results.get(section, []), out)
+    (out / "dsmc_transport.md").write_text(markdown(results))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("figures"), help="output directory")
     parser.add_argument("--quick", action="store_true", help="tiny runs (smoke test; large errors)")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated subset of {SECTIONS}")
+    parser.add_argument("--results", nargs="+", type=pathlib.Path, default=None,
+                        help="redraw from saved results (dsmc_transport.json, or JSON-lines files of "
+                             "as_dict() records with a 'spec'), without running DSMC")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     only = [s.strip() for s in args.only.split(",") if s.strip()]
@@ -350,6 +413,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"granhydro: error: --only: unknown section(s) {bad}; choose from {SECTIONS}", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.results:
+        results = load_results(args.results, only)
+        _draw(results, only, args.out)
+        return 0
     specs = _specs(args.quick)
     todo = [(s, spec) for s in only for spec in specs[s]]
     t0 = time.perf_counter()
@@ -361,10 +428,7 @@ def main(argv: list[str] | None = None) -> int:
     results: dict[str, list[dict]] = {s: [] for s in only}
     for (section, _), res in zip(todo, done):
         results[section].append(res)
-    drawers = {"tracer": fig_elastic, "einstein": fig_einstein, "D_alpha": fig_d_alpha, "usf": fig_usf,
-               "eta": fig_eta}
-    for section in only:
-        drawers[section](results[section], args.out)
+    _draw(results, only, args.out)
     (args.out / "dsmc_transport.json").write_text(json.dumps(
         {"results": results, "wall_time_s": time.perf_counter() - t0, "quick": args.quick,
          "approximations": _approximations(), "has_tracer_diffusion": hasattr(kinetic, "tracer_diffusion")},
