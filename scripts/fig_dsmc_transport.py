@@ -228,7 +228,7 @@ def fig_usf(results: list[dict], out: pathlib.Path) -> None:
     for alpha, color in ((0.9, "C0"), (0.8, "C3")):
         mix = Mixture.create(dim=2, mass_ratio=w**2, size_ratio=w, alpha=alpha, x_1=0.5)
         ax.plot(w, shear_flow_state(mix).temperature_ratio, "-", color=color, label=rf"Grad, $\alpha={alpha}$")
-        pts = [r for r in results if r["mixture"]["alpha_12"] == alpha
+        pts = [r for r in results if r["mixture"]["alpha_12"] == alpha and r["mixture"]["dim"] == 2
                and abs(r["mixture"]["mass_ratio"] - r["mixture"]["size_ratio"] ** 2) < 1e-12]
         if pts:
             ax.errorbar([r["mixture"]["size_ratio"] for r in pts], [r["temperature_ratio"] for r in pts],
@@ -240,10 +240,11 @@ def fig_usf(results: list[dict], out: pathlib.Path) -> None:
     _save(fig, out / "fig_dsmc_usf_T.png")
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 4))
-    mu = np.geomspace(1.0, 12.0, 50)
+    mu = np.geomspace(1.0, 25.0, 60)
     mix = Mixture.create(dim=2, mass_ratio=mu, size_ratio=1.0, alpha=0.9, x_1=0.5)
     state = shear_flow_state(mix)
-    pts = [r for r in results if r["mixture"]["size_ratio"] == 1.0 and r["mixture"]["alpha_12"] == 0.9]
+    pts = [r for r in results if r["mixture"]["size_ratio"] == 1.0 and r["mixture"]["alpha_12"] == 0.9
+           and r["mixture"]["dim"] == 2]
     for ax, field, label, number in zip(axes, ("pressure_star", "viscosity_star"), ("p^*", r"\eta^*"), (12, 13)):
         ax.plot(mu, getattr(state, field), "-", label="Grad")
         if pts:
