@@ -664,8 +664,8 @@ def shear_viscosity(
     The velocities are rescaled every step to keep T fixed (the HCS in scaled variables, or the
     Gaussian thermostat). "gaussian": constant a*, eta* = -P_xy*/(a* ...) (review Eq. 5.3).
     "free": a fixed *physical* shear rate in a cooling gas, i.e. a*(s) = a/nu0(t) grows with the
-    rescaling factor; each cycle restarts a* at the given value, discards 10 collision times
-    and samples until a* has grown by a factor 1.5. The normal (Chapman-Enskog) solution then
+    rescaling factor; each cycle restarts a* below the given value, discards 10 collision times
+    (by then a* has grown to about the given value) and samples until a* is 1.5 times it. The normal (Chapman-Enskog) solution then
     gives P_xy = -eta a with the HCS eta (the c_zeta T d/dT term of Eq. 4.14).
     """
     _scalar_mixture(mixture)
@@ -677,6 +677,10 @@ def shear_viscosity(
     x1 = float(mixture.x_1)
     v0 = math.sqrt(2.0 * (m1 + 1.0) / m1)  # T = 1
     theory = viscosity_theory(mixture, driving)
+    from granhydro.kinetic import homogeneous_state
+
+    # HCS cooling rate per unit time at T = 1 (sizes the restart of the growing a*; not a result)
+    zeta_rate = float(homogeneous_state(mixture, "free", "sonine").zeta_star) * v0
     ss = np.random.SeedSequence(seed)
     rngs = [np.random.default_rng(s) for s in ss.spawn(replicas)]
     eta_blocks: dict[float, list] = {a: [] for a in shear_rates_star}
@@ -700,10 +704,14 @@ def shear_viscosity(
                     acc, cnt = 0.0, 0.0
                     target = block_collisions * coll_time
                     done = 0.0
+                    t_warm = 10 * coll_time
+                    a_start = a0 * math.exp(-0.5 * zeta_rate * t_warm)  # reaches ~a0 after the transient
+                    n_chunk = max(1, int(round(2 * coll_time / sys_.dt / 5)))
                     while done < target:
-                        a_now, _, _ = sys_.run(1, int(round(10 * coll_time / sys_.dt)), 1, a0, True)
-                        n_chunk = int(round(2 * coll_time / sys_.dt / 5))
-                        while a_now < 1.5 * a0 and done < target:
+                        a_now, _, _ = sys_.run(1, int(round(t_warm / sys_.dt)), 1, a_start, True)
+                        first = True
+                        while (first or a_now < 1.5 * a0) and done < target:
+                            first = False
                             a_now, _, sums = sys_.run(5, n_chunk, 1, a_now, True)
                             acc += sums[3]
                             cnt += sums[2]
