@@ -55,3 +55,10 @@ jackknife errors, theory from the kinetic core (approximation "sonine") and figu
 from .engine import THERMOSTATS, Simulation, collision_kernel_constant, compile_kernels
 
 __all__ = ["Simulation", "THERMOSTATS", "collision_kernel_constant", "compile_kernels"]
+
+# transport from DSMC (issue 9 part 2): tracer diffusion/mobility, steady USF, shear viscosity
+from .transport import (ShearFlowMeasurement, ShearViscosityMeasurement, TracerTransport,  # noqa: E402
+                        shear_flow, shear_viscosity, tracer_transport)
+
+__all__ += ["ShearFlowMeasurement", "ShearViscosityMeasurement", "TracerTransport", "shear_flow",
+            "shear_viscosity", "tracer_transport"]
