@@ -571,6 +571,54 @@ def _add_case_output_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty output directory")
 
 
+# ---- granhydro dsmc-transport (issue 9 part 2): transport coefficients measured by DSMC ----
+def cmd_dsmc_transport(a) -> int:
+    """Tracer D, chi, Einstein ratios (--measure tracer), steady USF (usf) or eta* (eta) by DSMC."""
+    mix = _mixture_from_args(a)
+    for flag, v, ok in (("--blocks", a.blocks, a.blocks >= 2), ("--particles", a.particles, a.particles >= 16),
+                        ("--tracers", a.tracers, a.tracers >= 1), ("--seed", a.seed, a.seed >= 0),
+                        ("--replicas", a.replicas, a.replicas >= 1)):
+        if not ok:
+            _fail(f"{flag} out of range, got {v}")
+    if a.measure == "eta" and a.driving not in ("free", "gaussian"):
+        _fail(f"--driving must be free or gaussian with --measure eta, got {a.driving}")
+    try:
+        from .dsmc import transport as dt
+    except ImportError as exc:  # pragma: no cover - numba is a dependency
+        _fail(f"dsmc-transport needs numba ({exc})")
+    progress = a.progress or sys.stderr.isatty()
+    try:
+        if a.measure == "tracer":
+            res = dt.tracer_transport(mix, a.driving, n_tracers=a.tracers, n_gas=a.particles, blocks=a.blocks,
+                                      measure_mobility=not a.no_mobility, replicas=a.replicas, seed=a.seed,
+                                      progress=progress)
+            keys = ("temperature_ratio", "D_star", "D_star_green_kubo", "chi_star", "eps_prime", "eps")
+        elif a.measure == "usf":
+            res = dt.shear_flow(mix, n_particles=a.particles, blocks=a.blocks, replicas=a.replicas, seed=a.seed,
+                                progress=progress)
+            keys = ("temperature_ratio", "shear_rate_star", "pressure_star", "viscosity_star", "normal_stress_1",
+                    "normal_stress_2")
+        else:
+            res = dt.shear_viscosity(mix, a.driving, n_particles=a.particles, blocks=a.blocks, replicas=a.replicas,
+                                     seed=a.seed, progress=progress)
+            keys = ("eta_star",)
+    except ParameterError as exc:
+        _fail(str(exc))
+    rec = res.as_dict()
+    if a.json:
+        print(json.dumps(rec, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+        return 0
+    print(f"granhydro dsmc-transport --measure {a.measure}  {mix.as_dict()}")
+    ref = rec.get("grad") or {}
+    for k in keys:
+        extra = f"   (Grad {ref[k]:.6g})" if k in ref else ""
+        print(f"  {k:20s} {rec[k]:.6g} +- {rec[k + '_error']:.2g}{extra}")
+    if "theory" in rec:
+        print(f"  theory: {json.dumps(rec['theory'])}")
+    return 0
+
+
+
 # the simulated scenes (run and resume); scene "transport" is handled in cmd_run itself
 SCENE_RUNNERS = {"hcs_1d": _run_hcs_1d, "hcs_2d": _run_hcs_2d, "column": _run_column, "dsmc": _run_dsmc}
 
@@ -651,6 +699,19 @@ def build_parser() -> argparse.ArgumentParser:
     dm.add_argument("--overwrite", action="store_true", help="allow writing into a non-empty --out directory")
     dm.add_argument("--progress", action="store_true", help="progress bar on stderr even when not a tty")
     dm.set_defaults(func=cmd_dsmc)
+    dt_ = sub.add_parser("dsmc-transport", help="DSMC transport: tracer D/chi/Einstein ratios, steady USF, eta*")
+    _add_mixture_flags(dt_)
+    dt_.add_argument("--measure", choices=("tracer", "usf", "eta"), default="tracer",
+                     help="tracer: D, chi, eps (x1 ignored: exact tracer limit); usf: steady USF vs Grad; eta: a*->0")
+    dt_.add_argument("--tracers", type=int, default=2000, help="tracer particles (--measure tracer)")
+    dt_.add_argument("--particles", type=int, default=2000, help="gas particles (tracer) or mixture particles")
+    dt_.add_argument("--blocks", type=int, default=8, help="blocks per replica (errors from their scatter)")
+    dt_.add_argument("--replicas", type=int, default=1, help="independent replicas")
+    dt_.add_argument("--seed", type=int, default=0, help="root seed")
+    dt_.add_argument("--no-mobility", action="store_true", help="tracer: D only (no forced runs)")
+    dt_.add_argument("--json", action="store_true", help="print one JSON object")
+    dt_.add_argument("--progress", action="store_true", help="progress bar on stderr even when not a tty")
+    dt_.set_defaults(func=cmd_dsmc_transport)
     return p
 
 

@@ -137,3 +137,14 @@ def test_steady_usf_against_grad_equal_species():
     # Grad is accurate to a few per cent at alpha = 0.9 (review Sec. 10, Figs. 12-13)
     for key in ("shear_rate_star", "viscosity_star", "pressure_star", "normal_stress_1"):
         assert abs(getattr(r, key) / r.grad[key] - 1.0) < 0.06 + 3 * abs(getattr(r, key + "_error") / r.grad[key])
+
+
+def test_cli_dsmc_transport_bad_input_is_one_line(capsys):
+    from granhydro import cli
+
+    for argv in (["dsmc-transport", "--blocks", "1"], ["dsmc-transport", "--measure", "eta", "--driving", "stochastic"]):
+        with pytest.raises(SystemExit) as exc:
+            cli.main(argv)
+        assert exc.value.code == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("granhydro: error: --")
