@@ -49,6 +49,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402,F401
 
 from granhydro import kinetic  # noqa: E402
 from granhydro.kinetic import Mixture  # noqa: E402
@@ -181,6 +182,8 @@ def fig_elastic(results: list[dict], out: pathlib.Path) -> None:
                 logger.warning("order-2 elastic curve failed: %r", exc)
     ax.axhline(1.0, color="k", lw=0.8, label="first approximation")
     ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xticks([0.25, 0.5, 1, 2, 5], ["1/4", "1/2", "1", "2", "5"])
     ax.set(xlabel="$m_1/m_2$", ylabel=r"$D^*/D^*_{[1]}$", title=r"elastic tracer diffusion, $\sigma_1=\sigma_2$")
     ax.legend(fontsize=8)
     _save(fig, out / "fig_dsmc_elastic_D.png")
