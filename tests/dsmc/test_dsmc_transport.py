@@ -7,8 +7,8 @@ Reference values:
   = 3/(16 sqrt(pi)) in 3D); for mechanically equal particles the Sonine series converges to
   D/D_[1] ~= 1.019 (3D hard spheres; the second approximation gives 59/58 = 1.0172, see the
   issue-8 second-Sonine tracer code), so the DSMC value must lie in [1.00, 1.03] D*_[1].
-* elastic eta*: first approximation 5/(16 sqrt(pi)) (3D, x_1 = 1/2, equal species); the exact
-  hard-sphere value is ~1.016 times larger (Chapman-Cowling).
+* elastic eta*: first approximation 5/(32 sqrt(pi)) in the units nu0 eta/(rho v0^2) (3D, x_1 = 1/2,
+  equal species); the exact hard-sphere value is ~1.016 times larger (Chapman-Cowling).
 """
 
 from __future__ import annotations
@@ -122,9 +122,9 @@ def test_errors_cover_seed_to_seed_scatter():
 def test_weak_shear_elastic_viscosity_against_navier_stokes():
     """Elastic, Gaussian thermostat, a* -> 0: eta* against the first approximation (~1.6 % below exact)."""
     mix = Mixture.create(dim=3, mass_ratio=1.0, size_ratio=1.0, alpha=1.0, x_1=0.5)
-    r = tr.shear_viscosity(mix, "gaussian", shear_rates_star=(0.1, 0.2), n_particles=2000, blocks=6,
+    r = tr.shear_viscosity(mix, "gaussian", shear_rates_star=(0.15, 0.3), n_particles=4000, blocks=6,
                            block_collisions=60, seed=2, progress=False)
-    eta1 = 5.0 / (16.0 * math.sqrt(math.pi))
+    eta1 = 5.0 / (32.0 * math.sqrt(math.pi))  # 15/[4 sqrt(pi)(1+alpha)(13-alpha)] at alpha = 1
     ratio = r.eta_star / eta1
     assert 0.99 - 3 * r.eta_star_error / eta1 < ratio < 1.04 + 3 * r.eta_star_error / eta1, (ratio, r.eta_star_error)
 
