@@ -374,6 +374,21 @@ def section_of(record: dict) -> str:
     return "einstein"
 
 
+def _refit(rec: dict) -> None:
+    """Recompute chi*, eps', eps of a tracer record with the current zero-force extrapolation."""
+    if not rec.get("chi_at_force"):
+        return
+    from granhydro.dsmc.transport import _extrapolate_zero_force
+
+    f, c, e = (np.asarray(rec[k], dtype=float) for k in ("forces_star", "chi_at_force", "chi_at_force_error"))
+    chi, chi_err, slope = _extrapolate_zero_force(f, c, e)
+    d, de, g, ge = rec["D_star"], rec["D_star_error"], rec["temperature_ratio"], rec["temperature_ratio_error"]
+    eps_p = d / chi
+    eps_p_err = abs(eps_p) * math.hypot(de / d, chi_err / chi)
+    rec.update(chi_star=chi, chi_star_error=chi_err, chi_fit_slope=slope, eps_prime=eps_p, eps_prime_error=eps_p_err,
+               eps=eps_p / g, eps_error=abs(eps_p / g) * math.hypot(eps_p_err / eps_p, ge / g))
+
+
 def load_results(paths: list[pathlib.Path], only: list[str]) -> dict[str, list[dict]]:
     """Result records from dsmc_transport.json files or JSON-lines files, grouped by section."""
     results: dict[str, list[dict]] = {s: [] for s in only}
@@ -386,6 +401,7 @@ def load_results(paths: list[pathlib.Path], only: list[str]) -> dict[str, list[d
         except json.JSONDecodeError:
             records = [json.loads(line) for line in text.splitlines() if line.strip()]
         for rec in records:
+            _refit(rec)
             sec = section_of(rec)
             if sec in results:
                 results[sec].append(rec)

@@ -7,7 +7,7 @@ Three measurements on the homogeneous DSMC of :mod:`granhydro.dsmc._transport_ke
   (Eq. 3.5) or stochastic (Eq. 3.6) thermostat. D from the mean-square displacement and, as a
   check, from the Green-Kubo integral of the velocity autocorrelation; the mobility chi_11 from
   the mean drift under a constant force F_1 on the tracer only (Eq. 6.1), extrapolated to
-  F_1 -> 0 by a weighted fit chi(F) = chi_0 + b F^2; hence the Einstein ratios epsilon'
+  F_1 -> 0 by a weighted fit chi(F) = chi_0 + b F^2 + c F^4; hence the Einstein ratios epsilon'
   (Eq. 6.2) and epsilon (Eq. 6.3). ``driving="free"``: the HCS seen in the scaled velocity
   c = v/v0(t) and the collision-count time ds = nu0(t) dt is the Gaussian-thermostat dynamics
   (review remark below Eq. 3.5), so D* of the HCS equals the Gaussian D* and is measured that
@@ -265,7 +265,7 @@ def tracer_transport(
     n_gas: int = 2000,
     blocks: int = 8,
     block_relaxations: float = 60.0,
-    forces: tuple = (0.15, 0.3, 0.45),
+    forces: tuple = (0.25, 0.5, 0.75),
     measure_mobility: bool = True,
     dt_fraction: float = 0.05,
     sample_fraction: float = 0.05,
@@ -286,7 +286,8 @@ def tracer_transport(
             the tracer's velocity relaxation time 1/lambda, lambda = nu_D - c_zeta/2 - t_V (first
             Sonine estimate, used only to size the run).
         forces: drifts delta = F/(sqrt(m_1 T_1) lambda) of the mobility runs (each run's
-            drift is ~delta thermal speeds); chi(F) is fitted by chi_0 + b F^2.
+            drift is ~delta thermal speeds); chi(F) is fitted by chi_0 + b F^2 (+ c F^4 with
+            three or more forces).
         dt_fraction: time step as a fraction of the fastest mean collision time.
         sample_fraction: sampling interval in units of 1/lambda; lag_relaxations: longest lag
             of the MSD/VACF; stride: lag sums every ``stride``-th sample.
@@ -404,22 +405,27 @@ def tracer_transport(
 
 
 def _extrapolate_zero_force(f: np.ndarray, chi: np.ndarray, err: np.ndarray) -> tuple[float, float, float]:
-    """Weighted least squares chi(F) = chi_0 + b F^2 (chi is even in F); returns chi_0, its error, b.
+    """Weighted least squares chi(F) = chi_0 + b F^2 [+ c F^4] (chi is even in F); returns chi_0, error, b.
 
-    With a single force, chi_0 = chi(F) and its block error (no extrapolation).
+    Two forces: the line in F^2. Three or more: the parabola in F^2 (exact through three
+    points). The line is biased at the drifts needed for small errors: for the elastic tracer
+    (m_1 = m_2, drifts 0.5-1.1 thermal speeds) it puts chi_0 2 % low, the parabola 1 % (tested
+    ratio eps = 1 at alpha = 1). With more points than parameters the covariance is scaled by
+    the reduced chi-square when that exceeds 1. One force: chi(F) itself.
     """
     if f.size == 1:
         return float(chi[0]), float(err[0]), float("nan")
     w = 1.0 / np.where(np.isfinite(err) & (err > 0), err, np.nanmax(err)) ** 2
     x = f**2
-    a = np.stack([np.ones_like(x), x], axis=1)
+    cols = [np.ones_like(x), x] + ([x**2] if f.size >= 3 else [])
+    a = np.stack(cols, axis=1)
     aw = a * w[:, None]
     cov = np.linalg.inv(a.T @ aw)
     coef = cov @ (aw.T @ chi)
-    # scale the covariance by the reduced chi-square when it exceeds 1 (honest errors)
-    if f.size > 2:
+    dof = f.size - a.shape[1]
+    if dof > 0:
         resid = chi - a @ coef
-        chi2 = float(np.sum(w * resid**2) / (f.size - 2))
+        chi2 = float(np.sum(w * resid**2) / dof)
         cov = cov * max(1.0, chi2)
     return float(coef[0]), float(math.sqrt(cov[0, 0])), float(coef[1])
 
