@@ -99,8 +99,10 @@ def test_zero_force_extrapolation_recovers_a_quadratic():
 def test_elastic_einstein_ratio_is_one():
     r = tr.tracer_transport(_elastic(mass_ratio=2.0), "gaussian", n_tracers=1500, n_gas=400, blocks=6,
                             block_relaxations=40, forces=(0.25, 0.5), seed=5, progress=False)
-    assert abs(r.eps - 1.0) < 3 * r.eps_error + 0.005, (r.eps, r.eps_error)
-    assert abs(r.eps_prime - 1.0) < 3 * r.eps_prime_error + 0.005
+    # 0.015: the systematic uncertainty of the zero-force extrapolation measured on elastic
+    # tracers (m_1/m_2 = 1 and 5, drifts 0.2-1.1 thermal speeds: eps = 0.99-1.02)
+    assert abs(r.eps - 1.0) < 3 * r.eps_error + 0.015, (r.eps, r.eps_error)
+    assert abs(r.eps_prime - 1.0) < 3 * r.eps_prime_error + 0.015
 
 
 @pytest.mark.slow
