@@ -72,7 +72,7 @@ def _specs(quick: bool) -> dict[str, list[dict]]:
                                         driving="gaussian", kw=dict(tr, measure_mobility=(d == 3 and mu == 1.0))))
     alphas = (0.5, 0.6, 0.7) if not q else (0.6,)
     ein = dict(tr, n_tracers=600 if q else 3000, n_gas=300 if q else 600, blocks=4 if q else 10,
-               block_relaxations=15 if q else 80, forces=(0.25, 0.5) if q else (0.2, 0.35, 0.5))
+               block_relaxations=15 if q else 50, forces=(0.25, 0.5) if q else (0.4, 0.7, 1.0))
     for driving in ("gaussian", "stochastic"):
         for a in alphas:
             specs["einstein"].append(dict(kind="tracer", mix=dict(dim=3, mass_ratio=5.0, size_ratio=1.0,
