@@ -150,3 +150,26 @@ def test_cli_dsmc_transport_bad_input_is_one_line(capsys):
         assert exc.value.code == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("granhydro: error: --")
+
+
+def test_figure_script_redraws_from_records(tmp_path, root):
+    """scripts/fig_dsmc_transport.py --results: figures and table from saved as_dict() records."""
+    import importlib.util
+    import json
+
+    rec = tr.tracer_transport(_elastic(), "gaussian", n_tracers=100, n_gas=50, blocks=2, block_relaxations=8,
+                              forces=(0.3, 0.6), seed=3, progress=False).as_dict()
+    usf = tr.shear_flow(Mixture.create(dim=2, mass_ratio=4.0, size_ratio=2.0, alpha=0.9, x_1=0.5), n_particles=200,
+                        blocks=2, block_collisions=5, warmup_collisions=5, seed=3, progress=False).as_dict()
+    usf["spec"] = {"kind": "usf"}
+    path = tmp_path / "records.jsonl"
+    path.write_text("\n".join(json.dumps(r, default=str) for r in (rec, usf)))
+    spec = importlib.util.spec_from_file_location("fig_dsmc_transport", root / "scripts" / "fig_dsmc_transport.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path / "out"
+    assert mod.main(["--out", str(out), "--results", str(path), "--only", "tracer,usf"]) == 0
+    for name in ("fig_dsmc_elastic_D.png", "fig_dsmc_usf_T.png", "fig_dsmc_usf_p_eta.png", "dsmc_transport.md"):
+        assert (out / name).exists(), name
+    table = (out / "dsmc_transport.md").read_text()
+    assert "Tracer diffusion" in table and "uniform shear flow" in table
