@@ -57,3 +57,10 @@ from .homogeneous import DEFAULTS, DSMCResult, jackknife, run_homogeneous, sonin
 
 __all__ = ["DEFAULTS", "DSMCResult", "Simulation", "THERMOSTATS", "collision_kernel_constant", "compile_kernels",
            "jackknife", "run_homogeneous", "sonine_marginal", "sonine_speed_distribution"]
+
+# transport from DSMC (issue 9 part 2): tracer diffusion/mobility, steady USF, shear viscosity
+from .transport import (ShearFlowMeasurement, ShearViscosityMeasurement, TracerTransport,  # noqa: E402
+                        shear_flow, shear_viscosity, tracer_transport)
+
+__all__ += ["ShearFlowMeasurement", "ShearViscosityMeasurement", "TracerTransport", "shear_flow",
+            "shear_viscosity", "tracer_transport"]
