@@ -161,3 +161,28 @@ def test_knudsen_and_mach_stops_are_options():
     assert res.summary["status"] == "knudsen" and "scene.max_knudsen = 0.05" in res.summary["message"]
     res = run_box_2d(_noise_case(max_mach=0.3, min_cluster_cells=0.0))
     assert res.summary["status"] == "stopped" and "scene.max_mach = 0.3" in res.summary["message"]
+
+
+def test_auto_flux_switches_from_central_to_muscl_at_the_first_supersonic_check():
+    """scene.flux = "auto" (default): the central flux while subsonic (its smooth-flow accuracy),
+    MUSCL-Rusanov from the first check with local Mach > FLUX_SWITCH_MACH on; the switch is recorded.
+    A low threshold forces the switch within a short run; the run then matches a pure-MUSCL run's
+    positivity and conservation."""
+    from granhydro.hydro.scenes import box2d
+
+    case = {"mixture": {"dim": 3, "mass_ratio": 4.0, "size_ratio": 1.0, "alpha": 0.9, "x1": 0.2},
+            "scene": {"kind": "hcs_2d", "n_cells": 32, "length": 40.0},
+            "initial": {"mode": "noise", "amplitude": 0.05, "seed": 2}, "run": {"t_end": 4.0, "n_samples": 8},
+            "output": {"figures": False}}
+    s = box2d.run_box_2d(case).summary
+    assert s["flux"] == "auto" and s["flux_switch_tau"] is None  # subsonic: stays central
+    orig = box2d.FLUX_SWITCH_MACH
+    try:
+        box2d.FLUX_SWITCH_MACH = 1e-6
+        s2 = box2d.run_box_2d(case).summary
+    finally:
+        box2d.FLUX_SWITCH_MACH = orig
+    assert s2["flux_switch_tau"] is not None and s2["flux_switch_tau"] <= 0.5 + 1e-9
+    assert s2["conservation"]["n1_max_relative_drift"] < 1e-12
+    h, h2 = np.array(s["history"]["kinetic_energy"]), np.array(s2["history"]["kinetic_energy"])
+    assert not np.allclose(h[2:], h2[2:], rtol=1e-6)  # the flux really changed

@@ -23,9 +23,16 @@ linear growth, s_perp(0) = zeta*/2).  Solver "granhydro-imex" (default; dt adapt
 limit times cfl), or "scipy".  A blow-up (non-finite value, n_i < 0 or T~ <= 0) stops the run
 with :class:`BlowUp` naming time, field and location; frames written so far stay in fields.h5.
 
-Advective flux ``scene.flux``: "muscl" (default; positivity-preserving MUSCL-Rusanov on the Euler
-part, :mod:`..finite_volume.equations_2d`) or "central" (the scheme whose linearisation is exactly
-Eq. 8.20 at the modified wavenumber; it loses positivity in the cluster regime).
+Advective flux ``scene.flux``: "auto" (default), "muscl" (positivity-preserving MUSCL-Rusanov on the
+Euler part, :mod:`..finite_volume.equations_2d`) or "central" (the scheme whose linearisation is
+exactly Eq. 8.20 at the modified wavenumber; it loses positivity in the cluster regime).  "auto" runs
+the central flux while the flow is subsonic and switches to MUSCL-Rusanov, for the rest of the run, at
+the first check where the local Mach number exceeds FLUX_SWITCH_MACH = 1 (supersonic flow relative to
+the cold clusters forms shocklets; measured on cases/hcs_2d_collapse.toml at 128^2 this is tau ~ 41).
+Reason: on the smooth noise the MUSCL limiter damps k dx ~ 0.7 modes (rms vorticity 3 % below a
+spectral solution at tau ~ 4, against 1.2 % for the central flux), while only the MUSCL flux carries
+the run through the collapse.  The switch time is ``summary["flux_switch_tau"]``.  With run.solver =
+"scipy" (parameters frozen into its compiled trampoline) "auto" means MUSCL throughout.
 
 The cluster regime.  Free cooling forms clusters that, in the dilute Navier-Stokes model, end in a
 finite-time density collapse.  The run follows them while the grid resolves them and then stops
@@ -76,7 +83,7 @@ from .. import states
 from ..tables import hcs_reference
 from ...cases import discretization_of
 from ..boxes import check_well_posed, state_from_linear
-from ..finite_volume.equations_2d import FIELDS_2D, box_parameters_2d
+from ..finite_volume.equations_2d import FIELDS_2D, FLUXES, box_parameters_2d
 from ..finite_volume.pde_2d import HCSBox2D
 
 __all__ = ["BlowUp", "Box2DResult", "run_box_2d", "diagnostics_2d", "initial_state_2d"]
@@ -84,6 +91,7 @@ __all__ = ["BlowUp", "Box2DResult", "run_box_2d", "diagnostics_2d", "initial_sta
 log = logging.getLogger(__name__)
 
 RK4_RADIUS = 2.78
+FLUX_SWITCH_MACH = 1.0  # scene.flux = "auto": central -> MUSCL-Rusanov once the local Mach number exceeds this
 IMEX_RECHECK = 4  # adaptive IMEX: dt and kappa re-chosen every 4 steps (a collapsing cluster outruns an interval)
 
 
@@ -251,7 +259,10 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
         raise ValueError(f"scene.n_cells = {N} is too small for this box: the grid Nyquist wavenumber pi/dx = "
                          f"{math.pi / dx:.3g} must exceed 2 max(k_perp_c, k_par_c) = {2 * k_max:.3g} "
                          f"(use n_cells >= {math.ceil(2 * k_max * L / math.pi)})")
-    bp = box_parameters_2d(mix, dx, dx, approximation=approximation, flux=str(case["scene"].get("flux", "muscl")))
+    flux = str(case["scene"].get("flux", "auto"))
+    if flux == "auto" and str(case.get("run", {}).get("solver", "")) == "scipy":
+        flux = "muscl"  # the scipy route freezes params in its trampoline: no switch possible
+    bp = box_parameters_2d(mix, dx, dx, approximation=approximation, flux="central" if flux == "auto" else flux)
     eq = _equation(disc, bp, N, case)
     grid = compat.periodic_grid_2d((L, L), (N, N))
     mode = init.get("mode", "noise")
@@ -309,6 +320,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     stopped: list = []  # (status, message) of a clean early stop
     last: list = []  # the latest checked state (for the figures after an early stop)
 
+    switched: list = []  # tau of the central -> MUSCL switch of scene.flux = "auto"
+
     def record(st, t):
         y = np.asarray(st.data)
         check_state(y, t, dx)
@@ -323,6 +336,10 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
         diag = diagnostics_2d(y, m1, m2, bp.x_1H, dx)
         for key, val in diag.items():
             hist.setdefault(key, []).append(val)
+        if flux == "auto" and not switched and disc == "finite_volume" and diag["mach_max"] > FLUX_SWITCH_MACH:
+            eq.params[7] = FLUXES["muscl"]  # the compiled RHS reads params as data at every call
+            switched.append(float(t))
+            log.info("tau = %.4g: local Mach %.3g > %g, flux central -> muscl", t, diag["mach_max"], FLUX_SWITCH_MACH)
         if hist_path is not None and abs(t / frame_dt - round(t / frame_dt)) < 1e-6:
             runs.write_json_atomic(hist_path, hist)
         if max_mach > 0 and diag["mach_max"] > max_mach:
@@ -389,7 +406,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     # blow-up, the last state that passed the checks)
     final = np.array(final_state.data) if status != "blow_up" else (last[0] if last else np.array(state.data))
     summary = _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compile_s, stepping_s,
-                       hist, zH, k_perp, k_par, kin_warnings, status, message)
+                       hist, zH, k_perp, k_par, kin_warnings, status, message,
+                       flux_switch_tau=switched[0] if switched else None)
     if out is not None:
         runs.write_json_atomic(out / "summary.json", summary)
         runs.finish_record(out, case, status, message, hist["tau"][-1] if hist["tau"] else t_start)
@@ -416,7 +434,7 @@ def _equation(disc: str, bp, N: int, case: dict):
 
 
 def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compile_s, stepping_s, hist, zH,
-             k_perp, k_par, kin_warnings, status, message) -> dict:
+             k_perp, k_par, kin_warnings, status, message, flux_switch_tau=None) -> dict:
     n1, n2 = np.array(hist["n1"]), np.array(hist["n2"])
     g = np.array([hist["gx"], hist["gy"]])
     sinfo = info.get("solver", {}) if info else {}
@@ -447,8 +465,9 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
         "compile_time_s": compile_s, "stepping_time_s": stepping_s,
         "stepping_time_per_cell_step_s": stepping_s / max(steps * N * N, 1),
         "conservation": cons,
-        "t_reached": hist["tau"][-1] if hist["tau"] else None, "flux": (str(case["scene"].get("flux", "muscl"))
+        "t_reached": hist["tau"][-1] if hist["tau"] else None, "flux": (str(case["scene"].get("flux", "auto"))
                                                                 if discretization_of(case) == "finite_volume" else None),
+        "flux_switch_tau": flux_switch_tau,
         "peak_density": max(hist["n_max"]) if hist.get("n_max") else None,
         "species_in_clusters": {**last, "note": "x1_dense = sum n1/sum n over cells with n > 2<n> (final state)"},
         "history": {"tau": hist["tau"], **{k: hist.get(k, []) for k in keys}},
