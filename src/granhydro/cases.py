@@ -8,12 +8,15 @@ suggestion); errors are :class:`CaseError` with a one-line message naming the ke
 from __future__ import annotations
 
 import difflib
+import logging
 import math
 import pathlib
 import tomllib
 from dataclasses import dataclass
 
 from .kinetic.mixture import APPROXIMATIONS, DRIVINGS, Mixture, ParameterError
+
+log = logging.getLogger(__name__)
 
 __all__ = ["CaseError", "Case", "load_case", "parse_override", "apply_overrides", "mixture_from_section"]
 
@@ -223,9 +226,13 @@ def _validate_hydro(data: dict) -> None:
     disc = discretization_of(data)
     _require(disc in DISCRETIZATIONS, f"scene.discretization must be one of {', '.join(DISCRETIZATIONS)}, got {disc!r}")
     if disc == "spectral":
-        _require(run.get("solver", "granhydro-spectral") == "granhydro-spectral",
-                 f"run.solver must be granhydro-spectral (or absent) for scene.discretization = 'spectral', "
-                 f"got {run.get('solver')!r} (a finite-volume solver: add --set run.solver=granhydro-spectral)")
+        if run.get("solver", "granhydro-spectral") != "granhydro-spectral":
+            # an explicit scene.discretization = "spectral" wins over a case's finite-volume solver (the
+            # bundled cases name granhydro-rk4): the spectral box has exactly one solver
+            log.info("scene.discretization = 'spectral': run.solver %r replaced by granhydro-spectral", run["solver"])
+            run["solver"] = "granhydro-spectral"
+            for key in ("method", "rtol", "atol"):  # scipy-only keys of the finite-volume route
+                run.pop(key, None)
         _require(run.get("scheme", "etdrk4") in SPECTRAL_SCHEMES,
                  f"run.scheme must be one of {', '.join(SPECTRAL_SCHEMES)}, got {run.get('scheme')!r}")
         _require(sc.get("dealias", "2/3") in SPECTRAL_DEALIAS,

@@ -223,7 +223,6 @@ def test_phi_functions_match_the_augmented_exponential():
     ({"discretization": "chebyshev"}, {}, "scene.discretization"),
     ({"discretization": "spectral", "dealias": "1/2"}, {}, "scene.dealias"),
     ({"discretization": "spectral"}, {"scheme": "rk4"}, "run.scheme"),
-    ({"discretization": "spectral"}, {"solver": "granhydro-rk4"}, "run.solver"),
     ({"discretization": "finite_volume", "dealias": "2/3"}, {}, "scene.dealias"),
 ])
 def test_case_validation_names_the_key(scene, run, word):
@@ -233,6 +232,26 @@ def test_case_validation_names_the_key(scene, run, word):
             "initial": {"mode": "transverse"}, "run": dict(run)}
     with pytest.raises(CaseError, match=word):
         validate(data)
+
+
+def test_explicit_spectral_discretization_replaces_a_finite_volume_solver():
+    """The bundled 1D cases name granhydro-rk4; --set scene.discretization=spectral alone must run the
+    spectral box (its only solver), not stop at the case's finite-volume solver."""
+    from granhydro.cases import validate
+
+    data = {"mixture": dict(FIG7), "scene": {"kind": "hcs_1d", "driving": "free", "discretization": "spectral"},
+            "initial": {"mode": "transverse"}, "run": {"solver": "granhydro-rk4", "method": "BDF"}}
+    run = validate(data)["run"]
+    assert run["solver"] == "granhydro-spectral" and "method" not in run
+
+
+def test_bundled_case_runs_spectral_with_one_override(tmp_path, root):
+    from granhydro.cases import load_case
+    from granhydro.hydro import run_box_1d
+
+    case = load_case(root / "cases/hcs_1d_longitudinal.toml", ["scene.discretization=spectral", "scene.n_cells=16"]).data
+    g = run_box_1d(case, tmp_path / "sp").summary["growth"][0]
+    assert g["theory_grid"] == pytest.approx(g["theory"], rel=1e-12) and g["relative_error"] < 1e-6
 
 
 def test_default_discretization_per_scene():
