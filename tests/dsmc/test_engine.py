@@ -75,3 +75,39 @@ def test_force_accelerates_tracers():
     np.testing.assert_allclose(dv[:20, 0], 0.5 * (sim2.time - t), rtol=1e-12)
     np.testing.assert_allclose(dv[20:], 0.0, atol=1e-15)
     assert v0.shape == (220, 2)
+
+
+def test_ziggurat_tables_close_exactly():
+    """Every ziggurat layer has the same area V (exactness of the normal generator), and the base
+    layer's tail part equals the Gaussian tail beyond R."""
+    import math
+
+    from granhydro.dsmc import _rng as R
+
+    x, f, v = R.ZIG_X, R.ZIG_F, R.ZIG_V
+    areas = x[1:256] * (f[2:257] - f[1:256])  # layers 1..255, the top one ends at f(0) = 1
+    assert f[256] == 1.0
+    np.testing.assert_allclose(areas, v, rtol=1e-12, atol=0)
+    tail = math.sqrt(math.pi / 2) * math.erfc(x[1] / math.sqrt(2))
+    assert (x[0] - x[1]) * f[1] == pytest.approx(tail, rel=1e-12)
+
+
+def test_ziggurat_normals_are_standard_normal():
+    """Moments, tail mass and a chi-square over 200 bins of 10^6 ziggurat normals (can fail: a
+    layer drawn with the wrong weight or a broken tail shifts these by many standard errors)."""
+    from scipy import stats
+
+    from granhydro.dsmc import _rng as R
+
+    n = 1_000_000
+    z = R.normals(R.seed_state(np.random.SeedSequence(12)), n)
+    assert abs(z.mean()) < 5 / np.sqrt(n)
+    assert abs(z.var() - 1.0) < 5 * np.sqrt(2 / n)
+    assert abs(stats.kurtosis(z)) < 5 * np.sqrt(24 / n)
+    p_tail = 2 * stats.norm.sf(R.ZIG_R)
+    assert abs(np.mean(np.abs(z) > R.ZIG_R) - p_tail) < 5 * np.sqrt(p_tail / n)
+    edges = np.linspace(-4.5, 4.5, 201)
+    h, _ = np.histogram(z, edges)
+    e = np.diff(stats.norm.cdf(edges)) * n
+    chi2 = np.sum((h - e) ** 2 / e)
+    assert stats.chi2.sf(chi2, 200) > 1e-4

@@ -31,7 +31,7 @@ Lazy streaming between collisions (exact for each term alone, applied when a par
 touched, and to all particles by :func:`sync_all`): constant acceleration ``accel[k]``
 (v += a dt), Lagrangian uniform shear (v_x -= a_shear v_y dt, exact since v_y is unchanged),
 white noise of variance ``xi2[k] dt`` per Cartesian component (Eq. 3.6: the Wiener increment over
-any interval is exactly Gaussian).
+any interval is exactly Gaussian; one ziggurat normal per component, :func:`._rng.normal`).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._rng import normal_pair, uniform
+from ._rng import normal, uniform
 
 # slots of the float state vector sc
 T_NOW, T_NEXT, SCALE, E_U, E_REF, I_INV, DE_ACC, J_S, SHEAR, BOUND, E_VMAX = range(11)
@@ -71,8 +71,6 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
     """
     npt = pa.size
     cum = np.empty(npt)
-    has_spare = False  # a cached standard normal (spare_v)
-    spare_v = 0.0
     t = sc[T_NOW]
     tn = sc[T_NEXT]
     s = sc[SCALE]
@@ -143,18 +141,10 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
                         ux -= shear * uy * dtp
                         if xi2[k] > 0.0:
                             sd = np.sqrt(xi2[k] * dtp) / s
-                            n1, n2 = normal_pair(rng)
-                            ux += sd * n1
-                            uy += sd * n2
-                            if dim == 3:  # the spare normal of a polar pair serves the next 3D particle
-                                if has_spare:
-                                    uz += sd * spare_v
-                                    has_spare = False
-                                else:
-                                    n1, n2 = normal_pair(rng)
-                                    uz += sd * n1
-                                    has_spare = True
-                                    spare_v = n2
+                            ux += sd * normal(rng)
+                            uy += sd * normal(rng)
+                            if dim == 3:
+                                uz += sd * normal(rng)
                         vel[q, 0] = ux
                         vel[q, 1] = uy
                         vel[q, 2] = uz
@@ -309,8 +299,6 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
 def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim, stream, track, rng, sc):
     """Bring every particle to the current time (lazy streaming and positions); same code as in advance."""
     t, iinv, js, s, shear = sc[T_NOW], sc[I_INV], sc[J_S], sc[SCALE], sc[SHEAR]
-    has_spare = False
-    spare_v = 0.0
     de_touch = 0.0
     for q in range(vel.shape[0]):
         k = spec[q]
@@ -325,18 +313,10 @@ def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim
                 ux -= shear * uy * dtp
                 if xi2[k] > 0.0:
                     sd = np.sqrt(xi2[k] * dtp) / s
-                    n1, n2 = normal_pair(rng)
-                    ux += sd * n1
-                    uy += sd * n2
-                    if dim == 3:  # the spare normal of a polar pair serves the next 3D particle
-                        if has_spare:
-                            uz += sd * spare_v
-                            has_spare = False
-                        else:
-                            n1, n2 = normal_pair(rng)
-                            uz += sd * n1
-                            has_spare = True
-                            spare_v = n2
+                    ux += sd * normal(rng)
+                    uy += sd * normal(rng)
+                    if dim == 3:
+                        uz += sd * normal(rng)
                 vel[q, 0] = ux
                 vel[q, 1] = uy
                 vel[q, 2] = uz
@@ -352,6 +332,37 @@ def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim
             de_touch += 0.5 * mass[k] * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2 - u0x * u0x - u0y * u0y
                                          - u0z * u0z)
     sc[E_U] += de_touch
+
+
+@njit(cache=True, nogil=True)
+def remove_drift(vel, off, mass, passive):
+    """Subtract the gas centre-of-mass velocity from every gas particle (passive tracers keep theirs).
+
+    Same arithmetic as the former numpy version (row-by-row momentum sum) in one pass, without
+    the boolean-mask copies that cost ~1 ms per call at N = 10^4."""
+    px = 0.0
+    py = 0.0
+    pz = 0.0
+    mt = 0.0
+    for k in range(off.size - 1):
+        if not passive[k]:
+            mk = mass[k]
+            for q in range(off[k], off[k + 1]):
+                px += mk * vel[q, 0]
+                py += mk * vel[q, 1]
+                pz += mk * vel[q, 2]
+            mt += mk * (off[k + 1] - off[k])
+    if mt <= 0.0:
+        return
+    px /= mt
+    py /= mt
+    pz /= mt
+    for k in range(off.size - 1):
+        if not passive[k]:
+            for q in range(off[k], off[k + 1]):
+                vel[q, 0] -= px
+                vel[q, 1] -= py
+                vel[q, 2] -= pz
 
 
 @njit(cache=True, nogil=True)

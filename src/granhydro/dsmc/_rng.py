@@ -3,13 +3,46 @@
 Each replica owns a ``uint64[4]`` state array, seeded from a ``numpy.random.SeedSequence``
 (:func:`seed_state`), so a run is reproducible whatever thread executes it.  Reference:
 D. Blackman and S. Vigna, "Scrambled linear pseudorandom number generators", ACM TOMS 47,
-36 (2021).  Uniforms use the top 53 bits; normals the Marsaglia polar method.
+36 (2021).  Uniforms use the top 53 bits.  Normals: the ziggurat method with 256 layers
+(G. Marsaglia and W. W. Tsang, "The ziggurat method for generating random variables",
+J. Stat. Softw. 5(8), 2000; layer layout of J. A. Doornik, "An improved ziggurat method to
+generate normal random samples", 2005), exact: every layer is a box of equal area V, points in
+the part of a box under exp(-x^2/2) are accepted (the wedge test evaluates the density itself),
+and the base layer's tail beyond R is sampled exactly by Marsaglia's exponential rejection.
+One 64-bit draw gives the layer (low 8 bits) and the abscissa (top 53 bits), independent bits.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import int64, njit, uint64
+
+
+def _ziggurat_tables(layers: int = 256, r: float = 3.6541528853610088):
+    """x_i (i = 0..layers, x_0 = V/f(R), x_1 = R, x_layers = 0) and f(x_i), f(x) = exp(-x^2/2).
+
+    Layer i >= 1 is the box [0, x_i] x [f(x_i), f(x_(i+1))] of area V; layer 0 is [0, x_0] x [0, f(R)]
+    (its part beyond R stands for the tail, of area V - R f(R)).  R and V are Marsaglia-Tsang's
+    256-layer R (with V = R f(R) + int_R^inf f exactly, the recursion closes: the top box has area
+    V to ~1e-13 relative, checked in tests/dsmc/test_engine.py)."""
+    x = np.zeros(layers + 1)
+    f = lambda z: np.exp(-0.5 * z * z)  # noqa: E731
+    v = r * math.exp(-0.5 * r * r) + math.sqrt(math.pi / 2.0) * math.erfc(r / math.sqrt(2.0))  # V = R f(R) + tail
+    x[0] = v / f(r)
+    x[1] = r
+    for i in range(1, layers - 1):
+        x[i + 1] = np.sqrt(-2.0 * np.log(v / x[i] + f(x[i])))
+    x[layers] = 0.0
+    return x, f(x)
+
+
+ZIG_X, ZIG_F = _ziggurat_tables()
+ZIG_V = float(ZIG_X[0] * ZIG_F[1])  # area of every layer
+ZIG_R = float(ZIG_X[1])
+# x_(i+1)/x_i: |u| below it is inside the curve for every height of layer i (the fast path)
+ZIG_RATIO = np.append(ZIG_X[1:] / ZIG_X[:-1], 0.0)
 
 
 
@@ -43,16 +76,40 @@ def uniform(st):
     return float(int64(next_u64(st) >> uint64(11))) * (1.0 / 9007199254740992.0)
 
 
+@njit(cache=True)
+def _normal_slow(st, i, x):
+    """The rare ziggurat branches (~1.2 % of draws): tail (layer 0) or wedge test; nan = reject."""
+    if i == 0:  # tail x > R (Marsaglia 1964): a = -ln(U1)/R, accept if -2 ln(U2) > a^2
+        while True:
+            a = -np.log(1.0 - uniform(st)) / ZIG_R
+            b = -np.log(1.0 - uniform(st))
+            if b + b > a * a:
+                return ZIG_R + a if x > 0.0 else -(ZIG_R + a)
+    y = ZIG_F[i] + uniform(st) * (ZIG_F[i + 1] - ZIG_F[i])
+    if y < np.exp(-0.5 * x * x):
+        return x
+    return np.nan
+
+
+@njit(inline="always", cache=True)
+def normal(st):
+    """One standard normal (ziggurat, 256 layers, exact)."""
+    while True:
+        r = next_u64(st)
+        i = int64(r & uint64(255))
+        u = float(int64(r >> uint64(11))) * (2.0 / 9007199254740992.0) - 1.0  # [-1, 1)
+        if abs(u) < ZIG_RATIO[i]:
+            return u * ZIG_X[i]
+        z = _normal_slow(st, i, u * ZIG_X[i])
+        if z == z:
+            return z
+
+
 @njit(inline="always", cache=True)
 def normal_pair(st):
-    """Two independent standard normals (Marsaglia polar method)."""
-    while True:
-        u = 2.0 * uniform(st) - 1.0
-        v = 2.0 * uniform(st) - 1.0
-        s = u * u + v * v
-        if 0.0 < s < 1.0:
-            f = np.sqrt(-2.0 * np.log(s) / s)
-            return u * f, v * f
+    """Two independent standard normals."""
+    a = normal(st)
+    return a, normal(st)
 
 
 @njit(cache=True)
@@ -68,9 +125,6 @@ def uniforms(st, n):
 def normals(st, n):
     """n standard normals (for tests of the generator)."""
     out = np.empty(n)
-    for i in range(0, n, 2):
-        a, b = normal_pair(st)
-        out[i] = a
-        if i + 1 < n:
-            out[i + 1] = b
+    for i in range(n):
+        out[i] = normal(st)
     return out

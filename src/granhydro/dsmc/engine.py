@@ -205,11 +205,7 @@ class Simulation:
 
     def _remove_drift(self) -> None:
         """Zero the gas momentum (passive tracers keep theirs)."""
-        sp = self._sp
-        gas = ~sp.passive[self.spec]
-        m = sp.mass[self.spec[gas]]
-        p = (m[:, None] * self.vel[gas]).sum(axis=0) / m.sum()
-        self.vel[gas] -= p
+        K.remove_drift(self.vel, self.off, self._sp.mass, self._sp.passive)
 
     # ---- state access ----
     @property
