@@ -198,33 +198,39 @@ def _group_code(d: int, group: str, names, exprs) -> str:
     return "\n".join(lines).replace("math.sqrt", "sqrt").replace("math.pi", "pi") + "\n\n\n"
 
 
-def main() -> None:
-    target = pathlib.Path(__file__).resolve().parents[1] / "src/granhydro/kinetic/_collision_integrals.py"
-    lines = [HEADER, "\n"]
+def write_module(target: pathlib.Path, header: str, groups: dict, derive_d) -> None:
+    """Write a generated integrals module: per d the grouped kernels of ``derive_d(d)`` (name -> expression),
+    a dim dispatcher per group, and the GROUP_NAMES/GROUPS/TABLE look-ups.  Shared by every
+    ``derive_*_integrals.py`` script that produces modules of this layout."""
+    lines = [header, "\n"]
     for d in (2, 3):
-        res = derive(d)
-        for group, names in GROUPS.items():
+        res = derive_d(d)
+        for group, names in groups.items():
             lines.append(_group_code(d, group, names, [res[n] for n in names]))
-    for group, names in GROUPS.items():
+    for group, names in groups.items():
         lines.append(f"@kernel\ndef {group}(dim, ta, tb, c):\n"
                      f'    """{", ".join(names)} in d = 2 or 3 dimensions."""\n'
                      f"    return {group}_d2(ta, tb, c) if dim == 2 else {group}_d3(ta, tb, c)\n\n\n")
-    lines.append(f"GROUP_NAMES = {dict((g, tuple(n)) for g, n in GROUPS.items())!r}\n\n")
+    lines.append(f"GROUP_NAMES = {dict((g, tuple(n)) for g, n in groups.items())!r}\n\n")
     lines.append("GROUPS = {\n")
     for d in (2, 3):
-        for group in GROUPS:
+        for group in groups:
             lines.append(f"    ({d}, {group!r}): {group}_d{d},\n")
     lines.append("}\n\n\n")
     lines.append("def _single(group, k):\n    return lambda ta, tb, c: group(ta, tb, c)[k]\n\n\n")
     lines.append("TABLE = {\n")
     for d in (2, 3):
-        for group, names in GROUPS.items():
+        for group, names in groups.items():
             for k, n in enumerate(names):
                 lines.append(f"    ({d}, {n!r}): _single({group}_d{d}, {k}),\n")
     lines.append("}\n")
     target.write_text("".join(lines).rstrip() + "\n")
     print("wrote", target)
 
+
+def main() -> None:
+    write_module(pathlib.Path(__file__).resolve().parents[1] / "src/granhydro/kinetic/_collision_integrals.py",
+                 HEADER, GROUPS, derive)
 
 if __name__ == "__main__":
     main()

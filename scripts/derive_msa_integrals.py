@@ -108,32 +108,8 @@ kernel = _JIT["njit"] if _JIT is not None else (lambda f: f)
 
 
 def main() -> None:
-    target = pathlib.Path(__file__).resolve().parents[1] / "src/granhydro/kinetic/_msa_integrals.py"
-    lines = [HEADER, "\n"]
-    for d in (2, 3):
-        res = derive(d)
-        for group, names in GROUPS.items():
-            lines.append(base._group_code(d, group, names, [res[n] for n in names]))
-    for group, names in GROUPS.items():
-        lines.append(f"@kernel\ndef {group}(dim, ta, tb, c):\n"
-                     f'    """{", ".join(names)} in d = 2 or 3 dimensions."""\n'
-                     f"    return {group}_d2(ta, tb, c) if dim == 2 else {group}_d3(ta, tb, c)\n\n\n")
-    lines.append(f"GROUP_NAMES = {dict((g, tuple(n)) for g, n in GROUPS.items())!r}\n\n")
-    lines.append("GROUPS = {\n")
-    for d in (2, 3):
-        for group in GROUPS:
-            lines.append(f"    ({d}, {group!r}): {group}_d{d},\n")
-    lines.append("}\n\n\n")
-    lines.append("def _single(group, k):\n    return lambda ta, tb, c: group(ta, tb, c)[k]\n\n\n")
-    lines.append("TABLE = {\n")
-    for d in (2, 3):
-        for group, names in GROUPS.items():
-            for k, n in enumerate(names):
-                lines.append(f"    ({d}, {n!r}): _single({group}_d{d}, {k}),\n")
-    lines.append("}\n")
-    target.write_text("".join(lines).rstrip() + "\n")
-    print("wrote", target)
-
+    base.write_module(pathlib.Path(__file__).resolve().parents[1] / "src/granhydro/kinetic/_msa_integrals.py",
+                      HEADER, GROUPS, derive)
 
 if __name__ == "__main__":
     main()
