@@ -297,7 +297,11 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
 
 @njit(cache=True, nogil=True)
 def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim, stream, track, rng, sc):
-    """Bring every particle to the current time (lazy streaming and positions); same code as in advance."""
+    """Bring every particle to the current time (lazy streaming and positions); same code as in advance.
+
+    Written twice on purpose: the same block as an ``inline="always"`` helper gave bit-identical
+    results but ran 1.2x (free cooling) to 2.3x (stochastic thermostat) slower in advance (measured).
+    A change to the streaming must be made in both places."""
     t, iinv, js, s, shear = sc[T_NOW], sc[I_INV], sc[J_S], sc[SCALE], sc[SHEAR]
     de_touch = 0.0
     for q in range(vel.shape[0]):
