@@ -1,123 +1,361 @@
 """Segregation in the column: DSMC of the Boltzmann equation against Navier-Stokes (issue 16 part 4).
 
-For each point (a column case plus overrides) runs ``scene.model = "dsmc"`` through the same scene
-code as ``granhydro run`` (granhydro.hydro.scenes.column_dsmc, which also solves the Navier-Stokes BVP
-of the same case) and tabulates: the two verdicts (BNE/RBNE/none) and whether they agree, theta at
-mid-height, the x1 profile distance max|dx1| (and in units of the DSMC SE), max|dT|/T, the layer
-fractions of both, and the Knudsen number max l/H of the Navier-Stokes profile.
+Reads the point folders of the DSMC sweeps (each point ran ``scene.model = "dsmc"``, which also solves
+the Navier-Stokes BVP of the same case, :mod:`granhydro.hydro.scenes.column_dsmc`) and tabulates, per
+point: both verdicts (BNE/RBNE/none) and whether they agree, theta at mid-height (Navier-Stokes and
+DSMC profiles), the Knudsen number Kn = max l/H of the Navier-Stokes profile, the x1 profile distance
+max|dx1| (with the DSMC SE at the cell where it is reached), max|dT|/T, and the differences in the
+layer fractions and T_mid in units of their SE (the noise-aware distances: |d|/SE > 3 means the two
+descriptions are measurably different at that point).
 
-Planes: a few points of the review's Fig. 8 plane (same material, equal total volumes,
-cases/sweeps/fig8_plane.toml), of the mass-size plane at alpha = 0.7, x1 = 0.3
-(cases/sweeps/column_mass_size_plane.toml) including mixtures near theta = 1, and a depth scan of
-the free column (Knudsen number from 0.05 to ~5).  The full planes can be run with
-``granhydro sweep cases/sweeps/column_dsmc_plane.toml`` (the sweep drives scene.model = "dsmc").
+The sweeps (run them first; each resumes and never loses a finished point):
 
-    PYTHONPATH=src python scripts/compare_column_dsmc.py [--quick] [--only NAME ...]
+    granhydro sweep cases/sweeps/column_dsmc_plane.toml        --out out/dsmc_plane        --workers 2
+    granhydro sweep cases/sweeps/column_dsmc_knudsen.toml      --out out/dsmc_knudsen      --workers 2
+    granhydro sweep cases/sweeps/column_dsmc_knudsen_free.toml --out out/dsmc_knudsen_free --workers 2
+    granhydro sweep cases/sweeps/column_dsmc_fig8.toml         --out out/dsmc_fig8         --workers 2
 
-Writes benchmarks/dsmc_column_compare.json and benchmarks/dsmc_column_compare.md.
+then
+
+    PYTHONPATH=src python scripts/compare_column_dsmc.py [--sweeps out] [--no-regions]
+
+Writes benchmarks/dsmc_column_compare.json, .md (the tables) and .png (the mass-size and Fig. 8 planes:
+DSMC verdict markers over the Navier-Stokes verdict regions of the same thin column; max|dx1| and
+max|dT|/T against Kn with error bars).  The bundled high-precision run
+benchmarks/dsmc_column_bundled/summary.json is added as a row of the Knudsen table.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import pathlib
-import time
-import tomllib
+import warnings
 
-from granhydro.cases import apply_overrides, validate
-from granhydro.hydro.scenes.column_dsmc import run_column_dsmc_scene
+import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-
-# name, base case, overrides, plane
-POINTS = [
-    ("mass_size_m4_s1.5", "column_driven.toml", ["scene.particles_per_area=5.0"], "mass-size"),
-    ("mass_size_m0.8_s1.5_theta~1", "column_driven.toml", ["scene.particles_per_area=5.0", "mixture.mass_ratio=0.8"],
-     "mass-size (theta ~ 1)"),
-    ("mass_size_m1.2_s1.5_theta~1", "column_driven.toml", ["scene.particles_per_area=5.0", "mixture.mass_ratio=1.2"],
-     "mass-size (theta ~ 1)"),
-    ("fig8_s2_a0.78", "column_driven.toml", ["scene.particles_per_area=4.0", "mixture.size_ratio=2.0",
-                                             "mixture.mass_ratio=8.0", "mixture.x1=0.1111111111",
-                                             "mixture.alpha=0.78"], "Fig. 8"),
-    ("free_K4.4", "column_free.toml", [], "free depth scan"),
-    ("free_K1.5", "column_free.toml", ["scene.particles_per_area=1.0"], "free depth scan"),
-    ("free_K0.2", "column_free.toml", ["scene.particles_per_area=0.13"], "free depth scan"),
-]
-FAST = ["dsmc.replicas=2", "dsmc.particles_per_cell=20", "dsmc.max_sampling=0", "dsmc.target_se_x1=0.01",
-        "dsmc.target_se_T=0.006"]
+PLANES = {  # sweep folder name -> plane label
+    "dsmc_plane": "mass-size",
+    "dsmc_fig8": "Fig. 8",
+    "dsmc_knudsen": "Knudsen (stochastic)",
+    "dsmc_knudsen_free": "Knudsen (free)",
+}
+SIGNIFICANT = 3.0  # |difference|/SE above which DSMC and Navier-Stokes are called measurably different
 
 
-def run_point(name, base, sets, quick: bool) -> dict:
-    data = tomllib.loads((ROOT / "cases" / base).read_text())
-    apply_overrides(data, ["scene.model=dsmc", "output.figures=false", *(FAST if quick else []), *sets])
-    data.pop("run", None)
-    data = validate(data)
-    t0 = time.perf_counter()
-    try:
-        summary, prof, sol = run_column_dsmc_scene(data, None, figures=False, progress=False)
-    except Exception as exc:  # noqa: BLE001 - one row per point, failures included
-        return {"name": name, "error": f"{type(exc).__name__}: {exc}"}
-    d, ns, seg = summary["dsmc"], summary["navier_stokes"], summary["segregation"] or {}
-    row = {"name": name, "case": base, "set": sets, "wall_s": time.perf_counter() - t0,
-           "dim": data["mixture"].get("dim", 3), "driving": summary["inputs"]["driving"],
-           "K": summary["inputs"]["depth_K"], "dsmc_effect": seg.get("effect"), "theta_mid": (seg.get("theta") or {}).get("mid"),
-           "dsmc_steady": d["steady"]["steady"], "warnings": summary["warnings"],
-           **{k: d[k] for k in ("x1_bottom10", "x1_bottom10_se", "x1_top10", "x1_top10_se", "dz_cm", "dz_cm_se",
-                                 "T_mid", "T_mid_se", "collisions")}}
-    if "error" in ns:
-        row.update(ns_effect=None, verdicts_agree=None, ns_error=ns["error"])
+def _h5_distance(folder: pathlib.Path, mass_ratio: float) -> dict:
+    """max|dx1| and max|dT|/T at the DSMC cell centres with the DSMC SE where each max is reached, and the
+    measured theta = m2 T1/(m1 T2) over the two cells that meet at H/2."""
+    import h5py
+    with h5py.File(folder / "profiles.h5", "r") as f:
+        if "navier_stokes" not in f:
+            return {}
+        z, x1, x1se, T, Tse = (f[k][()] for k in ("z", "x1", "x1_se", "T", "T_se"))
+        T1, T1se, T2, T2se = (f[k][()] for k in ("T1", "T1_se", "T2", "T2_se"))
+        g = f["navier_stokes"]
+        x1n = np.interp(z, g["z"][()], g["x1"][()])
+        Tn = np.interp(z, g["z"][()], g["T"][()])
+    dx = np.abs(x1 - x1n)
+    dT = np.abs(T - Tn) / Tn
+    i, j = int(np.nanargmax(dx)), int(np.nanargmax(dT))
+    h = z.size // 2
+    t1, t2 = T1[h - 1:h + 1].mean(), T2[h - 1:h + 1].mean()
+    s1, s2 = 0.5 * math.hypot(*T1se[h - 1:h + 1]), 0.5 * math.hypot(*T2se[h - 1:h + 1])
+    th = t1 / (mass_ratio * t2)
+    return {"theta_mid_measured": float(th), "theta_mid_measured_se": float(th * math.hypot(s1 / t1, s2 / t2)),
+            "max_abs_dx1": float(dx[i]), "max_abs_dx1_se": float(x1se[i]), "z_max_abs_dx1": float(z[i]),
+            "max_rel_dT": float(dT[j]), "max_rel_dT_se": float(Tse[j] / Tn[j]), "z_max_rel_dT": float(z[j]),
+            "cells": int(z.size)}
+
+
+def _row(summary: dict, case: dict, plane: str, name: str, folder: pathlib.Path | None) -> dict:
+    d, ns = summary.get("dsmc"), summary.get("navier_stokes") or {}
+    mix, sc = case["mixture"], case["scene"]
+    row = {"name": name, "plane": plane, "dim": mix.get("dim", 3), "mass_ratio": mix.get("mass_ratio"),
+           "size_ratio": mix.get("size_ratio"), "alpha": mix.get("alpha"), "x1": mix.get("x1"),
+           "driving": sc.get("driving", "stochastic"), "top": sc.get("top", "fixed"),
+           "particles_per_area": (summary.get("inputs") or {}).get("particles_per_area", sc.get("particles_per_area"))}
+    if d is None:
+        row["error"] = summary.get("message") or summary.get("status")
+        return row
+    seg = summary.get("segregation") or {}
+    inp = summary["inputs"]
+    row.update(K=inp["depth_K"], dsmc_effect=seg.get("effect"), theta_mid_dsmc=(seg.get("theta") or {}).get("mid"),
+               dsmc_steady=d["steady"]["steady"], targets_reached=d["numerics"]["target_se_reached"],
+               wall_time_s=d["wall_time_s"], collisions=d["collisions"], warnings=summary.get("warnings", []),
+               replicas=d["numerics"]["replicas"], particles=d["numerics"]["particles"],
+               control_variates=(d.get("control_variates") or {}).get("used"),
+               **{k: d[k] for k in ("x1_bottom10", "x1_bottom10_se", "x1_top10", "x1_top10_se", "dz_cm", "dz_cm_se",
+                                     "T_mid", "T_mid_se")})
+    if "error" in ns or not ns:
+        row.update(ns_effect=None, verdicts_agree=None, ns_error=ns.get("error"))
+        return row
+    dist = ns["distance"]
+    row.update(ns_effect=ns["effect"], verdicts_agree=ns["verdicts_agree"], knudsen=ns["diagnostics"]["knudsen"],
+               theta_mid_ns=ns["segregation"]["theta"]["mid"], ns_x1_bottom10=ns["x1_bottom10"],
+               ns_x1_top10=ns["x1_top10"], ns_dz_cm=ns["dz_cm"], ns_T_mid=ns["T_mid"],
+               max_abs_dx1=dist["max_abs_dx1"], max_rel_dT=dist["max_rel_dT"],
+               max_abs_dx1_over_se=dist["max_abs_dx1_over_se"], T_mid_relative=dist["T_mid_relative"])
+    for k in ("x1_bottom10", "x1_top10", "dz_cm", "T_mid"):
+        diff = d[k] - ns[k]
+        row[f"d_{k}"] = diff
+        row[f"d_{k}_in_se"] = diff / d[k + "_se"] if d[k + "_se"] else None
+    if folder is not None and (folder / "profiles.h5").exists():
+        row.update(_h5_distance(folder, float(mix.get("mass_ratio", 1.0))))
+    # top - bottom difference of x1 and its SE from the per-block series (plain estimates, their covariance kept)
+    ser = (d.get("block_series") or {}).get("values") or {}
+    if "x1_top10" in ser:
+        diffs = np.concatenate([np.subtract(t, b) for t, b in zip(ser["x1_top10"], ser["x1_bottom10"])])
+        from granhydro.dsmc.column import _se
+        row["dsmc_top_minus_bottom"] = d["x1_top10"] - d["x1_bottom10"]
+        row["dsmc_top_minus_bottom_se"] = float(_se(diffs[:, None])[0]) if diffs.size > 1 else None
+        row["ns_top_minus_bottom"] = ns["x1_top10"] - ns["x1_bottom10"]
+    if row["verdicts_agree"]:
+        row["agreement"] = "agree"
+    elif row.get("dsmc_top_minus_bottom_se") and "none" in (row["dsmc_effect"], row["ns_effect"]) and abs(
+            row["dsmc_top_minus_bottom"] - row["ns_top_minus_bottom"]) <= SIGNIFICANT * row["dsmc_top_minus_bottom_se"]:
+        row["agreement"] = "unresolved"  # one says none, and the two x1 differences agree within the SE
     else:
-        row.update(ns_effect=ns["effect"], verdicts_agree=ns["verdicts_agree"], knudsen=ns["diagnostics"]["knudsen"],
-                   max_abs_dx1=ns["distance"]["max_abs_dx1"], max_abs_dx1_over_se=ns["distance"]["max_abs_dx1_over_se"],
-                   max_rel_dT=ns["distance"]["max_rel_dT"], ns_x1_bottom10=ns["x1_bottom10"], ns_x1_top10=ns["x1_top10"],
-                   ns_T_mid=ns["T_mid"], T_mid_relative=ns["distance"]["T_mid_relative"])
+        row["agreement"] = "differ"
+    sig = [abs(row[f"d_{k}_in_se"]) for k in ("x1_bottom10", "x1_top10", "T_mid") if row[f"d_{k}_in_se"] is not None]
+    row["max_layer_difference_in_se"] = max(sig) if sig else None
+    row["measurably_different"] = bool(sig and max(sig) > SIGNIFICANT)
     return row
 
 
-def markdown(rows) -> str:
-    head = ("| point | d | driving | K | Kn (NS) | theta mid | verdict DSMC | verdict NS | agree | x1_bottom10 DSMC | NS | "
-            "x1_top10 DSMC | NS | max abs dx1 | max abs dT/T | T_mid DSMC/NS - 1 |")
-    lines = [head, "|" + "---|" * head.count("|")[:-1] if False else "|" + "---|" * (head.count("|") - 1)]
-    for r in rows:
-        if "error" in r:
-            lines.append(f"| {r['name']} | | | | | | failed: {r['error'][:80]} | | | | | | | | | |")
+def collect(sweeps: pathlib.Path) -> list[dict]:
+    rows = []
+    for sub, plane in PLANES.items():
+        pts = sweeps / sub / "points"
+        if not pts.is_dir():
             continue
-        f = (lambda v, p=4: "-" if v is None else (f"{v:.{p}g}" if isinstance(v, float) else str(v)))
-        lines.append(f"| {r['name']} | {r['dim']} | {r['driving']} | {f(r['K'], 3)} | {f(r.get('knudsen'), 3)} | "
-                     f"{f(r['theta_mid'], 3)} | {r['dsmc_effect']}{'' if r['dsmc_steady'] else ' (not steady)'} | "
-                     f"{r['ns_effect'] or 'no solution'} | {r['verdicts_agree']} | "
-                     f"{r['x1_bottom10']:.4f} +- {r['x1_bottom10_se']:.1g} | {f(r.get('ns_x1_bottom10'))} | "
-                     f"{r['x1_top10']:.4f} +- {r['x1_top10_se']:.1g} | {f(r.get('ns_x1_top10'))} | "
-                     f"{f(r.get('max_abs_dx1'), 3)} | {f(r.get('max_rel_dT'), 3)} | {f(r.get('T_mid_relative'), 3)} |")
-    return "\n".join(lines) + "\n"
+        for folder in sorted(pts.iterdir()):
+            try:
+                summary = json.loads((folder / "summary.json").read_text())
+                case = json.loads((folder / "case.json").read_text())
+            except (OSError, ValueError):
+                continue
+            rows.append(_row(summary, case, plane, f"{sub}/{folder.name}", folder))
+    bundled = ROOT / "benchmarks" / "dsmc_column_bundled" / "summary.json"
+    if bundled.exists():
+        import tomllib
+        case = tomllib.loads((ROOT / "cases" / "column_dsmc.toml").read_text())
+        rows.append(_row(json.loads(bundled.read_text()), case, "Knudsen (bundled case)",
+                         "benchmarks/dsmc_column_bundled", bundled.parent))
+    return rows
+
+
+# ----------------------------------------------------------------------------- Navier-Stokes regions
+
+def ns_regions(kind: str, n: int = 15) -> dict:
+    """Navier-Stokes BVP verdicts (and theta_mid) of the thin sweep column on a grid of the plane."""
+    import tomllib
+
+    from granhydro.cases import apply_overrides, validate
+    from granhydro.column.verdict import segregation_verdict
+    from granhydro.hydro.scenes.column_dsmc import prepare
+    if kind == "mass-size":
+        xs, ys = np.geomspace(1.1, 2.5, n), np.geomspace(0.4, 5.0, n)
+        sets = lambda x, y: [f"mixture.size_ratio={x}", f"mixture.mass_ratio={y}"]  # noqa: E731
+    else:
+        xs, ys = np.geomspace(1.2, 4.0, n), np.linspace(0.55, 0.95, n)
+        sets = lambda x, y: [f"mixture.size_ratio={x}", f"mixture.alpha={y}", f"mixture.mass_ratio={x ** 3}",  # noqa: E731
+                             f"mixture.x1={1.0 / (1.0 + x ** 3)}"]
+    eff = np.zeros((n, n))
+    th = np.full((n, n), np.nan)
+    for i, y in enumerate(ys):
+        for j, x in enumerate(xs):
+            data = tomllib.loads((ROOT / "cases" / "column_driven.toml").read_text())
+            apply_overrides(data, ["scene.model=dsmc", "scene.particles_per_area=3.0", *sets(x, y)])
+            data.pop("run", None)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    p = prepare(validate(data))
+                    sol = p["bvp"]
+                    v = segregation_verdict(sol.z, sol.n1, sol.n2, sol.T, sol.p, p["mixture"], driving="stochastic",
+                                            approximation="maxwellian", gravity=1.0, table=p["table"]).summary()
+                eff[i, j] = {"BNE": 1, "RBNE": -1}.get(v["effect"], 0)
+                th[i, j] = v["theta"]["mid"]
+            except Exception:  # noqa: BLE001 - a grid node without a Navier-Stokes column stays blank
+                eff[i, j] = np.nan
+    return {"x": xs.tolist(), "y": ys.tolist(), "effect": eff.tolist(), "theta_mid": th.tolist(),
+            "note": "Navier-Stokes BVP verdict of the particles_per_area = 3 column (+1 BNE, -1 RBNE, 0 none)"}
+
+
+# ----------------------------------------------------------------------------- tables
+
+def _f(v, p=3):
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "**no**"
+    if isinstance(v, float):
+        return f"{v:.{p}g}"
+    return str(v)
+
+
+def _pm(v, e, p=4):
+    return "-" if v is None else f"{v:.{p}f} ± {e:.1g}"
+
+
+def markdown(rows: list[dict]) -> str:
+    out = []
+    head = ("| plane | d | driving | top | m1/m2 | σ1/σ2 | α | K | Kn (NS) | θ_mid NS | θ_mid DSMC (measured) | verdict DSMC | "
+            "verdict NS | agree | x1 top−bottom DSMC | NS | x1_bottom10 DSMC | NS | x1_top10 DSMC | NS | Δx1_top10/SE | T_mid DSMC | NS | "
+            "max abs Δx1 (SE) | max abs ΔT/T (SE) |")
+    out += [head, "|" + "---|" * (head.count("|") - 1)]
+    order = {p: i for i, p in enumerate(list(PLANES.values()) + ["Knudsen (bundled case)"])}
+    rows = sorted(rows, key=lambda r: (order.get(r["plane"], 99), r.get("dim", 0), r.get("top", ""),
+                                       r.get("size_ratio") or 0, r.get("alpha") or 0, r.get("mass_ratio") or 0,
+                                       r.get("particles_per_area") or 0))
+    for r in rows:
+        lead = (f"| {r['plane']} | {r['dim']} | {r['driving']} | {r['top']} | {_f(r['mass_ratio'])} | "
+                f"{_f(r['size_ratio'])} | {_f(r['alpha'])} | ")
+        if "error" in r:
+            out.append(lead + f"| | | | failed: {str(r['error'])[:60]} |" + " |" * 15)
+            continue
+        eff = (r["dsmc_effect"] or "-") + ("" if r["dsmc_steady"] else " (drifts)")
+        out.append(lead + f"{_f(r['K'])} | {_f(r.get('knudsen'))} | {_f(r.get('theta_mid_ns'))} | "
+                   f"{_pm(r.get('theta_mid_measured'), r.get('theta_mid_measured_se') or 0, 3)} | {eff} | "
+                   f"{r.get('ns_effect') or 'no solution'} | "
+                   f"{ {'agree': 'yes', 'unresolved': 'unresolved', 'differ': '**no**'}.get(r.get('agreement'), '-')} | "
+                   f"{_pm(r.get('dsmc_top_minus_bottom'), r.get('dsmc_top_minus_bottom_se') or 0)} | "
+                   f"{_f(r.get('ns_top_minus_bottom'), 2)} | {_pm(r['x1_bottom10'], r['x1_bottom10_se'])} | "
+                   f"{_f(r.get('ns_x1_bottom10'), 4)} | {_pm(r['x1_top10'], r['x1_top10_se'])} | "
+                   f"{_f(r.get('ns_x1_top10'), 4)} | {_f(r.get('d_x1_top10_in_se'), 2)} | "
+                   f"{_pm(r['T_mid'], r['T_mid_se'], 3)} | {_f(r.get('ns_T_mid'), 3)} | "
+                   f"{_f(r.get('max_abs_dx1'), 2)} ({_f(r.get('max_abs_dx1_se'), 1)}) | "
+                   f"{_f(r.get('max_rel_dT'), 2)} ({_f(r.get('max_rel_dT_se'), 1)}) |")
+    return "\n".join(out) + "\n"
+
+
+def findings(rows: list[dict]) -> dict:
+    """Counts the text quotes: verdict agreement per plane, and the distances binned in Kn."""
+    ok = [r for r in rows if "error" not in r and r.get("verdicts_agree") is not None]
+    per_plane = {}
+    for r in ok:
+        p = per_plane.setdefault(r["plane"], {"points": 0, "agree": 0, "unresolved": 0, "differ": 0, "disagree": []})
+        p["points"] += 1
+        p[r.get("agreement", "differ")] += 1
+        if not r["verdicts_agree"]:
+            p["disagree"].append({k: r.get(k) for k in ("name", "agreement", "mass_ratio", "size_ratio", "alpha",
+                                                        "theta_mid_ns", "theta_mid_measured", "dsmc_top_minus_bottom",
+                                                        "dsmc_top_minus_bottom_se", "ns_top_minus_bottom", "dsmc_effect", "ns_effect", "x1_bottom10",
+                                                        "x1_top10", "x1_top10_se", "knudsen")})
+    bins = [(0.0, 0.1), (0.1, 0.3), (0.3, 1.0), (1.0, 100.0)]
+    by_kn = []
+    for lo, hi in bins:
+        sel = [r for r in ok if lo <= r["knudsen"] < hi]
+        if not sel:
+            by_kn.append({"knudsen": [lo, hi], "points": 0})
+            continue
+        by_kn.append({"knudsen": [lo, hi], "points": len(sel),
+                      "max_abs_dx1_median": float(np.median([r["max_abs_dx1"] for r in sel])),
+                      "max_rel_dT_median": float(np.median([r["max_rel_dT"] for r in sel])),
+                      "T_mid_relative_abs_median": float(np.median([abs(r["T_mid_relative"]) for r in sel])),
+                      "measurably_different": int(sum(bool(r["measurably_different"]) for r in sel)),
+                      "not_steady": int(sum(not r["dsmc_steady"] for r in sel)),
+                      "verdicts_agree": int(sum(bool(r["verdicts_agree"]) for r in sel))})
+    lowest = min(ok, key=lambda r: r["knudsen"]) if ok else None
+    return {"verdicts": per_plane, "by_knudsen": by_kn,
+            "lowest_knudsen_point": None if lowest is None else {k: lowest.get(k) for k in (
+                "name", "knudsen", "max_abs_dx1", "max_rel_dT", "d_x1_top10_in_se", "d_T_mid_in_se", "T_mid_relative")},
+            "significance": f"|DSMC - NS|/SE > {SIGNIFICANT:g} on x1_bottom10, x1_top10 or T_mid"}
+
+
+# ----------------------------------------------------------------------------- figure
+
+MARK = {"BNE": "^", "RBNE": "v", "none": "o"}
+
+
+def figure(rows: list[dict], regions: dict, path: pathlib.Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    fig, axs = plt.subplots(2, 2, figsize=(12, 9.5))
+    cmap = ListedColormap(["#f4c7c3", "#eeeeee", "#c6dbef"])  # RBNE, none, BNE
+    for ax, plane, xkey, ykey, ylabel in ((axs[0, 0], "mass-size", "size_ratio", "mass_ratio", "m1/m2"),
+                                          (axs[0, 1], "Fig. 8", "size_ratio", "alpha", "α (common)")):
+        reg = regions.get(plane)
+        if reg:
+            X, Y = np.meshgrid(reg["x"], reg["y"])
+            ax.pcolormesh(X, Y, np.array(reg["effect"], float), cmap=cmap, vmin=-1.5, vmax=1.5, shading="nearest")
+            th = np.array(reg["theta_mid"], float)
+            if np.nanmin(th) < 1 < np.nanmax(th):
+                cs = ax.contour(X, Y, th, levels=[1.0], colors="k", linewidths=1.0, linestyles="--")
+                ax.clabel(cs, fmt={1.0: "θ_mid = 1 (NS)"}, fontsize=7)
+        for r in rows:
+            if r["plane"] != plane or "error" in r:
+                continue
+            e = r.get("dsmc_effect") or "none"
+            ax.scatter(r[xkey], r[ykey], marker=MARK.get(e, "x"), s=60, c="k" if r["dsmc_steady"] else "gray",
+                       zorder=3)
+            if r.get("agreement") == "differ":
+                ax.scatter(r[xkey], r[ykey], marker="o", s=220, facecolors="none", edgecolors="r", lw=1.5, zorder=4)
+        ax.set_xscale("log")
+        if plane == "mass-size":
+            ax.set_yscale("log")
+        ax.set_xlabel("σ1/σ2")
+        ax.set_ylabel(ylabel)
+        title = ("mass-size plane, α = 0.7, x1 = 0.3" if plane == "mass-size"
+                 else "Fig. 8 plane: m1/m2 = (σ1/σ2)^3, x2/x1 = (σ1/σ2)^3")
+        ax.set_title(f"{title}\n3D, stochastic, N = 3 (K ≈ 4.7); shading: NS verdict (blue BNE, red RBNE)",
+                     fontsize=9)
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], marker=MARK[k], ls="", c="k", label=f"DSMC {k}") for k in MARK]
+    handles.append(Line2D([], [], marker="o", ls="", mfc="none", mec="r", ms=11, label="verdicts differ beyond 3 SE"))
+    axs[0, 0].legend(handles=handles, fontsize=7, loc="lower right")
+    style = {(2, "stochastic"): ("C0", "o"), (3, "stochastic"): ("C1", "s"), (2, "free"): ("C2", "D"),
+             (3, "free"): ("C3", "^")}
+    for ax, key, sek, label in ((axs[1, 0], "max_abs_dx1", "max_abs_dx1_se", "max over z of |x1 DSMC − x1 NS|"),
+                                (axs[1, 1], "max_rel_dT", "max_rel_dT_se", "max over z of |T DSMC − T NS| / T NS")):
+        seen = set()
+        for r in rows:
+            if "error" in r or r.get("knudsen") is None or r.get(key) is None:
+                continue
+            c, m = style.get((r["dim"], r["driving"]), ("k", "x"))
+            lab = f"d = {r['dim']}, {r['driving']}, {r['top']} top"
+            ax.errorbar(r["knudsen"], r[key], yerr=r.get(sek) or 0.0, fmt=m, color=c, ms=5,
+                        mfc=c if r["top"] == "fixed" else "none", label=None if lab in seen else lab, alpha=0.85)
+            seen.add(lab)
+        for x in (0.1, 1.0):
+            ax.axvline(x, color="gray", ls=":", lw=1)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("Kn = max l/H of the Navier-Stokes profile [-]")
+        ax.set_ylabel(label + " [-]")
+        ax.set_title("all points (bars: DSMC SE at that cell); dotted: NS warn/stop thresholds", fontsize=9)
+    axs[1, 0].legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true", help="2 replicas, 20 particles per cell, looser SE targets")
-    ap.add_argument("--only", nargs="*", default=None)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sweeps", default=str(ROOT / "out"), help="folder holding the sweep folders (dsmc_plane, ...)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "dsmc_column_compare.json"),
-                    help="JSON file (the markdown table goes beside it, .md)")
+                    help="JSON file (the markdown table and the figure go beside it, .md and .png)")
+    ap.add_argument("--no-regions", action="store_true", help="reuse the Navier-Stokes regions of the old JSON")
     a = ap.parse_args()
     path = pathlib.Path(a.out)
-    old = {r["name"]: r for r in json.loads(path.read_text())["rows"]} if path.exists() else {}
-    rows = []
-    for name, base, sets, plane in POINTS:
-        if a.only is not None and name not in a.only:
-            if name in old:
-                rows.append(old[name])
-            continue
-        r = run_point(name, base, sets, a.quick)
-        r["plane"] = plane
-        r["quick"] = a.quick
-        rows.append(r)
-        print(json.dumps({k: r.get(k) for k in ("name", "dsmc_effect", "ns_effect", "verdicts_agree", "knudsen",
-                                               "max_abs_dx1", "max_rel_dT", "wall_s", "error")}), flush=True)
-        path.write_text(json.dumps({"rows": rows}, indent=2))
-    path.write_text(json.dumps({"rows": rows, "note": "scripts/compare_column_dsmc.py"}, indent=2))
+    rows = collect(pathlib.Path(a.sweeps))
+    old = json.loads(path.read_text()) if path.exists() else {}
+    regions = old.get("ns_regions", {}) if a.no_regions else {}
+    for kind in ("mass-size", "Fig. 8"):
+        if kind not in regions:
+            regions[kind] = ns_regions(kind)
+    res = {"rows": rows, "findings": findings(rows), "ns_regions": regions,
+           "note": "scripts/compare_column_dsmc.py from the sweeps in cases/sweeps/column_dsmc_*.toml; rows: one per "
+                   "point; d_* = DSMC - NS; *_in_se in units of the DSMC SE"}
+    path.write_text(json.dumps(res, indent=1, default=lambda x: x.item() if hasattr(x, "item") else str(x)))
     path.with_suffix(".md").write_text(markdown(rows))
-    print(markdown(rows))
+    figure(rows, regions, path.with_suffix(".png"))
+    print(json.dumps(res["findings"], indent=1))
 
 
 if __name__ == "__main__":

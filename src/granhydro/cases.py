@@ -52,7 +52,8 @@ DSMC_KEYS = {
     "column": {"cells": int, "cells_per_mfp": float, "dt": float, "dt_per_collision": float, "particles": int,
                "particles_per_cell": float, "replicas": int, "transient": float, "sampling": float, "block": float,
                "max_sampling": float, "target_se_x1": float, "target_se_T": float, "sample_every": int,
-               "blocks": int, "seed": int, "kicks": str, "threads": int},
+               "blocks": int, "seed": int, "kicks": str, "threads": int, "control_variates": bool,
+               "max_wall": float},
     # the periodic box (issue 16 part 3; granhydro.analysis.dsmc_box.DEFAULTS; ranges in _validate_dsmc_box)
     "hcs_1d": {"cell_size": float, "particles_per_cell": float, "particles": int, "dt": float, "replicas": int,
                "seed": int, "amplitude": float, "warmup": float, "threads": int},
@@ -356,7 +357,7 @@ def _validate_model(data: dict) -> None:
     for key in ("dt", "cells_per_mfp", "dt_per_collision", "particles_per_cell", "target_se_x1", "target_se_T"):
         if key in ds:
             _require(ds[key] > 0, f"dsmc.{key} must be > 0 (omit it for the automatic choice), got {ds[key]}")
-    for key in ("transient", "sampling", "block", "max_sampling"):
+    for key in ("transient", "sampling", "block", "max_sampling", "max_wall"):
         if key in ds:
             _require(ds[key] >= 0, f"dsmc.{key} must be >= 0 (0 = automatic), got {ds[key]}")
     _require(ds.get("seed", 0) >= 0, f"dsmc.seed must be >= 0, got {ds.get('seed')}")

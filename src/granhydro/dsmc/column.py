@@ -63,6 +63,7 @@ import numpy as np
 
 from ..kinetic.mixture import Mixture, ParameterError
 from . import _spatial_kernel as SK
+from .stats import control_variate_fit
 from .spatial import SpatialDSMC, collision_kernel_constant, compile_spatial_kernels
 
 __all__ = ["DEFAULTS", "ColumnDSMCResult", "auto_numerics", "run_column_dsmc", "local_mean_free_path",
@@ -72,7 +73,8 @@ __all__ = ["DEFAULTS", "ColumnDSMCResult", "auto_numerics", "run_column_dsmc", "
 DEFAULTS = {"cells": 0, "cells_per_mfp": 3.0, "dt": 0.0, "dt_per_collision": 0.15, "particles": 0,
             "particles_per_cell": 30.0, "replicas": 4, "transient": 0.0, "sampling": 0.0, "block": 0.0,
             "max_sampling": 0.0, "target_se_x1": 0.005, "target_se_T": 0.003, "sample_every": 4,
-            "blocks": 4, "seed": 0, "kicks": "expected", "threads": 0}
+            "blocks": 4, "seed": 0, "kicks": "expected", "threads": 0, "control_variates": True,
+            "max_wall": 0.0}
 MIN_PARTICLES_PER_CELL = 5.0  # mean simulated particles per cell below which a run is refused
 MIN_CELLS = 20
 AUTO_TRANSIENT = 0.3  # transient = AUTO_TRANSIENT x the column's diffusion time (from a NS start)
@@ -80,6 +82,9 @@ AUTO_BLOCK = 0.1      # adaptive sampling: block length = AUTO_BLOCK x the diffu
 AUTO_MAX_SAMPLING = 4.0  # adaptive sampling stops at this many diffusion times per replica
 TREND_SE = 4.0
 DT_CROSSING = 0.6  # dt <= DT_CROSSING dz/v_th (from the dt x 2 run of benchmarks/dsmc_column_convergence.json)
+CV_SUBINTERVALS = 32  # energy-noise records per block (control variates, :func:`energy_noise_controls`)
+CV_TAUS = (0.125, 0.5, 2.0)  # filter times of the controls, in block lengths
+CV_MIN_BLOCKS = 16  # fewer pooled blocks: no control variates (the regression needs B >> len(CV_TAUS))
 
 
 class Interrupted(RuntimeError):
@@ -265,16 +270,25 @@ class _Replica:
         self.sim.init_profile(prof["z"], [prof["n1"], prof["n2"]], prof["T"])
         self.num = num
         self.blocks = []
+        self.noise = []  # per block: (steps, D increment) of each sub-interval
         self.wall_time = 0.0
         self.transient_time = 0.0
         self.sampling_time = 0.0
 
-    def _steps(self, n, sample_every, tick, stop):
-        chunk = max(sample_every, int(self.num["chunk_steps"]))
+    def _energy_imbalance(self) -> float:
+        """Thermostat input minus the dissipation it was asked to return so far (the martingale D)."""
+        sim = self.sim
+        return sim.energy_injected - sim.energy_lost + sim.energy_unreturned
+
+    def _steps(self, n, sample_every, tick, stop, chunk=None, record=None):
+        chunk = max(sample_every, int(self.num["chunk_steps"])) if chunk is None else chunk
         done = 0
         while done < n:
             k = min(chunk, n - done)
+            d0 = self._energy_imbalance() if record is not None else 0.0
             self.sim.run(k, float(self.num["dt"]), sample_every)
+            if record is not None:
+                record.append((k, self._energy_imbalance() - d0))
             done += k
             tick(k)
             if stop is not None and stop.is_set():
@@ -293,14 +307,17 @@ class _Replica:
         t0 = time.perf_counter()
         se = int(self.num["sample_every"])
         self.sim.reset_samples()
-        self._steps(n_steps, se, tick, stop)
+        rec = []
+        sub = max(se, (n_steps // CV_SUBINTERVALS) // se * se)
+        self._steps(n_steps, se, tick, stop, chunk=sub, record=rec)
         self.blocks.append((self.sim.acc.copy(), self.sim.samples))
+        self.noise.append(np.array(rec, dtype=float))
         self.sampling_time += n_steps * float(self.num["dt"])
         self.wall_time += time.perf_counter() - t0
 
     def record(self) -> dict:
         sim, ts = self.sim, max(self.sampling_time, 1e-300)
-        return {"blocks": self.blocks, "collisions": sim.collisions, "collisions_transient": self.collisions_transient,
+        return {"blocks": self.blocks, "noise": self.noise, "collisions": sim.collisions, "collisions_transient": self.collisions_transient,
                 "candidates": sim.candidates, "wall_time": self.wall_time, "counts": self.counts,
                 "steps": int(sim.cnt[SK.STEPS]), "wall_flux": ((sim.wall - self.wall0) / ts).tolist(),
                 "energy_lost_rate": (sim.energy_lost - self.el0) / ts,
@@ -309,20 +326,73 @@ class _Replica:
                 "sampling_time": self.sampling_time, "transient_time": self.transient_time}
 
 
-def _targets_met(reps, mix, npt, opts) -> bool:
+def _targets_met(reps, mix, npt, opts, driving) -> bool:
     m, _, _ = _species(mix)
-    vals = {k: [] for k in ("x1_bottom10", "x1_top10", "T_mid")}
+    keys = ("x1_bottom10", "x1_top10", "T_mid")
+    vals = {k: [] for k in keys}
     for r in reps:
         for acc, ns in r.blocks:
             q = _block_quantities(acc, ns, m, mix.dim, npt)
             for k in vals:
                 vals[k].append(q[k])
+    ctrl = _controls([r.noise for r in reps], float(opts["dt"]), float(opts["block_time"]), driving, opts)
     for k, tgt in (("x1_bottom10", opts["target_se_x1"]), ("x1_top10", opts["target_se_x1"]),
                    ("T_mid", opts["target_se_T"])):
         v = np.array(vals[k])
-        if not float(_se(v)) <= tgt * abs(float(np.mean(v))):
+        _, err, _ = _estimate(v, float(np.mean(v)), ctrl)
+        if not float(err) <= tgt * abs(float(np.mean(v))):
             return False
     return True
+
+
+def energy_noise_controls(noise: list, dt: float, taus) -> np.ndarray:
+    """Control variates of one replica's blocks from its thermostat energy noise (zero mean, exactly).
+
+    With ``kicks = "expected"`` the energy a cell's kicks inject, a^2 A + a B (:func:`._spatial_kernel.kick_cell`),
+    has the conditional mean E = the energy the cell's collisions dissipated in that step, so the running
+    imbalance D(t) = injected - dissipated + unreturned (lone cells) is a martingale: its increments dD
+    have mean zero given the past.  This noise is what makes the column energy random-walk (the
+    finite-N fluctuation that dominates the SE of T_mid).  Filtered by deterministic kernels,
+    F_tau(t) = int_0^t exp(-(t - s)/tau) dD(s) (one per tau of ``taus``), and time-averaged over each
+    block, it gives block values c_b with E[c_b] = 0 exactly, correlated with the block's T and x1
+    (the column's response to the energy it was given).  ``noise``: per block, rows (steps, dD) of
+    its sub-intervals.  Returns (blocks, len(taus)), in energy per simulated particle set."""
+    taus = np.asarray(taus, dtype=float)
+    F = np.zeros(taus.size)
+    out = np.zeros((len(noise), taus.size))
+    for b, rec in enumerate(noise):
+        acc = np.zeros(taus.size)
+        total = 0.0
+        for steps, dD in np.asarray(rec, dtype=float).reshape(-1, 2):
+            h = steps * dt
+            Fn = F * np.exp(-h / taus) + dD  # dD lumped at the end of its sub-interval
+            acc += 0.5 * h * (F + Fn)       # trapezoid time average over the sub-interval
+            total += h
+            F = Fn
+        out[b] = acc / max(total, 1e-300)
+    return out
+
+
+def _controls(noise_per_replica: list, dt: float, block_time: float, driving: str, opts: dict):
+    """Pooled (blocks, p) controls in the block order of the replicas, or None when not used."""
+    if driving != "stochastic" or not opts.get("control_variates", True):
+        return None
+    taus = [t * block_time for t in CV_TAUS]
+    parts = [energy_noise_controls(n, dt, taus) for n in noise_per_replica if len(n)]
+    if not parts:
+        return None
+    c = np.concatenate(parts, axis=0)
+    return c if c.shape[0] >= CV_MIN_BLOCKS else None
+
+
+def _estimate(vals: np.ndarray, total_value, ctrl):
+    """(value, SE, fit or None): the ratio-of-totals estimate, corrected by the control variates if given.
+
+    SE: :func:`_se` of the block values (plain) or of the residual blocks times the dof factor (controls)."""
+    if ctrl is None or ctrl.shape[0] != vals.shape[0]:
+        return total_value, _se(vals), None
+    fit = control_variate_fit(vals, ctrl)
+    return total_value - fit.shift, _se(fit.residuals) * fit.dof_factor, fit
 
 
 def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_per_area: float = 10.0,
@@ -377,6 +447,7 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
     else:
         steps_blk = max(se, int(math.ceil(num["sampling"] / dt / n_blk_min / se)) * se)
         n_blk_max = n_blk_min
+    num["block_time"] = steps_blk * dt
     num["chunk_steps"] = max(se, (max(1, (n_tr + n_blk_min * steps_blk) // 100) // se) * se)
     lock = threading.Lock()
     bar = None
@@ -405,8 +476,11 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
                 list(ex.map(lambda r: r.block(steps_blk, tick, stop), reps))
                 nb += 1
                 if adaptive and nb >= n_blk_min:
-                    reached = _targets_met(reps, mixture, int(num["particles"]), num)
+                    reached = _targets_met(reps, mixture, int(num["particles"]), num, driving)
                     if reached:
+                        break
+                    if float(num["max_wall"]) > 0 and time.perf_counter() - t0 >= float(num["max_wall"]):
+                        num["stopped_by_wall_clock"] = True
                         break
                     if bar is not None:
                         with lock:
@@ -419,7 +493,6 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
     num["blocks_done"] = nb
     num["adaptive"] = adaptive
     num["targets_reached"] = reached
-    num["block_time"] = steps_blk * dt
     outs = [r.record() for r in reps]
     return _analyse(mixture, driving, float(particles_per_area), float(gravity), top, float(temperature_ratio), num,
                     outs, wall, compile_time, nthreads)
@@ -445,20 +518,27 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     rep_index = np.array(rep_index)
     C = int(num["cells"])
     z = (np.arange(C) + 0.5) / C
+    ctrl = _controls([o["noise"] for o in outs], float(num["dt"]), float(num["block_time"]), driving, num)
     prof = {"z": z}
     for k in keys_prof:
         vals = np.array([b[k] for b in per_block])
-        prof[k] = allq[k]
-        prof[k + "_se"] = _se(vals)
+        prof[k], prof[k + "_se"], _ = _estimate(vals, allq[k], ctrl)
     res = {}
+    cv_info = {}
     trend = {}
     series = {}
     for k in keys_sc:
         vals = np.array([b[k] for b in per_block])
         series[k] = [vals[rep_index == r].tolist() for r in range(len(outs))]
-        res[k] = float(allq[k])
-        res[k + "_se"] = float(_se(vals))
-        reps = np.array([vals[rep_index == r].mean() for r in range(len(outs))])
+        value, err, fit = _estimate(vals, float(allq[k]), ctrl)
+        res[k] = float(value)
+        res[k + "_se"] = float(err)
+        resid = vals if fit is None else fit.residuals
+        if fit is not None:
+            res[k + "_plain"] = float(allq[k])
+            res[k + "_plain_se"] = float(_se(vals))
+            cv_info[k] = {"variance_ratio": float(fit.variance_ratio), "shift": float(fit.shift)}
+        reps = np.array([resid[rep_index == r].mean() for r in range(len(outs))])
         res[k + "_replica_se"] = float(np.std(reps, ddof=1) / math.sqrt(len(reps))) if len(reps) > 1 else None
         # trend over the blocks of each replica (pooled slope, per block), times the window
         nb = int(num["blocks_done"])
@@ -487,6 +567,11 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     summary = {
         **res,
         "temperature_jump": jumps,
+        "control_variates": {"used": ctrl is not None, "per_key": cv_info,
+                             "filter_times": [t * float(num["block_time"]) for t in CV_TAUS],
+                             "note": "block means corrected by the thermostat energy noise (zero mean): "
+                                     "granhydro.dsmc.column.energy_noise_controls; _plain keys: without; "
+                                     "variance_ratio = 1 - R^2 of the block regression"},
         "block_series": {"values": series, "block_time": float(num["block_time"]),
                          "note": "per replica, the block values in time order (after the transient)"},
         "steady": {"steady": bool(steady), "trend": trend, "criterion": f"|trend over the sampling window| <= "
@@ -502,6 +587,8 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
                      "x1_simulated": n1 / npt, "particles_per_cell": npt / C, "replicas": len(outs),
                      "blocks_per_replica": int(num["blocks_done"]), "block_time": float(num["block_time"]),
                      "adaptive_sampling": bool(num["adaptive"]), "target_se_reached": num["targets_reached"],
+                     "stopped_by_wall_clock": bool(num.get("stopped_by_wall_clock", False)),
+                     "max_wall": float(num["max_wall"]),
                      "target_se": {"x1_bottom10/x1_top10": float(num["target_se_x1"]), "T_mid": float(num["target_se_T"])}, "transient": outs[0]["transient_time"],
                      "sampling_per_replica": outs[0]["sampling_time"], "sample_every": int(num["sample_every"]),
                      "kicks": num["kicks"], "diffusion_time_estimate": float(num["diffusion_time"]),
@@ -532,9 +619,10 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     coarse_all = _block_quantities(_rebin(total, f), tot_samples, m, d, npt)
     coarse = {"z": (np.arange(C // f) + 0.5) / (C // f), "factor": f}
     for k in keys_prof:
-        coarse[k] = coarse_all[k]
-        coarse[k + "_se"] = _se(np.array([b[k] for b in coarse_b]))
-    return ColumnDSMCResult(summary=summary, profiles=prof, blocks={"rep_index": rep_index, "coarse": coarse})
+        coarse[k], coarse[k + "_se"], _ = _estimate(np.array([b[k] for b in coarse_b]), coarse_all[k], ctrl)
+    return ColumnDSMCResult(summary=summary, profiles=prof, blocks={"rep_index": rep_index, "coarse": coarse,
+                                                                    "controls": ctrl, "per_block": per_block,
+                                                                    "noise": [o["noise"] for o in outs]})
 
 
 def _rebin(acc: np.ndarray, f: int) -> np.ndarray:

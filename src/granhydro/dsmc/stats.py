@@ -13,7 +13,13 @@ correlation time are independent samples.  Then
   (:func:`jackknife`);
 * blocks of several replicas (independent seeds) are pooled: a replica contributes its blocks
   (:func:`pool_replicas`);
-* :func:`batch_blocks` cuts a per-sample series into B contiguous block sums.
+* :func:`batch_blocks` cuts a per-sample series into B contiguous block sums;
+* a block mean can be sharpened by *control variates* c_b, block values of quantities whose
+  expectation is known to be zero (:func:`control_variate_fit`): y_cv = ybar - beta.cbar with beta the
+  least-squares slope of y_b on c_b (Glasserman, *Monte Carlo Methods in Financial Engineering*,
+  2003, Sec. 4.1.2, Eq. 4.17 for several controls); its SE is that of the residual blocks
+  y_b - beta.c_b with B - 1 - p degrees of freedom.  The variance drops by the factor 1 - R^2
+  (R^2 of the regression); the estimate stays unbiased up to O(1/B) because E[c] = 0 exactly.
 
 For the mean of blocks the jackknife and :func:`block_mean` coincide exactly; the tests check
 both against a process of known variance (an AR(1) series, whose variance of the mean is
@@ -27,7 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Estimate", "batch_blocks", "block_mean", "jackknife", "pool_replicas", "ar1_mean_variance"]
+__all__ = ["Estimate", "batch_blocks", "block_mean", "jackknife", "pool_replicas", "ar1_mean_variance",
+           "ControlVariateFit", "control_variate_fit"]
 
 
 @dataclass(frozen=True)
@@ -98,3 +105,45 @@ def ar1_mean_variance(phi: float, sigma: float, n: int) -> float:
               = Var(x)/n [(1 + phi)/(1 - phi) - 2 phi (1 - phi^n)/(n (1 - phi)^2)]."""
     var = sigma * sigma / (1.0 - phi * phi)
     return var / n * ((1.0 + phi) / (1.0 - phi) - 2.0 * phi * (1.0 - phi ** n) / (n * (1.0 - phi) ** 2))
+
+
+@dataclass(frozen=True)
+class ControlVariateFit:
+    """Least-squares control-variate correction of block means (:func:`control_variate_fit`).
+
+    ``beta``: (p, ...) slopes; ``shift``: beta.cbar, to subtract from the plain estimate; ``residuals``:
+    (B, ...) block values y_b - beta.c_b (their mean is the corrected estimate of the block-mean kind);
+    ``dof_factor``: sqrt((B - 1)/(B - 1 - p)), the SE inflation for the p fitted slopes;
+    ``variance_ratio``: var(residuals)/var(y) (1 - R^2)."""
+
+    beta: np.ndarray
+    shift: np.ndarray
+    residuals: np.ndarray
+    dof_factor: float
+    variance_ratio: np.ndarray
+
+
+def control_variate_fit(values, controls) -> ControlVariateFit:
+    """Control-variate correction of the block values ``values`` (B, ...) by ``controls`` (B, p) of mean zero.
+
+    beta = argmin sum_b |(y_b - ybar) - beta.(c_b - cbar)|^2 (Glasserman 2003, Eq. 4.17), one regression per
+    trailing element of ``values`` (profiles: one per cell).  Non-finite block values are left uncorrected."""
+    y = np.asarray(values, dtype=float)
+    c = np.asarray(controls, dtype=float)
+    B = y.shape[0]
+    p = c.shape[1]
+    if not B > p + 2:
+        raise ValueError(f"control variates: {B} blocks for {p} controls (need > {p + 2})")
+    flat = y.reshape(B, -1)
+    good = np.all(np.isfinite(flat), axis=0)
+    cc = c - c.mean(axis=0)
+    yc = np.where(good, flat - np.where(good, flat, 0.0).mean(axis=0), 0.0)
+    beta, *_ = np.linalg.lstsq(cc, yc, rcond=None)  # (p, m)
+    beta[:, ~good] = 0.0
+    res = flat - c @ beta
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.var(res, axis=0, ddof=1) / np.var(flat, axis=0, ddof=1)
+    tail = y.shape[1:]
+    return ControlVariateFit(beta=beta.reshape((p, *tail)), shift=(c.mean(axis=0) @ beta).reshape(tail),
+                             residuals=res.reshape(y.shape), dof_factor=math.sqrt((B - 1) / (B - 1 - p)),
+                             variance_ratio=ratio.reshape(tail))

@@ -202,7 +202,7 @@ def run_column_dsmc_scene(case: dict, out=None, *, figures: bool = True, progres
     elif ns["diagnostics"]["knudsen"] > KNUDSEN_WARN:
         warnings.append(f"Navier-Stokes Knudsen number max l/H = {ns['diagnostics']['knudsen']:.3g} > {KNUDSEN_WARN:g}")
     summary = {
-        "scene": "column", "model": "dsmc", "status": "ok" if not warnings else "ok_with_warnings",
+        "scene": "column", "model": "dsmc", "status": "ok", "message": "; ".join(warnings),
         "inputs": inp,
         "units": "m_2 = 1, T_bottom = 1, length H, time H/(T_bottom/m_2)^(1/2); n_i in N/H (int (n1 + n2) dz = 1)",
         "dsmc": s,

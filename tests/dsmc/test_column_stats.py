@@ -1,0 +1,92 @@
+"""Control variates of the DSMC column (granhydro.dsmc.stats.control_variate_fit,
+granhydro.dsmc.column.energy_noise_controls): exact zero mean, unbiased correction, honest SE."""
+
+import numpy as np
+import pytest
+
+from granhydro.dsmc.column import _estimate, _se, energy_noise_controls
+from granhydro.dsmc.stats import control_variate_fit
+
+
+def _ou_column(rng, blocks=32, sub=16, h=0.25, relax=1.5, local=0.02, response=0.05):
+    """A synthetic 'column': energy noise dD (white), the column energy E relaxing with time `relax` and
+    driven by dD, a block observable y_b = 0.75 + response x <E>_block + local noise.  E[y_b] = 0.75."""
+    noise, y = [], []
+    E = 0.0
+    for _ in range(blocks):
+        dD = rng.normal(0.0, np.sqrt(h), sub)
+        acc = 0.0
+        for k in range(sub):
+            En = E * np.exp(-h / relax) + dD[k]
+            acc += 0.5 * (E + En)
+            E = En
+        noise.append(np.column_stack([np.ones(sub), dD]))  # one 'step' of length h per sub-interval
+        y.append(0.75 + response * acc / sub + rng.normal(0.0, local))
+    return noise, np.array(y)
+
+
+def test_energy_noise_controls_filter_a_single_increment_exactly():
+    """One increment D at the end of the first sub-interval, tau = 1: F = D exp(-(t - h)/tau) afterwards."""
+    h, D, tau = 0.5, 2.0, 1.0
+    rec = np.array([[1, D], [1, 0.0], [1, 0.0]])
+    c = energy_noise_controls([rec], h, [tau])
+    # trapezoid averages: (0 + D)/2, (D + D e^-h)/2, (D e^-h + D e^-2h)/2 over 3 sub-intervals
+    e = np.exp(-h / tau)
+    assert c[0, 0] == pytest.approx((0.5 * D + 0.5 * D * (1 + e) + 0.5 * D * (e + e * e)) / 3.0, rel=1e-12)
+
+
+def test_energy_noise_controls_have_zero_mean():
+    """Filtered martingale increments: the mean over many independent histories is zero within its SE."""
+    rng = np.random.default_rng(3)
+    c = np.array([energy_noise_controls([np.column_stack([np.ones(16), rng.normal(0.3 * 0, 1.0, 16)])
+                                         for _ in range(3)], 0.1, [0.2, 1.0, 5.0]) for _ in range(400)])
+    m = c.reshape(-1, 3).mean(axis=0)
+    se = c.reshape(-1, 3).std(axis=0, ddof=1) / np.sqrt(c.reshape(-1, 3).shape[0])  # upper bound: blocks correlate
+    assert np.all(np.abs(m) < 4.0 * se * np.sqrt(3.0))
+    # a drift in the increments (a thermostat that does not return the dissipated energy) shows up
+    drift = np.array([energy_noise_controls([np.column_stack([np.ones(16), rng.normal(0.3, 1.0, 16)])],
+                                            0.1, [1.0]) for _ in range(200)]).ravel()
+    assert drift.mean() > 10 * drift.std(ddof=1) / np.sqrt(drift.size)
+
+
+def test_control_variate_fit_recovers_a_known_slope_and_removes_its_variance():
+    rng = np.random.default_rng(7)
+    B = 200
+    c = rng.normal(size=(B, 2))
+    y = 1.5 + c @ np.array([0.8, -0.3]) + rng.normal(0.0, 0.1, B)
+    fit = control_variate_fit(y, c)
+    assert fit.beta == pytest.approx([0.8, -0.3], abs=0.03)
+    assert fit.variance_ratio < 0.05
+    est = y.mean() - fit.shift
+    assert abs(est - 1.5) < 4.0 * 0.1 / np.sqrt(B)
+    # profiles: one regression per cell, non-finite cells left as they are
+    Y = np.column_stack([y, 2 * y, np.full(B, np.nan)])
+    fp = control_variate_fit(Y, c)
+    assert fp.beta[:, 1] == pytest.approx(2 * fit.beta, rel=1e-10)
+    assert np.all(fp.beta[:, 2] == 0.0)
+    with pytest.raises(ValueError, match="blocks"):
+        control_variate_fit(y[:4], c[:4])
+
+
+def test_controlled_estimate_is_unbiased_and_its_se_is_honest():
+    """150 independent synthetic columns: (estimate - 0.75)/SE has mean ~0 and std ~1 with the controls,
+    and the controls cut the SE.  Fails if the shift had the wrong sign (the correction then adds the
+    response instead of removing it: the SE from the residuals is far too small, std of z >> 1) or if the
+    controls were not of mean zero (a bias in z)."""
+    rng = np.random.default_rng(11)
+    z_cv, z_plain, ratio = [], [], []
+    for _ in range(150):
+        noise, y = _ou_column(rng)
+        ctrl = energy_noise_controls(noise, 0.25, [0.125 * 4, 0.5 * 4, 2.0 * 4])  # block time 16 x 0.25
+        v, e, fit = _estimate(y, float(y.mean()), ctrl)
+        z_cv.append((v - 0.75) / e)
+        z_plain.append((y.mean() - 0.75) / _se(y))
+        ratio.append(e / _se(y))
+    z_cv = np.array(z_cv)
+    assert abs(z_cv.mean()) < 0.25
+    assert 0.8 < z_cv.std() < 1.2
+    assert np.median(ratio) < 0.6  # most of the variance is the column's response to the energy noise
+    assert 0.7 < np.std(z_plain) < 1.3
+    # no controls -> the plain estimate
+    v, e, fit = _estimate(y, float(y.mean()), None)
+    assert fit is None and v == y.mean() and e == _se(y)
