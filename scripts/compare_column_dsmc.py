@@ -125,8 +125,31 @@ def _row(summary: dict, case: dict, plane: str, name: str, folder: pathlib.Path 
     return row
 
 
+def _ns_routes(sweeps: pathlib.Path) -> dict:
+    """(dim, driving, top, particles_per_area) -> the Navier-Stokes column's route difference and status,
+    from the time-dependent sweeps column_ns_knudsen*.toml."""
+    out = {}
+    for sub in ("ns_knudsen", "ns_knudsen_free"):
+        pts = sweeps / sub / "points"
+        if not pts.is_dir():
+            continue
+        for folder in pts.iterdir():
+            try:
+                summary = json.loads((folder / "summary.json").read_text())
+                case = json.loads((folder / "case.json").read_text())
+            except (OSError, ValueError):
+                continue
+            sc = case["scene"]
+            key = (case["mixture"].get("dim", 3), sc.get("driving"), sc.get("top"), float(sc["particles_per_area"]))
+            out[key] = {"route_difference": summary.get("route_difference_max"), "ns_status": summary.get("status"),
+                        "ns_time_dependent_knudsen": (summary.get("knudsen") or {}).get("knudsen"),
+                        "ns_warnings": summary.get("warnings")}
+    return out
+
+
 def collect(sweeps: pathlib.Path) -> list[dict]:
     rows = []
+    routes = _ns_routes(sweeps)
     for sub, plane in PLANES.items():
         pts = sweeps / sub / "points"
         if not pts.is_dir():
@@ -137,7 +160,11 @@ def collect(sweeps: pathlib.Path) -> list[dict]:
                 case = json.loads((folder / "case.json").read_text())
             except (OSError, ValueError):
                 continue
-            rows.append(_row(summary, case, plane, f"{sub}/{folder.name}", folder))
+            row = _row(summary, case, plane, f"{sub}/{folder.name}", folder)
+            key = (row["dim"], row["driving"], row["top"], float(row["particles_per_area"] or 0))
+            if plane.startswith("Knudsen") and key in routes:
+                row.update(routes[key])
+            rows.append(row)
     bundled = ROOT / "benchmarks" / "dsmc_column_bundled" / "summary.json"
     if bundled.exists():
         import tomllib
@@ -232,6 +259,23 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(out) + "\n"
 
 
+def markdown_knudsen(rows: list[dict]) -> str:
+    """The Knudsen scans, ordered by Kn, with the Navier-Stokes column's own route difference."""
+    sel = sorted((r for r in rows if r["plane"].startswith("Knudsen") and "error" not in r and r.get("knudsen")),
+                 key=lambda r: r["knudsen"])
+    head = ("| d | driving | top | N | K | Kn (NS) | NS route difference | NS status | DSMC steady | verdicts | "
+            "Δx1_bottom10/SE | Δx1_top10/SE | T_mid DSMC/NS − 1 | ΔT_mid/SE | max abs Δx1 | max abs ΔT/T |")
+    out = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in sel:
+        out.append(f"| {r['dim']} | {r['driving']} | {r['top']} | {_f(r['particles_per_area'])} | {_f(r['K'])} | "
+                   f"{_f(r['knudsen'])} | {_f(r.get('route_difference'), 2)} | {r.get('ns_status') or '-'} | "
+                   f"{'yes' if r['dsmc_steady'] else '**drifts**'} | {r.get('dsmc_effect')}/{r.get('ns_effect')} | "
+                   f"{_f(r.get('d_x1_bottom10_in_se'), 2)} | {_f(r.get('d_x1_top10_in_se'), 2)} | "
+                   f"{_f(r.get('T_mid_relative'), 2)} | {_f(r.get('d_T_mid_in_se'), 2)} | {_f(r.get('max_abs_dx1'), 2)} | "
+                   f"{_f(r.get('max_rel_dT'), 2)} |")
+    return "\n".join(out) + "\n"
+
+
 def findings(rows: list[dict]) -> dict:
     """Counts the text quotes: verdict agreement per plane, and the distances binned in Kn."""
     ok = [r for r in rows if "error" not in r and r.get("verdicts_agree") is not None]
@@ -296,9 +340,10 @@ def figure(rows: list[dict], regions: dict, path: pathlib.Path) -> None:
                        zorder=3)
             if r.get("agreement") == "differ":
                 ax.scatter(r[xkey], r[ykey], marker="o", s=220, facecolors="none", edgecolors="r", lw=1.5, zorder=4)
-        ax.set_xscale("log")
         if plane == "mass-size":
             ax.set_yscale("log")
+        else:
+            ax.set_xscale("log")
         ax.set_xlabel("σ1/σ2")
         ax.set_ylabel(ylabel)
         title = ("mass-size plane, α = 0.7, x1 = 0.3" if plane == "mass-size"
@@ -322,6 +367,10 @@ def figure(rows: list[dict], regions: dict, path: pathlib.Path) -> None:
             ax.errorbar(r["knudsen"], r[key], yerr=r.get(sek) or 0.0, fmt=m, color=c, ms=5,
                         mfc=c if r["top"] == "fixed" else "none", label=None if lab in seen else lab, alpha=0.85)
             seen.add(lab)
+            if key == "max_rel_dT" and r.get("T_mid_relative") is not None:
+                ax.errorbar(r["knudsen"], abs(r["T_mid_relative"]), yerr=r["T_mid_se"] / r["ns_T_mid"], fmt=m,
+                            color="k", ms=3, alpha=0.5, label=None if "tmid" in seen else "|T_mid DSMC/NS - 1| (bulk)")
+                seen.add("tmid")
         for x in (0.1, 1.0):
             ax.axvline(x, color="gray", ls=":", lw=1)
         ax.set_xscale("log")
@@ -329,7 +378,8 @@ def figure(rows: list[dict], regions: dict, path: pathlib.Path) -> None:
         ax.set_xlabel("Kn = max l/H of the Navier-Stokes profile [-]")
         ax.set_ylabel(label + " [-]")
         ax.set_title("all points (bars: DSMC SE at that cell); dotted: NS warn/stop thresholds", fontsize=9)
-    axs[1, 0].legend(fontsize=7, loc="upper left")
+    axs[1, 0].legend(fontsize=7, loc="lower right")
+    axs[1, 1].legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -353,7 +403,9 @@ def main() -> None:
            "note": "scripts/compare_column_dsmc.py from the sweeps in cases/sweeps/column_dsmc_*.toml; rows: one per "
                    "point; d_* = DSMC - NS; *_in_se in units of the DSMC SE"}
     path.write_text(json.dumps(res, indent=1, default=lambda x: x.item() if hasattr(x, "item") else str(x)))
-    path.with_suffix(".md").write_text(markdown(rows))
+    path.with_suffix(".md").write_text("# Column segregation: DSMC against Navier-Stokes (scripts/compare_column_dsmc.py)\n\n"
+                                       "## All points\n\n" + markdown(rows) + "\n## Knudsen scans, by Kn\n\n"
+                                       + markdown_knudsen(rows))
     figure(rows, regions, path.with_suffix(".png"))
     print(json.dumps(res["findings"], indent=1))
 

@@ -77,7 +77,7 @@ def test_controlled_estimate_is_unbiased_and_its_se_is_honest():
     z_cv, z_plain, ratio = [], [], []
     for _ in range(150):
         noise, y = _ou_column(rng)
-        ctrl = energy_noise_controls(noise, 0.25, [0.125 * 4, 0.5 * 4, 2.0 * 4])  # block time 16 x 0.25
+        ctrl = energy_noise_controls(noise, 0.25, [1.5])  # the relaxation time of the synthetic column
         v, e, fit = _estimate(y, float(y.mean()), ctrl)
         z_cv.append((v - 0.75) / e)
         z_plain.append((y.mean() - 0.75) / _se(y))

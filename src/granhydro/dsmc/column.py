@@ -83,8 +83,11 @@ AUTO_MAX_SAMPLING = 4.0  # adaptive sampling stops at this many diffusion times 
 TREND_SE = 4.0
 DT_CROSSING = 0.6  # dt <= DT_CROSSING dz/v_th (from the dt x 2 run of benchmarks/dsmc_column_convergence.json)
 CV_SUBINTERVALS = 32  # energy-noise records per block (control variates, :func:`energy_noise_controls`)
-CV_TAUS = (0.125, 0.5, 2.0)  # filter times of the controls, in block lengths
-CV_MIN_BLOCKS = 16  # fewer pooled blocks: no control variates (the regression needs B >> len(CV_TAUS))
+# filter time of the control, in diffusion times: the best single choice in a scan of 0.01-0.4 t_D on the
+# bundled case (benchmarks/dsmc_column_bundled/control_variates.json); longer filters raise the SE through
+# the intercept term (their block mean is slow), several filters add nothing
+CV_TAUS = (0.05,)
+CV_MIN_BLOCKS = 12  # fewer pooled blocks: no control variates
 
 
 class Interrupted(RuntimeError):
@@ -335,7 +338,7 @@ def _targets_met(reps, mix, npt, opts, driving) -> bool:
             q = _block_quantities(acc, ns, m, mix.dim, npt)
             for k in vals:
                 vals[k].append(q[k])
-    ctrl = _controls([r.noise for r in reps], float(opts["dt"]), float(opts["block_time"]), driving, opts)
+    ctrl = _controls([r.noise for r in reps], float(opts["dt"]), float(opts["diffusion_time"]), driving, opts)
     for k, tgt in (("x1_bottom10", opts["target_se_x1"]), ("x1_top10", opts["target_se_x1"]),
                    ("T_mid", opts["target_se_T"])):
         v = np.array(vals[k])
@@ -373,11 +376,11 @@ def energy_noise_controls(noise: list, dt: float, taus) -> np.ndarray:
     return out
 
 
-def _controls(noise_per_replica: list, dt: float, block_time: float, driving: str, opts: dict):
+def _controls(noise_per_replica: list, dt: float, diffusion_time: float, driving: str, opts: dict):
     """Pooled (blocks, p) controls in the block order of the replicas, or None when not used."""
     if driving != "stochastic" or not opts.get("control_variates", True):
         return None
-    taus = [t * block_time for t in CV_TAUS]
+    taus = [t * diffusion_time for t in CV_TAUS]
     parts = [energy_noise_controls(n, dt, taus) for n in noise_per_replica if len(n)]
     if not parts:
         return None
@@ -518,7 +521,7 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     rep_index = np.array(rep_index)
     C = int(num["cells"])
     z = (np.arange(C) + 0.5) / C
-    ctrl = _controls([o["noise"] for o in outs], float(num["dt"]), float(num["block_time"]), driving, num)
+    ctrl = _controls([o["noise"] for o in outs], float(num["dt"]), float(num["diffusion_time"]), driving, num)
     prof = {"z": z}
     for k in keys_prof:
         vals = np.array([b[k] for b in per_block])
@@ -568,7 +571,7 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
         **res,
         "temperature_jump": jumps,
         "control_variates": {"used": ctrl is not None, "per_key": cv_info,
-                             "filter_times": [t * float(num["block_time"]) for t in CV_TAUS],
+                             "filter_times": [t * float(num["diffusion_time"]) for t in CV_TAUS],
                              "note": "block means corrected by the thermostat energy noise (zero mean): "
                                      "granhydro.dsmc.column.energy_noise_controls; _plain keys: without; "
                                      "variance_ratio = 1 - R^2 of the block regression"},

@@ -17,8 +17,11 @@ correlation time are independent samples.  Then
 * a block mean can be sharpened by *control variates* c_b, block values of quantities whose
   expectation is known to be zero (:func:`control_variate_fit`): y_cv = ybar - beta.cbar with beta the
   least-squares slope of y_b on c_b (Glasserman, *Monte Carlo Methods in Financial Engineering*,
-  2003, Sec. 4.1.2, Eq. 4.17 for several controls); its SE is that of the residual blocks
-  y_b - beta.c_b with B - 1 - p degrees of freedom.  The variance drops by the factor 1 - R^2
+  2003, Sec. 4.1.2, Eq. 4.17 for several controls); y_cv is the intercept of the regression
+  y_b = y_cv + beta.c_b, so its SE is the intercept's, s_r (1/B + cbar.(Cc^T Cc)^-1 cbar)^(1/2) with s_r
+  the residual scatter on B - 1 - p degrees of freedom and Cc the centred controls.  The second term
+  matters when the controls are slow (their block mean cbar far from 0 on the scale of their block
+  scatter/sqrt(B)); without it the SE would be too small.  The variance drops by the factor 1 - R^2
   (R^2 of the regression); the estimate stays unbiased up to O(1/B) because E[c] = 0 exactly.
 
 For the mean of blocks the jackknife and :func:`block_mean` coincide exactly; the tests check
@@ -113,7 +116,8 @@ class ControlVariateFit:
 
     ``beta``: (p, ...) slopes; ``shift``: beta.cbar, to subtract from the plain estimate; ``residuals``:
     (B, ...) block values y_b - beta.c_b (their mean is the corrected estimate of the block-mean kind);
-    ``dof_factor``: sqrt((B - 1)/(B - 1 - p)), the SE inflation for the p fitted slopes;
+    ``dof_factor``: sqrt((B - 1)/(B - 1 - p) (1 + B cbar.(Cc^T Cc)^-1 cbar)), the factor by which the SE of
+    the residual block mean (s_r/sqrt(B) with B - 1 dof) is raised to the intercept's SE;
     ``variance_ratio``: var(residuals)/var(y) (1 - R^2)."""
 
     beta: np.ndarray
@@ -141,9 +145,11 @@ def control_variate_fit(values, controls) -> ControlVariateFit:
     beta, *_ = np.linalg.lstsq(cc, yc, rcond=None)  # (p, m)
     beta[:, ~good] = 0.0
     res = flat - c @ beta
+    cbar = c.mean(axis=0)
+    lever = float(cbar @ np.linalg.pinv(cc.T @ cc) @ cbar)  # cbar.(Cc^T Cc)^-1 cbar
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = np.var(res, axis=0, ddof=1) / np.var(flat, axis=0, ddof=1)
     tail = y.shape[1:]
     return ControlVariateFit(beta=beta.reshape((p, *tail)), shift=(c.mean(axis=0) @ beta).reshape(tail),
-                             residuals=res.reshape(y.shape), dof_factor=math.sqrt((B - 1) / (B - 1 - p)),
+                             residuals=res.reshape(y.shape), dof_factor=math.sqrt((B - 1) / (B - 1 - p) * (1.0 + B * lever)),
                              variance_ratio=ratio.reshape(tail))
