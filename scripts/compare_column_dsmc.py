@@ -108,9 +108,10 @@ def _row(summary: dict, case: dict, plane: str, name: str, folder: pathlib.Path 
     ser = (d.get("block_series") or {}).get("values") or {}
     if "x1_top10" in ser:
         diffs = np.concatenate([np.subtract(t, b) for t, b in zip(ser["x1_top10"], ser["x1_bottom10"])])
+        reps = np.concatenate([np.full(len(t), i) for i, t in enumerate(ser["x1_top10"])])
         from granhydro.dsmc.column import _se
         row["dsmc_top_minus_bottom"] = d["x1_top10"] - d["x1_bottom10"]
-        row["dsmc_top_minus_bottom_se"] = float(_se(diffs[:, None])[0]) if diffs.size > 1 else None
+        row["dsmc_top_minus_bottom_se"] = float(_se(diffs[:, None], reps)[0]) if diffs.size > 1 else None
         row["ns_top_minus_bottom"] = ns["x1_top10"] - ns["x1_bottom10"]
     if row["verdicts_agree"]:
         row["agreement"] = "agree"

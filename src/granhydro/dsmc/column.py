@@ -79,7 +79,8 @@ MIN_PARTICLES_PER_CELL = 5.0  # mean simulated particles per cell below which a 
 MIN_CELLS = 20
 AUTO_TRANSIENT = 0.3  # transient = AUTO_TRANSIENT x the column's diffusion time (from a NS start)
 AUTO_BLOCK = 0.1      # adaptive sampling: block length = AUTO_BLOCK x the diffusion time (~ its slowest mode's e-fold)
-AUTO_MAX_SAMPLING = 4.0  # adaptive sampling stops at this many diffusion times per replica
+AUTO_MAX_SAMPLING = 10.0  # adaptive sampling stops at this many diffusion times per replica (the bundled
+#   case needs ~8.5 with the blocking SE and the controls: benchmarks/dsmc_column_bundled/statistics.json)
 TREND_SE = 4.0
 DT_CROSSING = 0.6  # dt <= DT_CROSSING dz/v_th (from the dt x 2 run of benchmarks/dsmc_column_convergence.json)
 CV_SUBINTERVALS = 32  # energy-noise records per block (control variates, :func:`energy_noise_controls`)
@@ -229,17 +230,35 @@ def _block_quantities(acc: np.ndarray, samples: int, m: np.ndarray, d: int, np_t
             "x1_bottom10": x1b, "x1_top10": x1t, "dz_cm": zc[0] - zc[1], "T_mid": Tmid}
 
 
-def _se(vals: np.ndarray) -> np.ndarray:
-    """max(SE over blocks, SE over merged pairs of neighbouring blocks) along axis 0."""
+SE_MIN_BLOCKS = 12  # blocking analysis: coarsest level kept has at least this many pooled blocks
+
+
+def _se(vals: np.ndarray, rep_index=None) -> np.ndarray:
+    """Standard error of the mean of block values (axis 0) by a blocking analysis (Flyvbjerg & Petersen,
+    J. Chem. Phys. 91, 461 (1989)): neighbouring blocks of each replica are merged in groups of
+    L = 1, 2, 4, ... (never across replicas, ``rep_index`` = the replica of each block), the SE
+    std/sqrt(B_L) is taken at every level with at least SE_MIN_BLOCKS pooled groups (at least 2), and
+    the largest is returned.  It grows with L while the groups are still correlated; measured on the
+    bundled case (55 blocks x 4 replicas) it rises 1.4-1.6x from L = 1 to L = 16 for x1 and T_mid, the
+    size of the replica-to-replica scatter, which the single-level SE missed."""
+    vals = np.asarray(vals, dtype=float)
     B = vals.shape[0]
     if B < 2:
         return np.full(vals.shape[1:], np.nan)
-    se1 = np.std(vals, axis=0, ddof=1) / math.sqrt(B)
-    if B >= 4:
-        pairs = 0.5 * (vals[0:B - B % 2:2] + vals[1:B - B % 2:2])
-        se2 = np.std(pairs, axis=0, ddof=1) / math.sqrt(pairs.shape[0])
-        return np.fmax(se1, se2)
-    return se1
+    rep = np.zeros(B, dtype=int) if rep_index is None else np.asarray(rep_index)
+    groups = [vals[rep == r] for r in np.unique(rep)]
+    best = None
+    L = 1
+    while True:
+        merged = [g[: (g.shape[0] // L) * L].reshape(-1, L, *g.shape[1:]).mean(axis=1) for g in groups
+                  if g.shape[0] >= L]
+        m = np.concatenate(merged, axis=0) if merged else np.zeros((0, *vals.shape[1:]))
+        if m.shape[0] < max(2, SE_MIN_BLOCKS if L > 1 else 2):
+            break
+        se = np.std(m, axis=0, ddof=1) / math.sqrt(m.shape[0])
+        best = se if best is None else np.fmax(best, se)
+        L *= 2
+    return best
 
 
 def _temperature_jump(z, T, lam, wall_z: float, wall_T: float) -> dict:
@@ -339,10 +358,11 @@ def _targets_met(reps, mix, npt, opts, driving) -> bool:
             for k in vals:
                 vals[k].append(q[k])
     ctrl = _controls([r.noise for r in reps], float(opts["dt"]), float(opts["diffusion_time"]), driving, opts)
+    rep_index = np.concatenate([np.full(len(r.blocks), i) for i, r in enumerate(reps)])
     for k, tgt in (("x1_bottom10", opts["target_se_x1"]), ("x1_top10", opts["target_se_x1"]),
                    ("T_mid", opts["target_se_T"])):
         v = np.array(vals[k])
-        _, err, _ = _estimate(v, float(np.mean(v)), ctrl)
+        _, err, _ = _estimate(v, float(np.mean(v)), ctrl, rep_index)
         if not float(err) <= tgt * abs(float(np.mean(v))):
             return False
     return True
@@ -388,14 +408,14 @@ def _controls(noise_per_replica: list, dt: float, diffusion_time: float, driving
     return c if c.shape[0] >= CV_MIN_BLOCKS else None
 
 
-def _estimate(vals: np.ndarray, total_value, ctrl):
+def _estimate(vals: np.ndarray, total_value, ctrl, rep_index=None):
     """(value, SE, fit or None): the ratio-of-totals estimate, corrected by the control variates if given.
 
     SE: :func:`_se` of the block values (plain) or of the residual blocks times the dof factor (controls)."""
     if ctrl is None or ctrl.shape[0] != vals.shape[0]:
-        return total_value, _se(vals), None
+        return total_value, _se(vals, rep_index), None
     fit = control_variate_fit(vals, ctrl)
-    return total_value - fit.shift, _se(fit.residuals) * fit.dof_factor, fit
+    return total_value - fit.shift, _se(fit.residuals, rep_index) * fit.dof_factor, fit
 
 
 def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_per_area: float = 10.0,
@@ -525,7 +545,7 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     prof = {"z": z}
     for k in keys_prof:
         vals = np.array([b[k] for b in per_block])
-        prof[k], prof[k + "_se"], _ = _estimate(vals, allq[k], ctrl)
+        prof[k], prof[k + "_se"], _ = _estimate(vals, allq[k], ctrl, rep_index)
     res = {}
     cv_info = {}
     trend = {}
@@ -533,13 +553,13 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     for k in keys_sc:
         vals = np.array([b[k] for b in per_block])
         series[k] = [vals[rep_index == r].tolist() for r in range(len(outs))]
-        value, err, fit = _estimate(vals, float(allq[k]), ctrl)
+        value, err, fit = _estimate(vals, float(allq[k]), ctrl, rep_index)
         res[k] = float(value)
         res[k + "_se"] = float(err)
         resid = vals if fit is None else fit.residuals
         if fit is not None:
             res[k + "_plain"] = float(allq[k])
-            res[k + "_plain_se"] = float(_se(vals))
+            res[k + "_plain_se"] = float(_se(vals, rep_index))
             cv_info[k] = {"variance_ratio": float(fit.variance_ratio), "shift": float(fit.shift)}
         reps = np.array([resid[rep_index == r].mean() for r in range(len(outs))])
         res[k + "_replica_se"] = float(np.std(reps, ddof=1) / math.sqrt(len(reps))) if len(reps) > 1 else None
@@ -622,7 +642,7 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     coarse_all = _block_quantities(_rebin(total, f), tot_samples, m, d, npt)
     coarse = {"z": (np.arange(C // f) + 0.5) / (C // f), "factor": f}
     for k in keys_prof:
-        coarse[k], coarse[k + "_se"], _ = _estimate(np.array([b[k] for b in coarse_b]), coarse_all[k], ctrl)
+        coarse[k], coarse[k + "_se"], _ = _estimate(np.array([b[k] for b in coarse_b]), coarse_all[k], ctrl, rep_index)
     return ColumnDSMCResult(summary=summary, profiles=prof, blocks={"rep_index": rep_index, "coarse": coarse,
                                                                     "controls": ctrl, "per_block": per_block,
                                                                     "noise": [o["noise"] for o in outs]})
