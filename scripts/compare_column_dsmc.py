@@ -142,7 +142,10 @@ def _ns_routes(sweeps: pathlib.Path) -> dict:
                 continue
             sc = case["scene"]
             key = (case["mixture"].get("dim", 3), sc.get("driving"), sc.get("top"), float(sc["particles_per_area"]))
-            out[key] = {"route_difference": summary.get("route_difference_max"), "ns_status": summary.get("status"),
+            status = summary.get("status")
+            if "not valid here" in str(summary.get("message", "")):  # the column's knudsen stop (a sweep row 'failed')
+                status = "stop (Kn > 1)"
+            out[key] = {"route_difference": summary.get("route_difference_max"), "ns_status": status,
                         "ns_time_dependent_knudsen": (summary.get("knudsen") or {}).get("knudsen"),
                         "ns_warnings": summary.get("warnings")}
     return out
