@@ -106,6 +106,8 @@ CASES = __import__("pathlib").Path(__file__).resolve().parents[2] / "cases"
     (["scene.model=monte_carlo"], "scene.model must be one of"),
     (["scene.model=dsmc", "dsmc.kicks=sometimes"], "dsmc.kicks"),
     (["scene.model=dsmc", "dsmc.partcles=10"], "did you mean 'particles'"),
+    (["scene.model=dsmc", "dsmc.max_wall=-1"], "dsmc.max_wall must be >= 0"),
+    (["scene.model=dsmc", "dsmc.control_variates=3"], "dsmc.control_variates"),
 ])
 def test_bad_dsmc_keys_are_one_line_case_errors(sets, needle):
     from granhydro.cases import CaseError, load_case

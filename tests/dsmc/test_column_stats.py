@@ -90,3 +90,23 @@ def test_controlled_estimate_is_unbiased_and_its_se_is_honest():
     # no controls -> the plain estimate
     v, e, fit = _estimate(y, float(y.mean()), None)
     assert fit is None and v == y.mean() and e == _se(y)
+
+
+def test_wall_clock_cap_stops_adaptive_sampling_and_controls_are_reported():
+    """A tiny stochastic column: max_wall stops the run-to-target loop after the minimum blocks, and the
+    summary carries the controlled and the plain estimates (a free column: no controls)."""
+    from granhydro.dsmc.column import run_column_dsmc
+    from granhydro.kinetic import Mixture
+    mix = Mixture.create(dim=2, mass_ratio=2.0, size_ratio=1.4, alpha=0.8, x_1=0.35)
+    opts = {"cells": 20, "particles": 1000, "replicas": 2, "threads": 2, "dt": 0.005, "transient": 0.5,
+            "block": 0.2, "blocks": 7, "max_sampling": 50.0, "max_wall": 1e-3, "target_se_x1": 1e-6, "seed": 2}
+    s = run_column_dsmc(mix, driving="stochastic", particles_per_area=3.0, gravity=1.0, top="fixed",
+                        temperature_ratio=0.6, options=opts).summary
+    num = s["numerics"]
+    assert num["stopped_by_wall_clock"] and num["blocks_per_replica"] == 7 and not num["target_se_reached"]
+    assert s["control_variates"]["used"]
+    for k in ("x1_bottom10", "x1_top10", "dz_cm", "T_mid"):
+        assert k + "_plain" in s and s[k + "_se"] > 0
+    f = run_column_dsmc(mix, driving="free", particles_per_area=3.0, gravity=1.0, top="fixed", temperature_ratio=0.6,
+                        options={**opts, "max_wall": 0.0, "sampling": 1.4}).summary
+    assert not f["control_variates"]["used"] and "T_mid_plain" not in f
