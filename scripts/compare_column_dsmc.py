@@ -22,7 +22,10 @@ then
 Writes benchmarks/dsmc_column_compare.json, .md (the tables) and .png (the mass-size and Fig. 8 planes:
 DSMC verdict markers over the Navier-Stokes verdict regions of the same thin column; max|dx1| and
 max|dT|/T against Kn with error bars).  The bundled high-precision run
-benchmarks/dsmc_column_bundled/summary.json is added as a row of the Knudsen table.
+benchmarks/dsmc_column_bundled/summary.json, and any single runs in out/dsmc_thick/<name>/ (e.g. the
+N = 25 column: granhydro run cases/column_dsmc.toml --out out/dsmc_thick/N25 --set
+scene.particles_per_area=25 dsmc.replicas=1 dsmc.threads=1 dsmc.particles_per_cell=20 dsmc.sampling=120
+dsmc.blocks=12 dsmc.transient=60), are added as rows of the Knudsen table.
 """
 
 from __future__ import annotations
@@ -113,6 +116,24 @@ def _row(summary: dict, case: dict, plane: str, name: str, folder: pathlib.Path 
         row["dsmc_top_minus_bottom"] = d["x1_top10"] - d["x1_bottom10"]
         row["dsmc_top_minus_bottom_se"] = float(_se(diffs[:, None], reps)[0]) if diffs.size > 1 else None
         row["ns_top_minus_bottom"] = ns["x1_top10"] - ns["x1_bottom10"]
+    # drift: second half of the sampling against the first (blocking SEs), for one-replica points too
+    # (the run's own trend test needs >= 2 replicas)
+    if ser:
+        from granhydro.dsmc.column import _se
+        worst = 0.0
+        for k in ("x1_bottom10", "x1_top10", "T_mid"):
+            halves = [[], []]
+            for v in ser.get(k, []):
+                h = len(v) // 2
+                halves[0].append(v[:h])
+                halves[1].append(v[h:2 * h])
+            a = [np.concatenate(x) if x else np.zeros(0) for x in halves]
+            ra = [np.concatenate([np.full(len(x), i) for i, x in enumerate(hh)]) if hh else np.zeros(0) for hh in halves]
+            if min(a[0].size, a[1].size) >= 4:
+                se = math.hypot(float(_se(a[0], ra[0])), float(_se(a[1], ra[1])))
+                worst = max(worst, abs(a[1].mean() - a[0].mean()) / se if se > 0 else 0.0)
+        row["drift_in_se"] = worst
+        row["steady_halves"] = worst <= 4.0
     if row["verdicts_agree"]:
         row["agreement"] = "agree"
     elif row.get("dsmc_top_minus_bottom_se") and "none" in (row["dsmc_effect"], row["ns_effect"]) and abs(
@@ -169,6 +190,14 @@ def collect(sweeps: pathlib.Path) -> list[dict]:
             if plane.startswith("Knudsen") and key in routes:
                 row.update(routes[key])
             rows.append(row)
+    thick = sweeps / "dsmc_thick"  # single `granhydro run` folders (run.json holds the case)
+    for folder in sorted(thick.iterdir()) if thick.is_dir() else []:
+        try:
+            summary = json.loads((folder / "summary.json").read_text())
+            case = json.loads((folder / "run.json").read_text())["case"]
+        except (OSError, ValueError, KeyError):
+            continue
+        rows.append(_row(summary, case, "Knudsen (thick column)", f"dsmc_thick/{folder.name}", folder))
     bundled = ROOT / "benchmarks" / "dsmc_column_bundled" / "summary.json"
     if bundled.exists():
         import tomllib
@@ -238,7 +267,7 @@ def markdown(rows: list[dict]) -> str:
             "verdict NS | agree | x1 top−bottom DSMC | NS | x1_bottom10 DSMC | NS | x1_top10 DSMC | NS | Δx1_top10/SE | T_mid DSMC | NS | "
             "max abs Δx1 (SE) | max abs ΔT/T (SE) |")
     out += [head, "|" + "---|" * (head.count("|") - 1)]
-    order = {p: i for i, p in enumerate(list(PLANES.values()) + ["Knudsen (bundled case)"])}
+    order = {p: i for i, p in enumerate(list(PLANES.values()) + ["Knudsen (bundled case)", "Knudsen (thick column)"])}
     rows = sorted(rows, key=lambda r: (order.get(r["plane"], 99), r.get("dim", 0), r.get("top", ""),
                                        r.get("size_ratio") or 0, r.get("alpha") or 0, r.get("mass_ratio") or 0,
                                        r.get("particles_per_area") or 0))
@@ -248,7 +277,7 @@ def markdown(rows: list[dict]) -> str:
         if "error" in r:
             out.append(lead + f"| | | | failed: {str(r['error'])[:60]} |" + " |" * 15)
             continue
-        eff = (r["dsmc_effect"] or "-") + ("" if r["dsmc_steady"] else " (drifts)")
+        eff = (r["dsmc_effect"] or "-") + ("" if r["dsmc_steady"] and r.get("steady_halves", True) else " (drifts)")
         out.append(lead + f"{_f(r['K'])} | {_f(r.get('knudsen'))} | {_f(r.get('theta_mid_ns'))} | "
                    f"{_pm(r.get('theta_mid_measured'), r.get('theta_mid_measured_se') or 0, 3)} | {eff} | "
                    f"{r.get('ns_effect') or 'no solution'} | "
@@ -267,13 +296,14 @@ def markdown_knudsen(rows: list[dict]) -> str:
     """The Knudsen scans, ordered by Kn, with the Navier-Stokes column's own route difference."""
     sel = sorted((r for r in rows if r["plane"].startswith("Knudsen") and "error" not in r and r.get("knudsen")),
                  key=lambda r: r["knudsen"])
-    head = ("| d | driving | top | N | K | Kn (NS) | NS route difference | NS status | DSMC steady | verdicts | "
+    head = ("| d | driving | top | N | K | Kn (NS) | NS route difference | NS status | DSMC steady (drift/SE) | verdicts | "
             "Δx1_bottom10/SE | Δx1_top10/SE | T_mid DSMC/NS − 1 | ΔT_mid/SE | max abs Δx1 | max abs ΔT/T |")
     out = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in sel:
         out.append(f"| {r['dim']} | {r['driving']} | {r['top']} | {_f(r['particles_per_area'])} | {_f(r['K'])} | "
                    f"{_f(r['knudsen'])} | {_f(r.get('route_difference'), 2)} | {r.get('ns_status') or '-'} | "
-                   f"{'yes' if r['dsmc_steady'] else '**drifts**'} | {r.get('dsmc_effect')}/{r.get('ns_effect')} | "
+                   f"{'yes' if r['dsmc_steady'] and r.get('steady_halves', True) else '**drifts**'} "
+                   f"({_f(r.get('drift_in_se'), 2)}) | {r.get('dsmc_effect')}/{r.get('ns_effect')} | "
                    f"{_f(r.get('d_x1_bottom10_in_se'), 2)} | {_f(r.get('d_x1_top10_in_se'), 2)} | "
                    f"{_f(r.get('T_mid_relative'), 2)} | {_f(r.get('d_T_mid_in_se'), 2)} | {_f(r.get('max_abs_dx1'), 2)} | "
                    f"{_f(r.get('max_rel_dT'), 2)} |")
@@ -305,7 +335,7 @@ def findings(rows: list[dict]) -> dict:
                       "max_rel_dT_median": float(np.median([r["max_rel_dT"] for r in sel])),
                       "T_mid_relative_abs_median": float(np.median([abs(r["T_mid_relative"]) for r in sel])),
                       "measurably_different": int(sum(bool(r["measurably_different"]) for r in sel)),
-                      "not_steady": int(sum(not r["dsmc_steady"] for r in sel)),
+                      "not_steady": int(sum(not (r["dsmc_steady"] and r.get("steady_halves", True)) for r in sel)),
                       "verdicts_agree": int(sum(bool(r["verdicts_agree"]) for r in sel))})
     lowest = min(ok, key=lambda r: r["knudsen"]) if ok else None
     return {"verdicts": per_plane, "by_knudsen": by_kn,
