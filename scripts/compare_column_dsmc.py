@@ -412,9 +412,12 @@ def figure(rows: list[dict], regions: dict, path: pathlib.Path) -> None:
         ax.set_xlabel("Kn = max l/H of the Navier-Stokes profile [-]")
         ax.set_ylabel(label + " [-]")
         ax.set_title("all points (bars: DSMC SE at that cell); dotted: NS warn/stop thresholds", fontsize=9)
-    axs[1, 0].legend(fontsize=7, loc="lower right")
-    axs[1, 1].legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
+    h0, l0 = axs[1, 0].get_legend_handles_labels()
+    h1, l1 = axs[1, 1].get_legend_handles_labels()
+    extra = [(h, lab) for h, lab in zip(h1, l1) if lab not in l0]
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    fig.legend(h0 + [h for h, _ in extra], l0 + [lab for _, lab in extra], loc="lower center", ncol=5, fontsize=7,
+               frameon=False)  # below the panels: hides no data
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
