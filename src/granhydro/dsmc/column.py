@@ -80,12 +80,12 @@ MIN_CELLS = 20
 AUTO_TRANSIENT = 0.3  # transient = AUTO_TRANSIENT x the column's diffusion time (from a NS start)
 AUTO_BLOCK = 0.1      # adaptive sampling: block length = AUTO_BLOCK x the diffusion time (~ its slowest mode's e-fold)
 AUTO_MAX_SAMPLING = 10.0  # adaptive sampling stops at this many diffusion times per replica (the bundled
-#   case needs ~8.5 with the blocking SE and the controls: benchmarks/dsmc_column_bundled/statistics.json)
+#   case needs ~9 with the blocking SE and the controls: benchmarks/dsmc_column_bundled/statistics.json)
 TREND_SE = 4.0
 DT_CROSSING = 0.6  # dt <= DT_CROSSING dz/v_th (from the dt x 2 run of benchmarks/dsmc_column_convergence.json)
 CV_SUBINTERVALS = 32  # energy-noise records per block (control variates, :func:`energy_noise_controls`)
 # filter time of the control, in diffusion times: the best single choice in a scan of 0.01-0.4 t_D on the
-# bundled case (benchmarks/dsmc_column_bundled/control_variates.json); longer filters raise the SE through
+# bundled case (benchmarks/dsmc_column_bundled/statistics.json); longer filters raise the SE through
 # the intercept term (their block mean is slow), several filters add nothing
 CV_TAUS = (0.05,)
 CV_MIN_BLOCKS = 12  # fewer pooled blocks: no control variates
