@@ -123,6 +123,19 @@ def summarise(s: dict, base: dict | None) -> dict:
     return out
 
 
+def reference_errors(s: dict) -> dict:
+    """Max |relative error| of n_max against the 512^2 reference history of benchmarks/cluster_collapse.json
+    (log-linear interpolation) over tau <= 48, 48-51, 48-52."""
+    ref = json.loads((ROOT / "benchmarks" / "cluster_collapse.json").read_text())["reference_history"]
+    tr, lr = np.array(ref["tau"]), np.log(np.array(ref["n_max"]))
+    t, v = np.array(s["history"]["tau"]), np.array(s["history"]["n_max"])
+    out = {}
+    for name, (a, b) in {"tau<=48": (0.0, 48.0), "48-51": (48.0, 51.0), "48-52": (48.0, 52.0)}.items():
+        m = (t >= a) & (t <= b) & (t <= tr[-1])
+        out[name] = float(np.max(np.abs(v[m] / np.exp(np.interp(t[m], tr, lr)) - 1.0))) if m.any() else None
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--state", required=True)
@@ -132,7 +145,23 @@ def main() -> None:
     ap.add_argument("--variants", default="base,L0,L2,Ddp0,Ddp_flip,enthalpy,frozen,lam1.1,eta1.1")
     ap.add_argument("--set", action="append", default=[], help="extra case overrides")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "cluster_sensitivity.json"))
+    ap.add_argument("--summarise", default=None, help="comma-separated SECTION/NAME=DIR: record finished runs "
+                    "(no run is made) under result[SECTION][NAME], e.g. noise realisations or other schemes")
     a = ap.parse_args()
+    if a.summarise:
+        out = pathlib.Path(a.out)
+        result = json.loads(out.read_text()) if out.exists() else {}
+        for item in a.summarise.split(","):
+            key, d = item.split("=", 1)
+            section, name = key.split("/", 1)
+            s = json.loads((pathlib.Path(d) / "summary.json").read_text())
+            row = summarise(s, None)
+            row.update(case=s.get("case_file", None), initial=json.loads((pathlib.Path(d) / "run.json").read_text())
+                       ["case"].get("initial"), rejected_steps=s["run"].get("rejected_steps"),
+                       n_max_error_vs_reference=reference_errors(s))
+            result.setdefault(section, {})[name] = row
+        out.write_text(json.dumps(result, indent=1))
+        return
     work = pathlib.Path(a.work)
     work.mkdir(parents=True, exist_ok=True)
     out = pathlib.Path(a.out)

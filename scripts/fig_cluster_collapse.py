@@ -80,6 +80,23 @@ def read_run(spec: str) -> dict:
             "history": {"tau": h["tau"], **{k: h[k] for k in KEYS}}}
 
 
+def read_stored(spec: str) -> dict:
+    """A run stored only as a history in another benchmark file: "FILE:KEY" reads FILE's ``histories[KEY]``
+    and ``runs[KEY]`` (e.g. benchmarks/spectral_log.json:log_128, the log-row Fourier box from tau = 0)."""
+    path, key = spec.rsplit(":", 1)
+    rec = json.loads((ROOT / path).read_text())
+    h, r = rec["histories"][key], rec["runs"][key]
+    n = int(r["n_cells"])
+    hist = {k: list(v) for k, v in h.items()}
+    if "cluster_width_cells" in hist:
+        hist["cluster_width"] = [w * 40.0 / n for w in hist["cluster_width_cells"]]
+    return {"n_cells": n, "dx": 40.0 / n, "status": r["status"], "message": r.get("message", ""), "flux": None,
+            "flux_switch_tau": None, "discretization": "spectral", "t_reached": r["t_reached"],
+            "peak_density": float(max(h["n_max"])), "steps": r["steps"], "stepping_time_s": r["stepping_time_s"],
+            "compile_time_s": r.get("compile_time_s"), "pieces": [spec], "note": f"history stored in {path}",
+            "history": hist}
+
+
 def errors(run: dict, ref: dict) -> dict:
     """Relative errors of a run's n_max, w_rms, vorticity_rms, T_mean against the reference history (module
     docstring): per sample ("tau", key -> list) and the max |error| per window of WINDOWS."""
@@ -106,6 +123,8 @@ def errors(run: dict, ref: dict) -> dict:
 def time_to(run: dict, tau: float) -> float | None:
     """Wall time of the stepping (all pieces) until the run first reached ``tau`` (None if it did not)."""
     t = np.asarray(run["history"]["tau"])
+    if "stepping_s" not in run["history"]:  # a stored history without wall times (read_stored)
+        return None
     w = np.asarray(run["history"]["stepping_s"], dtype=float)
     if t[-1] < tau - 1e-9 or not np.all(np.isfinite(w)):
         return None
@@ -169,7 +188,8 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float, ref: dict | None
     for r, lab, ls in styles:
         h = r["history"]
         line, = ax[0].semilogy(h["tau"], h["n_max"], ls, label=lab)
-        ax[3].semilogy(h["tau"], h["cluster_width"], ls, color=line.get_color(), label=lab)
+        if "cluster_width" in h:
+            ax[3].semilogy(h["tau"], h["cluster_width"], ls, color=line.get_color(), label=lab)
         if r.get("discretization", "finite_volume") == "finite_volume":
             ax[3].axhline(min_cells * r["dx"], ls=":", lw=0.8, color=line.get_color())
         if ref is not None:
@@ -222,6 +242,10 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=str(ROOT / "benchmarks"), help="directory of the JSON and PNG")
     p.add_argument("--quick", action="store_true", help="one 64^2 run (smoke test)")
     p.add_argument("--no-cost", action="store_true", help="skip the RHS cost measurement")
+    p.add_argument("--reuse-cost", action="store_true", help="keep the RHS costs of the existing JSON (measured "
+                   "earlier, e.g. on a quieter machine) instead of measuring them again")
+    p.add_argument("--stored", default=None, help="comma-separated NAME=FILE:KEY checks read from another "
+                   "benchmark file's histories (see read_stored)")
     a = p.parse_args(argv)
     dirs = []
     if a.quick or a.run:
@@ -234,6 +258,10 @@ def main(argv=None) -> int:
     runs = sorted((read_run(d) for d in dirs), key=lambda r: r["n_cells"])
     ref = read_run(a.reference) if a.reference else None
     checks = {kv.split("=", 1)[0]: read_run(kv.split("=", 1)[1]) for kv in a.check.split(",")} if a.check else {}
+    if a.stored:
+        checks.update({kv.split("=", 1)[0]: read_stored(kv.split("=", 1)[1]) for kv in a.stored.split(",")})
+    old_json = pathlib.Path(a.out) / "cluster_collapse.json"
+    old_cost = json.loads(old_json.read_text()).get("rhs_cost", []) if a.reuse_cost and old_json.exists() else None
     import tomllib
 
     min_cells = float(tomllib.loads(CASE.read_text())["scene"].get("min_cluster_cells", 1.0))
@@ -254,7 +282,7 @@ def main(argv=None) -> int:
            "histories": {str(r["n_cells"]): _thin(r["history"]) for r in runs},
            "reference_history": None if ref is None else _thin(ref["history"]),
            "check_histories": {name: _thin(r["history"]) for name, r in checks.items()},
-           "rhs_cost": [] if a.no_cost else rhs_cost(),
+           "rhs_cost": old_cost if old_cost is not None else ([] if a.no_cost else rhs_cost()),
            "note": "timings on a shared 2-core machine (loaded: up to ~8 concurrent jobs); medians of warm calls; "
                    "errors relative to the reference (module docstring of scripts/fig_cluster_collapse.py)"}
     (out / "cluster_collapse.json").write_text(json.dumps(rec, indent=1))

@@ -167,9 +167,9 @@ def test_knudsen_and_mach_stops_are_options():
     assert res.summary["status"] == "stopped" and "scene.max_mach = 0.3" in res.summary["message"]
 
 
-def test_auto_flux_switches_from_central_to_weno5z_at_the_first_supersonic_check():
+def test_auto_flux_switches_from_central_to_weno5z_cu_at_the_first_supersonic_check():
     """scene.flux = "auto" (default): the central flux while subsonic (its smooth-flow accuracy),
-    AUTO_UPWIND = "weno5z" from the first check with local Mach > FLUX_SWITCH_MACH on; the switch is
+    AUTO_UPWIND = "weno5z-cu" from the first check with local Mach > FLUX_SWITCH_MACH on; the switch is
     recorded.  A low threshold forces the switch within a short run; the run then keeps conservation."""
     from granhydro.hydro.scenes import box2d
 
@@ -185,7 +185,7 @@ def test_auto_flux_switches_from_central_to_weno5z_at_the_first_supersonic_check
         s2 = box2d.run_box_2d(case).summary
     finally:
         box2d.FLUX_SWITCH_MACH = orig
-    assert box2d.AUTO_UPWIND == "weno5z"
+    assert box2d.AUTO_UPWIND == "weno5z-cu"
     assert s2["flux_switch_tau"] is not None and s2["flux_switch_tau"] <= 0.5 + 1e-9
     assert s2["conservation"]["n1_max_relative_drift"] < 1e-12
     h, h2 = np.array(s["history"]["kinetic_energy"]), np.array(s2["history"]["kinetic_energy"])

@@ -196,7 +196,8 @@ def test_short_run_is_not_stepped_at_the_sampling_interval():
 
 @pytest.mark.slow
 def test_collapse_case_at_128_keeps_the_peak_density_of_the_converged_reference(root):
-    """cases/hcs_2d_collapse.toml at 128^2 (default scheme, ~1-3 min): peak n within 6 % (measured 5.5 %) of the converged
+    """cases/hcs_2d_collapse.toml at 128^2 (default scheme, ~1-3 min): peak n within 5 % (measured 4.85 %, issue 14's
+    target; 5.5 % with the previous AUTO_UPWIND = "weno5z") of the converged
     reference (512^2 from a 256^2 frame at tau = 40, its history stored in benchmarks/cluster_collapse.json)
     up to tau = 51, rms |w| within 1.5 % (0.2 % from tau = 40 on; the early difference is the 128^2 grid's
     damping of the band-limited noise) and mean T within 0.2 % to tau = 52, and the run reaches tau > 52.5 and stops
@@ -212,7 +213,7 @@ def test_collapse_case_at_128_keeps_the_peak_density_of_the_converged_reference(
     assert s["flux_switch_tau"] is not None and 38.0 < s["flux_switch_tau"] < 45.0
     assert s["conservation"]["n1_max_relative_drift"] < 1e-12 and s["conservation"]["n2_max_relative_drift"] < 1e-12
     t, tr = np.asarray(h["tau"]), np.asarray(ref["tau"])
-    for key, start, upto, tol in (("n_max", 0.0, 51.0, 0.06), ("w_rms", 0.0, 52.0, 0.015), ("w_rms", 40.0, 52.0, 0.002),
+    for key, start, upto, tol in (("n_max", 0.0, 51.0, 0.05), ("w_rms", 0.0, 52.0, 0.015), ("w_rms", 40.0, 52.0, 0.002),
                                   ("T_mean", 0.0, 52.0, 0.002)):
         sel = (t >= start) & (t <= upto)
         r = np.exp(np.interp(t[sel], tr, np.log(ref[key]))) if key == "n_max" else np.interp(t[sel], tr, ref[key])

@@ -30,14 +30,17 @@ positivity scaling and the Rusanov flux on the Euler part), "weno5z-cu" (the sam
 Kurganov-Noelle-Petrova central-upwind flux), "muscl" (the earlier positivity-preserving
 MUSCL-Rusanov) or "central" (the scheme whose linearisation is exactly Eq. 8.20 at the modified
 wavenumber; it loses positivity in the cluster regime); :mod:`..finite_volume.equations_2d`.  "auto"
-runs the central flux while the flow is subsonic and switches to AUTO_UPWIND = "weno5z", for the rest
+runs the central flux while the flow is subsonic and switches to AUTO_UPWIND = "weno5z-cu", for the rest
 of the run, at the first check where the local Mach number exceeds FLUX_SWITCH_MACH = 1 (supersonic flow
 relative to the cold clusters forms shocklets; on cases/hcs_2d_collapse.toml this is tau ~ 41).  Why:
 in the smooth phase the central flux is as accurate and 2.5x cheaper per RHS; in the cluster regime
-WENO5-Z keeps the density maxima that the MUSCL limiter clipped (measured against a converged 512^2
-reference, benchmarks/cluster_collapse.json; docs/guide/cluster-regime.md), at equal accuracy to
-"weno5z-cu" and without its rejected steps.  The switch time is ``summary["flux_switch_tau"]``.  With
-run.solver = "scipy" (parameters frozen into its compiled trampoline) "auto" means "weno5z" throughout.
+WENO5-Z keeps the density maxima that the MUSCL limiter clipped, and the central-upwind flux, whose
+numerical viscosity is below Rusanov's, keeps them best: at 128^2 peak n within 4.8 % of the converged
+512^2 reference up to tau = 51 ("weno5z": 5.5 %), at equal cost; it needs a few more rejected
+(non-positive) steps, 4 against 1 over the 128^2 run, each redone at half the step (measured,
+benchmarks/cluster_collapse.json; docs/guide/cluster-regime.md).  The switch time is
+``summary["flux_switch_tau"]``.  With run.solver = "scipy" (parameters frozen into its compiled
+trampoline) "auto" means AUTO_UPWIND throughout.
 
 Sampling.  Every sample time (t_end/run.n_samples) ends a step, so a sampling interval below half the
 initial adaptive step would set dt (run.t_end = 1 with the collapse case's n_samples = 600 took 600
@@ -116,7 +119,7 @@ log = logging.getLogger(__name__)
 
 RK4_RADIUS = 2.78
 FLUX_SWITCH_MACH = 1.0  # scene.flux = "auto": central -> AUTO_UPWIND once the local Mach number exceeds this
-AUTO_UPWIND = "weno5z"  # the cluster-regime flux of scene.flux = "auto" (docs/guide/cluster-regime.md)
+AUTO_UPWIND = "weno5z-cu"  # the cluster-regime flux of scene.flux = "auto" (docs/guide/cluster-regime.md)
 MIN_CLUSTER_CELLS = 1.0  # default scene.min_cluster_cells (the "unresolved" stop), measured with weno5z (module docstring)
 DEFAULT_SOLVER = {"spectral": "granhydro-spectral", "finite_volume": "granhydro-imex"}  # run.solver absent
 SOLVERS_2D = ("granhydro-imex", "granhydro-rk4", "scipy", "granhydro-spectral")  # the registered solvers this scene takes
