@@ -1,6 +1,6 @@
 """The high-order cluster-regime fluxes of the 2D box ("weno5z", "weno5z-cu"): WENO5-Z face values of
-fifth order, fifth order of the Euler part on a smooth wave, numpy = compiled, conservation to round-off,
-positivity under the Zhang-Shu limiter on a violent state, smooth shear-mode growth, the sampling
+fifth order, fifth order of the Euler part on a smooth wave (numpy = compiled and conservation for every
+upwind flux: test_clusters.py), positivity under the Zhang-Shu limiter on a violent state, smooth shear-mode growth, the sampling
 cadence of short runs."""
 
 import math
@@ -11,16 +11,12 @@ import pytest
 pytest.importorskip("pde")
 pytest.importorskip("numba")
 
-from granhydro.hydro.finite_volume._kernels_2d import rhs_hcs_2d, rk4_steps_2d  # noqa: E402
+from granhydro.hydro.finite_volume._kernels_2d import rhs_hcs_2d  # noqa: E402
 from granhydro.hydro.finite_volume._reconstruction import weno5z, zhang_shu_theta  # noqa: E402
 from granhydro.hydro.finite_volume.equations_2d import box_parameters_2d, rhs_numpy_2d  # noqa: E402
-from granhydro.hydro.scenes.box2d import initial_state_2d, run_box_2d  # noqa: E402
-from granhydro.kinetic import Mixture, transport_coefficients  # noqa: E402
-from granhydro.linear import critical_wavenumbers, transverse_mode  # noqa: E402
+from granhydro.hydro.scenes.box2d import run_box_2d  # noqa: E402
 
-FIG7 = Mixture.create(dim=3, mass_ratio=4.0, size_ratio=1.0, alpha=0.9, x_1=0.2)
-MIXTURES = [FIG7, Mixture.create(dim=2, mass_ratio=0.5, size_ratio=2.0, alpha_11=0.95, alpha_22=0.7,
-                                 alpha_12=0.8, x_1=0.6)]
+from box2d_cases import FIG7, MIXTURES, noise_case, shear_growth, violent_state  # noqa: E402
 WENO = ("weno5z", "weno5z-cu")
 
 
@@ -104,32 +100,13 @@ def test_euler_part_is_fifth_order_on_an_entropy_wave(flux, axis):
     assert rates[-1] > 4.5, (err, rates)
 
 
-@pytest.mark.parametrize("flux", WENO)
-@pytest.mark.parametrize("mix", MIXTURES)
-def test_weno_numpy_and_compiled_agree_and_conserve(mix, flux, rng):
-    from test_clusters import _violent_state
-
-    bp = box_parameters_2d(mix, 0.37, 0.29, flux=flux)
-    y, _ = _violent_state(mix, 12, rng)
-    y = y[:, :, :10].copy()  # Nx != Ny
-    a = rhs_numpy_2d(y, bp)
-    b = rhs_hcs_2d(y, bp.params, bp.table.coefficients)
-    scale = np.max(np.abs(a))
-    assert np.max(np.abs(a - b)) < 1e-13 * scale
-    assert abs(b[0].sum()) < 1e-13 * scale and abs(b[1].sum()) < 1e-13 * scale  # species numbers
-    for row in (2, 3):  # momentum: only the exact (zeta*_H/2) g source
-        assert abs(b[row].sum() - 0.5 * bp.zeta_H * y[row].sum()) < 1e-12 * scale
-
-
 @pytest.mark.parametrize("mix", MIXTURES)
 def test_weno_keeps_densities_and_temperature_positive_on_a_violent_state(mix, rng):
     """Forward Euler at dt = dx/(12 max(|w| + c_s)) (the Zhang-Shu bound for 2D, Gauss-Lobatto weight 1/6):
     n_1, n_2, T stay > 0 with the limiter; without it (FLOOR check below) the WENO faces go negative."""
-    from test_clusters import _violent_state
-
     dx = 1.0
     for trial in range(3):
-        y, a = _violent_state(mix, 32, rng)
+        y, a = violent_state(mix, 32, rng)
         dt = dx / (12.0 * a)
         for flux in WENO:
             bp = box_parameters_2d(mix, dx, dx, flux=flux)
@@ -143,33 +120,13 @@ def test_weno_keeps_densities_and_temperature_positive_on_a_violent_state(mix, r
     assert min(faces) < 0.05 * float(v.min())
 
 
-def _shear_growth(mix, N, flux):
-    """Growth rate of w_y = A cos(k s_x), k = k_perp_c/2 (fields independent of s_y), RK4."""
-    tc = transport_coefficients(mix, "free")
-    k_c = float(critical_wavenumbers(tc).transverse)
-    L = 2 * math.pi / (0.5 * k_c)
-    dx = L / N
-    y = initial_state_2d("transverse", {"amplitude": 1e-6, "n": 1}, box_parameters_2d(mix, dx), N, L, 1.0, None)
-    y = np.ascontiguousarray(y[:, :, :4])
-    bp = box_parameters_2d(mix, dx, L / 4, flux=flux)
-    k, s = 2 * math.pi / L, (np.arange(N) + 0.5) * dx
-    m1, m2 = bp.params[2:4]
-    per = max(1, math.ceil(1.0 / min(0.05, dx**2)))
-    t, a = [], []
-    for i in range(12):
-        y = rk4_steps_2d(y, bp.params, bp.table.coefficients, 1.0 / per, per)
-        t.append(i + 1.0)
-        a.append(2 * np.mean(y[3] / (m1 * y[0] + m2 * y[1]) * np.cos(k * s)[:, None]))
-    return float(np.polyfit(t[3:], np.log(a[3:]), 1)[0]), float(transverse_mode(tc, k))
-
-
 def test_weno_shear_mode_grows_at_s_perp_with_second_order_convergence():
     """The shear mode's growth rate (Eq. 8.20) with the WENO5-Z flux: the Euler part adds O(dx^5) jumps,
     the central viscous stress keeps the error O(dx^2) (the central scheme's own).  Measured: relative
     errors 3.7e-3, 1.05e-3, 2.7e-4 at N = 16, 32, 64."""
     err = []
     for N in (16, 32, 64):
-        sim, theory = _shear_growth(FIG7, N, "weno5z")
+        sim, theory = shear_growth(FIG7, N, "weno5z")
         err.append(abs(sim - theory) / abs(theory))
     assert err[0] / err[1] > 3.2 and err[1] / err[2] > 3.5, err
     assert err[2] < 5e-4, err
@@ -179,10 +136,8 @@ def test_short_run_is_not_stepped_at_the_sampling_interval():
     """Issue 14: run.t_end = 1 with n_samples = 600 (the collapse case's) took 600 steps of 1/600, the
     sampling interval, instead of the CFL step ~0.13 (every sample time ends a step).  Now the samples
     are thinned to one per CFL step and the run takes ~t_end/dt_cfl steps."""
-    case = {"mixture": {"dim": 3, "mass_ratio": 4.0, "size_ratio": 1.0, "alpha": 0.9, "x1": 0.2},
-            "scene": {"kind": "hcs_2d", "n_cells": 32, "length": 40.0, "driving": "free", "approximation": "maxwellian"},
-            "initial": {"mode": "noise", "amplitude": 0.01, "seed": 2},
-            "run": {"t_end": 1.0, "n_samples": 600, "cfl": 0.5}, "output": {"snapshots": 60, "figures": False}}
+    case = noise_case(amplitude=0.01, run={"t_end": 1.0, "n_samples": 600, "cfl": 0.5},
+                      output={"snapshots": 60, "figures": False})
     s = run_box_2d(case).summary
     dt_cfl = 0.5 * (40.0 / 32) / 1.2  # cfl dx / (|w| + c_s) with c_s ~ 1.2 for this mixture
     assert s["status"] == "ok" and abs(s["t_reached"] - 1.0) < 1e-9
