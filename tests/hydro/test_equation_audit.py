@@ -30,11 +30,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granhydro.hydro.boxes import box_parameters_2d
-from granhydro.hydro.finite_volume.equations_2d import rhs_numpy_2d
-from granhydro.hydro.spectral.equations import rhs_numpy as rhs_spectral
-from granhydro.hydro.spectral.equations_log import rate_chain_rule, rhs_log_numpy, to_log
-from granhydro.kinetic import Mixture, transport_coefficients
+pytest.importorskip("pde")
+
+from granhydro.hydro.boxes import box_parameters_2d  # noqa: E402
+from granhydro.hydro.finite_volume.equations_2d import rhs_numpy_2d  # noqa: E402
+from granhydro.hydro.spectral.equations import rhs_numpy as rhs_spectral  # noqa: E402
+from granhydro.hydro.spectral.equations_log import rate_chain_rule, rhs_log_numpy, to_log  # noqa: E402
+from granhydro.kinetic import Mixture, transport_coefficients  # noqa: E402
 
 TERMS = ("advection", "pressure", "D", "D_p", "D_prime", "eta", "D_dprime", "L", "lambda", "work", "heating",
          "species_T", "cooling")
