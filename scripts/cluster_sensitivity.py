@@ -18,6 +18,10 @@ compiled kernel serves all variants:
     nice -n 10 python scripts/cluster_sensitivity.py --state /tmp/cs/s256_t40.h5 --work /tmp/sens \\
         --variants base,L0,L2,Ddp0,enthalpy,frozen --out benchmarks/cluster_sensitivity.json
 
+``--summarise SECTION/NAME=DIR,...`` records finished runs (no run is made), e.g. the noise realisations
+(``noise_realisations``) and the scheme experiments (``discretization_experiments``) of the guide, with
+their peak-n errors against the 512^2 reference history of benchmarks/cluster_collapse.json.
+
 Writes the JSON (per variant: n_max at tau = 48 ... 53, the tau where n_max first reaches 8 and 12, the
 max relative change of the smooth diagnostics up to tau = 51, stop status).  The CLI runs in-process
 after the table hook is set; nothing in the package is changed.
