@@ -151,7 +151,29 @@ def main() -> None:
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "cluster_sensitivity.json"))
     ap.add_argument("--summarise", default=None, help="comma-separated SECTION/NAME=DIR: record finished runs "
                     "(no run is made) under result[SECTION][NAME], e.g. noise realisations or other schemes")
+    ap.add_argument("--pair", default=None, help="comma-separated SECTION/NAME=COARSE_DIR:FINE_DIR: peak n of a "
+                    "coarse run relative to a finer run of the same state at tau = 46 ... 52 (no run is made)")
     a = ap.parse_args()
+    if a.pair:
+        out = pathlib.Path(a.out)
+        result = json.loads(out.read_text()) if out.exists() else {}
+        for item in a.pair.split(","):
+            key, dirs = item.split("=", 1)
+            section, name = key.split("/", 1)
+            coarse, fine = (json.loads((pathlib.Path(d) / "summary.json").read_text()) for d in dirs.split(":"))
+            tf, lf = np.array(fine["history"]["tau"]), np.log(np.array(fine["history"]["n_max"]))
+            tc, vc = np.array(coarse["history"]["tau"]), np.array(coarse["history"]["n_max"])
+            rel = {}
+            for tt in (46.0, 48.0, 49.0, 50.0, 51.0, 52.0):
+                if tc[0] <= tt <= tc[-1] and tf[0] <= tt <= tf[-1]:
+                    rel[str(tt)] = float(np.interp(tt, tc, vc) / np.exp(np.interp(tt, tf, lf)) - 1.0)
+            result.setdefault(section, {})[name] = {
+                "coarse_n_cells": coarse["grid"]["n_cells"][0], "fine_n_cells": fine["grid"]["n_cells"][0],
+                "coarse_stop": [coarse["status"], coarse["t_reached"]], "fine_stop": [fine["status"], fine["t_reached"]],
+                "initial": json.loads((pathlib.Path(dirs.split(":")[0]) / "run.json").read_text())["case"].get("initial"),
+                "n_max_coarse_over_fine_minus_1": rel}
+        out.write_text(json.dumps(result, indent=1))
+        return
     if a.summarise:
         out = pathlib.Path(a.out)
         result = json.loads(out.read_text()) if out.exists() else {}

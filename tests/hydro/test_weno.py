@@ -113,11 +113,19 @@ def test_weno_keeps_densities_and_temperature_positive_on_a_violent_state(mix, r
             new = y + dt * rhs_hcs_2d(y, bp.params, bp.table.coefficients)
             for row in (0, 1, 4):
                 assert np.all(new[row] > 0.0), (trial, flux, row, new[row].min())
-    # the limiter is needed there: unlimited WENO5-Z face values of n_1 fall below zero at the blob's edge
-    v = y[0][:, 16]
-    N = v.size
-    faces = [weno5z(v[i - 2], v[i - 1], v[i], v[(i + 1) % N], v[(i + 2) % N]) for i in range(N)]
-    assert min(faces) < 0.05 * float(v.min())
+    # the limiter is needed there: somewhere at the blob's edge an unlimited WENO5-Z face value of n_1 falls
+    # below FLOOR times its own cell's average (where the Zhang-Shu scaling acts)
+    from granhydro.hydro.finite_volume._reconstruction import FLOOR
+
+    worst = np.inf
+    for j in range(y.shape[2]):
+        v = y[0][:, j]
+        N = v.size
+        for i in range(N):
+            up = weno5z(v[i - 2], v[i - 1], v[i], v[(i + 1) % N], v[(i + 2) % N])
+            um = weno5z(v[(i + 2) % N], v[(i + 1) % N], v[i], v[i - 1], v[i - 2])
+            worst = min(worst, up / v[i], um / v[i])
+    assert worst < FLOOR, worst
 
 
 def test_weno_shear_mode_grows_at_s_perp_with_second_order_convergence():
@@ -151,8 +159,8 @@ def test_short_run_is_not_stepped_at_the_sampling_interval():
 
 @pytest.mark.slow
 def test_collapse_case_at_128_keeps_the_peak_density_of_the_converged_reference(root):
-    """cases/hcs_2d_collapse.toml at 128^2 (default scheme, ~1-3 min): peak n within 5 % (measured 4.85 %, issue 14's
-    target; 5.5 % with the previous AUTO_UPWIND = "weno5z") of the converged
+    """cases/hcs_2d_collapse.toml at 128^2 (default scheme, ~1-3 min): peak n within 5 % (measured 4.54 %, issue 14's
+    target; 5.5 % with the previous AUTO_UPWIND = "weno5z" and WENO epsilon 1e-12) of the converged
     reference (512^2 from a 256^2 frame at tau = 40, its history stored in benchmarks/cluster_collapse.json)
     up to tau = 51, rms |w| within 1.5 % (0.2 % from tau = 40 on; the early difference is the 128^2 grid's
     damping of the band-limited noise) and mean T within 0.2 % to tau = 52, and the run reaches tau > 52.5 and stops

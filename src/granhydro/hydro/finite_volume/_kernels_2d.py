@@ -21,6 +21,9 @@ import numpy as np
 from ._kernels_1d import _locate, _spline, face_coefficients
 from ._reconstruction import weno5z, zhang_shu_theta
 
+# EPS_REL and FLOOR of ._reconstruction are compile-time constants of the inlined weno5z/zhang_shu_theta,
+# and numba's disk cache checks only this file: edit this line too when changing them (now 0.1, 0.05).
+
 __all__ = ["rhs_hcs_2d", "rk4_steps_2d"]
 
 _ZETA, _D, _DP, _DQ, _ETA, _DD, _L, _LAM = range(8)

@@ -21,7 +21,14 @@ omega_k = alpha_k / sum alpha,  d = (1/10, 6/10, 3/10).  p = 2 (Don & Borges, J.
 p = 1 drops to fourth).  eps: 1e-40 in the papers (scale-free data); here eps = EPS_REL x (the
 stencil's mean square) + 1e-300, so that the weights do not depend on the units of the variable
 (velocities of 1e-4 and densities of 10 are treated alike) and round-off in a uniform state gives
-the linear weights.  The face x_{i-1/2} seen from cell i (its "minus" face) is the mirror image,
+the linear weights.  EPS_REL = 0.1 (1e-12 until issue 14's measurements): the weights stay near the
+linear (fifth-order, least dissipative) ones wherever the relative variation over the stencil is below
+~0.3, and turn to the smooth side only at stronger gradients.  Measured on cases/hcs_2d_collapse.toml
+from its tau = 40 state at 128^2 with the central-upwind flux (benchmarks/cluster_sensitivity.json,
+"discretization_experiments"): peak n 3.5 % low over tau 48-51 and 9.3 % over 48-52 against 4.0 % and
+11.6 % with 1e-12, for 5 rejected (non-positive) IMEX steps instead of 3; the linear weights
+themselves give 3.3 % and 8.8 % but 14 rejected steps, and a cluster edge is a near-discontinuity
+that WENO must still see.  The Zhang-Shu limiter below keeps positivity whatever the weights.  The face x_{i-1/2} seen from cell i (its "minus" face) is the mirror image,
 ``weno5z(v_{i+2}, v_{i+1}, v_i, v_{i-1}, v_{i-2})``.
 
 Positivity (Zhang & Shu, J. Comput. Phys. 229 (2010) 3091-3120, Sec. 3, and the survey Proc. R.
@@ -48,7 +55,7 @@ import numba as nb
 
 __all__ = ["weno5z", "zhang_shu_theta", "EPS_REL", "FLOOR"]
 
-EPS_REL = 1e-12  # eps of the Z weights, relative to the stencil's mean square
+EPS_REL = 0.1  # eps of the Z weights, relative to the stencil's mean square (module docstring; was 1e-12)
 FLOOR = 0.05  # Zhang-Shu: face and centre values kept >= FLOOR x the cell average
 
 

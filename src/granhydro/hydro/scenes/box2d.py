@@ -35,10 +35,11 @@ of the run, at the first check where the local Mach number exceeds FLUX_SWITCH_M
 relative to the cold clusters forms shocklets; on cases/hcs_2d_collapse.toml this is tau ~ 41).  Why:
 in the smooth phase the central flux is as accurate and 2.5x cheaper per RHS; in the cluster regime
 WENO5-Z keeps the density maxima that the MUSCL limiter clipped, and the central-upwind flux, whose
-numerical viscosity is below Rusanov's, keeps them best: at 128^2 peak n within 4.8 % of the converged
-512^2 reference up to tau = 51 ("weno5z": 5.5 %), at equal cost; rejected (non-positive) steps, each
-redone at half the step: 4 against 1 over the 128^2 run, 42 to tau = 54.7 against 56 to tau = 55.9 at
-256^2 (measured, benchmarks/cluster_collapse.json; docs/guide/cluster-regime.md).  The switch time is
+numerical viscosity is below Rusanov's, keeps them best: at 128^2 peak n within 4.5 % of the converged
+512^2 reference up to tau = 51 and 9.5 % up to 52 (with the WENO epsilon EPS_REL = 0.1; "weno5z" at
+the earlier 1e-12: 5.5 % and 13.3 %), at equal cost; rejected (non-positive) steps, each redone at half
+the step: 7 of 497 over the 128^2 run, 60 of 1033 at 256^2 (measured, benchmarks/cluster_collapse.json;
+docs/guide/cluster-regime.md).  The switch time is
 ``summary["flux_switch_tau"]``.  With run.solver = "scipy" (parameters frozen into its compiled
 trampoline) "auto" means AUTO_UPWIND throughout.
 
