@@ -25,7 +25,7 @@ import pathlib
 
 import numpy as np
 from granhydro.hydro.tables import evaluate_table
-from granhydro.hydro.finite_volume.equations_2d import _faces, _bounded_diffusion
+from granhydro.hydro.finite_volume.equations_2d import _bounded_diffusion, _face_states, _numerical_flux
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -97,34 +97,11 @@ def rhs_fv4(y, bp, order_sources=True):
         vnn = -eta * (2.0 * dn_wn - (2.0 / d) * (dn_wn + dt_wt))
         vnt = -eta * (dn_wt + dt_wn)
         # Euler part: WENO face states (line averages) -> face-centre points -> flux -> face average
-        cs = np.sqrt((d + 2.0) / d * theta_H * TT * (N1 + N2) / RHO)
-        Lq, Rq = [], []
-        for f, a in enumerate((N1, N2, WX, WY, TT)):
-            up, um = _faces(a, ax, mode, cs if f in (2, 3) else a, f not in (2, 3))
-            um = sh(um, 1, ax)
-            Lq.append(guard(up - d2(up, tr) / 24.0, up, f not in (2, 3)))
-            Rq.append(guard(um - d2(um, tr) / 24.0, um, f not in (2, 3)))
-        out = []
-        for q in (Lq, Rq):
-            a1, a2, vx, vy, tt = q
-            r = m1 * a1 + m2 * a2
-            w_n = vx if ax == 0 else vy
-            c = np.sqrt((d + 2.0) / d * theta_H * tt * (a1 + a2) / r)
-            pp = theta_H * (a1 + a2) * tt
-            cons = (a1, a2, r * vx, r * vy, tt)
-            flux = (a1 * w_n, a2 * w_n, r * vx * w_n + (pp if ax == 0 else 0.0), r * vy * w_n + (pp if ax == 1 else 0.0),
-                    tt * w_n)
-            out.append((cons, flux, c, w_n))
-        (cL, fL, sL, wL), (cR, fR, sR, wR) = out
-        if mode == 3:
-            ap = np.maximum(np.maximum(wL + sL, wR + sR), 0.0)
-            am = np.minimum(np.minimum(wL - sL, wR - sR), 0.0)
-            bL, bR, dd, spd = ap / (ap - am), -am / (ap - am), -ap * am / (ap - am), np.maximum(ap, -am)
-        else:
-            spd = np.maximum(np.abs(wL) + sL, np.abs(wR) + sR)
-            bL, bR, dd = 0.5, 0.5, 0.5 * spd
-        F = [bL * fL[r] + bR * fR[r] - dd * (cR[r] - cL[r]) for r in range(5)]
-        wface = bL * wL + bR * wR
+        Lq, Rq = _face_states(N1, N2, WX, WY, TT, ax, m1, m2, d, mode)
+        Lq = [guard(q - d2(q, tr) / 24.0, q, f not in (2, 3)) for f, q in enumerate(Lq)]
+        Rq = [guard(q - d2(q, tr) / 24.0, q, f not in (2, 3)) for f, q in enumerate(Rq)]
+        F4, FT, wface, spd = _numerical_flux(Lq, Rq, ax, m1, m2, d, mode)
+        F = list(F4) + [FT]
         J1, Q = _bounded_diffusion(J1, Q, N1, N2, TT, ax, spd, m1, m2, d)
         vis = (vnn, vnt) if ax == 0 else (vnt, vnn)
         fl = (F[0] + J1, F[1] - (m1 / m2) * J1, F[2] + vis[0], F[3] + vis[1])

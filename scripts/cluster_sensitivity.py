@@ -140,6 +140,31 @@ def reference_errors(s: dict) -> dict:
     return out
 
 
+def _load_run(d: str) -> tuple[dict, dict]:
+    """(summary.json, the run's initial section from run.json) of a finished run directory."""
+    d = pathlib.Path(d)
+    return json.loads((d / "summary.json").read_text()), json.loads((d / "run.json").read_text())["case"].get("initial")
+
+
+def _run_row(d: str) -> dict:
+    s, initial = _load_run(d)
+    row = summarise(s, None)
+    row.update(initial=initial, rejected_steps=s["run"].get("rejected_steps"), n_max_error_vs_reference=reference_errors(s))
+    return row
+
+
+def _pair_row(coarse_dir: str, fine_dir: str) -> dict:
+    """Peak n of a coarse run relative to a finer run of the same state at tau = 46 ... 52."""
+    (coarse, initial), (fine, _) = _load_run(coarse_dir), _load_run(fine_dir)
+    tf, lf = np.array(fine["history"]["tau"]), np.log(np.array(fine["history"]["n_max"]))
+    tc, vc = np.array(coarse["history"]["tau"]), np.array(coarse["history"]["n_max"])
+    rel = {str(tt): float(np.interp(tt, tc, vc) / np.exp(np.interp(tt, tf, lf)) - 1.0)
+           for tt in (46.0, 48.0, 49.0, 50.0, 51.0, 52.0) if tc[0] <= tt <= tc[-1] and tf[0] <= tt <= tf[-1]}
+    return {"coarse_n_cells": coarse["grid"]["n_cells"][0], "fine_n_cells": fine["grid"]["n_cells"][0],
+            "coarse_stop": [coarse["status"], coarse["t_reached"]], "fine_stop": [fine["status"], fine["t_reached"]],
+            "initial": initial, "n_max_coarse_over_fine_minus_1": rel}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--state", required=True)
@@ -154,38 +179,14 @@ def main() -> None:
     ap.add_argument("--pair", default=None, help="comma-separated SECTION/NAME=COARSE_DIR:FINE_DIR: peak n of a "
                     "coarse run relative to a finer run of the same state at tau = 46 ... 52 (no run is made)")
     a = ap.parse_args()
-    if a.pair:
+    if a.pair or a.summarise:  # record finished runs, no run is made
         out = pathlib.Path(a.out)
         result = json.loads(out.read_text()) if out.exists() else {}
-        for item in a.pair.split(","):
+        for item, kind in [(i, "pair") for i in (a.pair or "").split(",") if i] + \
+                [(i, "run") for i in (a.summarise or "").split(",") if i]:
             key, dirs = item.split("=", 1)
             section, name = key.split("/", 1)
-            coarse, fine = (json.loads((pathlib.Path(d) / "summary.json").read_text()) for d in dirs.split(":"))
-            tf, lf = np.array(fine["history"]["tau"]), np.log(np.array(fine["history"]["n_max"]))
-            tc, vc = np.array(coarse["history"]["tau"]), np.array(coarse["history"]["n_max"])
-            rel = {}
-            for tt in (46.0, 48.0, 49.0, 50.0, 51.0, 52.0):
-                if tc[0] <= tt <= tc[-1] and tf[0] <= tt <= tf[-1]:
-                    rel[str(tt)] = float(np.interp(tt, tc, vc) / np.exp(np.interp(tt, tf, lf)) - 1.0)
-            result.setdefault(section, {})[name] = {
-                "coarse_n_cells": coarse["grid"]["n_cells"][0], "fine_n_cells": fine["grid"]["n_cells"][0],
-                "coarse_stop": [coarse["status"], coarse["t_reached"]], "fine_stop": [fine["status"], fine["t_reached"]],
-                "initial": json.loads((pathlib.Path(dirs.split(":")[0]) / "run.json").read_text())["case"].get("initial"),
-                "n_max_coarse_over_fine_minus_1": rel}
-        out.write_text(json.dumps(result, indent=1))
-        return
-    if a.summarise:
-        out = pathlib.Path(a.out)
-        result = json.loads(out.read_text()) if out.exists() else {}
-        for item in a.summarise.split(","):
-            key, d = item.split("=", 1)
-            section, name = key.split("/", 1)
-            s = json.loads((pathlib.Path(d) / "summary.json").read_text())
-            row = summarise(s, None)
-            row.update(case=s.get("case_file", None), initial=json.loads((pathlib.Path(d) / "run.json").read_text())
-                       ["case"].get("initial"), rejected_steps=s["run"].get("rejected_steps"),
-                       n_max_error_vs_reference=reference_errors(s))
-            result.setdefault(section, {})[name] = row
+            result.setdefault(section, {})[name] = _pair_row(*dirs.split(":")) if kind == "pair" else _run_row(dirs)
         out.write_text(json.dumps(result, indent=1))
         return
     work = pathlib.Path(a.work)

@@ -237,10 +237,9 @@ def _faces(a, ax, mode, scale, positive):
     return up, um
 
 
-def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d, mode=1):
-    """Rusanov (modes 1, 2) or Kurganov-Noelle-Petrova central-upwind (mode 3) fluxes of the Euler part at
-    the faces normal to ``ax`` from the MUSCL (mode 1) or WENO5-Z + Zhang-Shu (modes 2, 3) face states of
-    (n~_1, n~_2, w_x, w_y, T~): ((n1, n2, gx, gy) fluxes incl. Theta p~, T~ w_n, face w_n, speed a)."""
+def _face_states(n1, n2, wx, wy, T, ax, m1, m2, d, mode=1):
+    """(left, right) states of (n~_1, n~_2, w_x, w_y, T~) at the faces normal to ``ax`` (face i+1/2: left
+    from cell i, right from cell i+1): MUSCL (mode 1) or WENO5-Z + Zhang-Shu (modes 2, 3)."""
     theta_H = 0.5 * m1 * m2
     L, R = [], []
     cs = np.sqrt((d + 2.0) / d * theta_H * T * (n1 + n2) / (m1 * n1 + m2 * n2))
@@ -248,6 +247,14 @@ def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d, mode=1):
         up, um = _faces(a, ax, mode, cs if f in (2, 3) else a, f not in (2, 3))
         L.append(up)
         R.append(_sh(um, 1, ax))
+    return L, R
+
+
+def _numerical_flux(L, R, ax, m1, m2, d, mode=1):
+    """Rusanov (modes 1, 2) or Kurganov-Noelle-Petrova central-upwind (mode 3) flux of the Euler part from
+    the face states (L, R) of :func:`_face_states`: ((n1, n2, gx, gy) fluxes incl. Theta p~, T~ w_n, face
+    w_n, speed a)."""
+    theta_H = 0.5 * m1 * m2
     out = []
     for q in (L, R):
         nn1, nn2, vx, vy, TT = q
@@ -269,6 +276,12 @@ def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d, mode=1):
         bL, bR, dd = 0.5, 0.5, 0.5 * a
     F = [bL * fL[r] + bR * fR[r] - dd * (cR[r] - cL[r]) for r in range(5)]
     return F[:4], F[4], bL * wL + bR * wR, a
+
+
+def _rusanov(n1, n2, wx, wy, T, ax, m1, m2, d, mode=1):
+    """The Euler-part fluxes at the faces normal to ``ax``: :func:`_numerical_flux` of :func:`_face_states`."""
+    L, R = _face_states(n1, n2, wx, wy, T, ax, m1, m2, d, mode)
+    return _numerical_flux(L, R, ax, m1, m2, d, mode)
 
 
 BETA = 0.5  # muscl: |J_i| <= BETA a n_i and |Q| <= BETA a (d/2) n T of the donor cell (module docstring)
