@@ -4,9 +4,10 @@ For every ``cases/*.toml`` this runs ``granhydro run CASE --out TMP`` in a subpr
 (``NUMBA_CACHE_DIR``) is an empty temporary folder, as on a fresh clone (every ``cache=True`` function
 compiles, py-pde's and rocket-fft's included), and measures:
 
-* ``first_result_s``: process start to the first result on disk. That is the run's summary.json (dsmc.json), or
+* ``first_result_s``: process start to the first result on disk. That is the run's summary.json (dsmc.json),
   for a time-dependent run the first stored sample after its start time (history.json, written
-  atomically at every stored frame), whichever comes first;
+  atomically at every stored frame), or for a DSMC run its provisional estimates with SEs after the
+  first sampling blocks (provisional.json), whichever comes first;
 * ``wall_s``: process start to exit;
 * ``compile_time_s``, ``stepping_time_s``: what the run printed (summary.json);
 * ``first_result_cpu_s``, ``process_cpu_s``: CPU seconds (user + system) of the run's process at its first
@@ -45,6 +46,7 @@ import time
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+PLOTTED = ("before", "after")  # labels drawn in the figure (others stay in the JSON)
 
 WRAPPER = r"""
 import json, sys, time
@@ -87,9 +89,10 @@ def numpy_reference(repeats: int = 5) -> float:
     return statistics.median(times)
 
 
-def _result_file(out: pathlib.Path):
-    """The run's result record: summary.json (hydro scenes, transport) or dsmc.json (DSMC), if written."""
-    for name in ("summary.json", "dsmc.json"):
+def _result_file(out: pathlib.Path, provisional: bool = False):
+    """The run's result record: summary.json (hydro scenes, transport) or dsmc.json (DSMC), if written
+    (``provisional``: also a DSMC run's provisional.json)."""
+    for name in ("summary.json", "dsmc.json", *(("provisional.json",) if provisional else ())):
         if (out / name).is_file():
             return out / name
     return None
@@ -125,11 +128,13 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
         import psutil
 
         ps = psutil.Process(proc.pid)
-        first = first_cpu = None
+        first = first_cpu = first_file = None
         killed = False
         while proc.poll() is None:
-            if first is None and (_result_file(out) is not None or _first_sample_after_start(out / "history.json")):
+            if first is None and (_result_file(out, provisional=True) is not None
+                                  or _first_sample_after_start(out / "history.json")):
                 first, first_cpu = time.perf_counter() - t0, _cpu(ps)
+                first_file = (_result_file(out, provisional=True) or out / "history.json").name
             now = time.perf_counter() - t0
             if now > timeout or (first is not None and 0 <= stop_after_first < now - first):
                 proc.kill()
@@ -141,6 +146,7 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
         if first is None and _result_file(out) is not None:
             first = wall
         row = {"case": case.name + "".join(f" {o}" for o in overrides), "wall_s": wall,
+               "first_result_file": first_file, "loadavg_end": list(os.getloadavg()),
                "first_result_s": first, "first_result_cpu_s": first_cpu, "exit_code": proc.returncode,
                "stopped_after_first_result": killed and first is not None}
         res = _result_file(out)
@@ -157,6 +163,7 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
 
 
 def plot(data: dict, path: pathlib.Path) -> None:
+    data = {**data, "runs": {k: v for k, v in data["runs"].items() if k in PLOTTED}}
     import matplotlib
 
     matplotlib.use("Agg")
@@ -215,8 +222,10 @@ def main(argv=None) -> int:
     refs, rows = [], []
     for case, overrides in cases:
         refs.append(numpy_reference())
+        load = list(os.getloadavg())
         row = run_case(case, a.src.resolve(), a.timeout, overrides, a.stop_after_first)
         row["numpy_reference_s"] = refs[-1]
+        row["loadavg_start"] = load
         for key in ("first_result_s", "wall_s", "compile_time_s", "numba_compile_s", "first_result_cpu_s", "process_cpu_s"):
             if row.get(key) is not None:
                 row[key.replace("_s", "_ratio")] = row[key] / refs[-1]
@@ -229,7 +238,10 @@ def main(argv=None) -> int:
     merged = {r["case"]: r for r in prev}
     merged.update({r["case"]: r for r in rows})
     data["runs"][a.label] = {"src": str(a.src), "numpy_reference_s": statistics.median(
-        [r["numpy_reference_s"] for r in merged.values()]), "cases": sorted(merged.values(), key=lambda r: r["case"])}
+        [r["numpy_reference_s"] for r in merged.values()]), "cases": sorted(merged.values(), key=lambda r: r["case"]),
+        "stop_after_first_s": a.stop_after_first}
+    # the same rows by case name, for markers such as first_result.json:runs.after.by_case[NAME].first_result_cpu_s
+    data["runs"][a.label]["by_case"] = {r["case"]: r for r in data["runs"][a.label]["cases"]}
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(data, indent=1))
     plot(data, a.out.with_suffix(".png"))

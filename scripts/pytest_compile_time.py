@@ -48,6 +48,20 @@ def _recorder():
 
 
 _REC: list = []
+_PHASE: dict = {}
+
+
+def pytest_sessionstart(session):
+    _PHASE["session_start"] = time.perf_counter()
+    try:
+        _REC.append(_recorder())
+    except ImportError:  # pragma: no cover - numba absent
+        _REC.append(None)
+
+
+def pytest_collection_finish(session):
+    _PHASE["collected"] = time.perf_counter()
+    _PHASE["compile_in_collect_s"] = _REC[0].total if _REC and _REC[0] else 0.0
 
 
 @pytest.hookimpl(hookwrapper=True)
@@ -76,7 +90,13 @@ def pytest_sessionfinish(session, exitstatus):
         f["wall_s"] += r["wall_s"]
         f["numba_compile_s"] += r["numba_compile_s"]
         f["tests"] += 1
-    out = {"tests": len(_ROWS), "wall_s": wall, "numba_compile_s": comp, "by_file": by_file,
+    end = time.perf_counter()
+    phases = {}
+    if "session_start" in _PHASE and "collected" in _PHASE:
+        phases = {"collect_s": _PHASE["collected"] - _PHASE["session_start"],
+                  "session_s": end - _PHASE["session_start"], "tests_s": wall, "compile_in_tests_s": comp,
+                  "checking_s": wall - comp, "compile_in_collect_s": _PHASE.get("compile_in_collect_s", 0.0)}
+    out = {"tests": len(_ROWS), "wall_s": wall, "numba_compile_s": comp, "phases": phases, "by_file": by_file,
            "slowest": sorted(_ROWS, key=lambda r: -r["wall_s"])[:30]}
     if path:
         p = pathlib.Path(path)

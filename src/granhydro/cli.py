@@ -301,7 +301,8 @@ def _run_scene(entry, case: Case, out: pathlib.Path, resume=None) -> dict:
     (``out`` was checked by _prepare_out, or is the folder being resumed)."""
     from .analysis.scenes import RunOptions
 
-    opts = RunOptions(progress=sys.stderr.isatty(), resume=resume, case_path=case.path, overwrite=True)
+    opts = RunOptions(progress=sys.stderr.isatty(), resume=resume, case_path=case.path, overwrite=True,
+                      report=lambda line: print(line, flush=True))
     try:
         summary = _scene_call(out, entry.run, case.data, out, opts)
     except ImportError as exc:

@@ -10,7 +10,6 @@ import pytest
 
 pytest.importorskip("pde")
 pytest.importorskip("numba")
-pytest.importorskip("rocket_fft")
 
 from granhydro.hydro import runs  # noqa: E402
 from granhydro.hydro import _pde_compat as compat  # noqa: E402

@@ -11,7 +11,6 @@ import pytest
 
 pytest.importorskip("pde")
 pytest.importorskip("numba")
-pytest.importorskip("rocket_fft")
 
 from granhydro.hydro.boxes import box_parameters_2d  # noqa: E402
 from granhydro.hydro.scenes.box1d import run_box_1d  # noqa: E402

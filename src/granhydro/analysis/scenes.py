@@ -216,7 +216,9 @@ class RunOptions:
     :class:`granhydro.hydro.runs.ResumePoint` (resumable scenes only); threads: worker threads
     (dsmc; None = one per core, sweeps use 1); case_path: the case file, recorded in summary.json
     where the scene keeps it (transport); overwrite: write into a non-empty ``out`` (else the runner
-    refuses it with FileExistsError, as ``granhydro run`` does without ``--overwrite``).
+    refuses it with FileExistsError, as ``granhydro run`` does without ``--overwrite``); report: a
+    callable taking one line of text, for results that arrive before the run ends (the DSMC scenes'
+    provisional estimates; ``granhydro run`` passes ``print``, sweeps None).
     """
 
     progress: bool = False
@@ -224,6 +226,7 @@ class RunOptions:
     threads: int | None = None
     case_path: str | None = None
     overwrite: bool = False
+    report: object = None
 
 
 def run_transport(case: dict, out: pathlib.Path | None, opts: RunOptions = RunOptions()) -> dict:
@@ -292,7 +295,7 @@ def run_column_dsmc(case: dict, out, opts: RunOptions = RunOptions()) -> dict:
             pathlib.Path(out).rmdir()
         raise CaseError(str(exc)) from None
     summary, _, _ = run_column_dsmc_scene(case, out, figures=case.get("output", {}).get("figures", True),
-                                          progress=opts.progress, prepared=prep)
+                                          progress=opts.progress, prepared=prep, report=opts.report)
     return summary
 
 
@@ -308,7 +311,8 @@ def run_dsmc(case: dict, out, opts: RunOptions = RunOptions()) -> dict:
     kw = {k: sc.get(k, DEFAULTS[k]) for k in ("particles", "collisions", "replicas", "seed", "warmup")
           if k in sc or k in DEFAULTS}
     res = run_homogeneous(mixture_from_section(case["mixture"]), sc["driving"], threads=opts.threads,
-                          progress=opts.progress, **kw)
+                          progress=opts.progress, on_provisional=provisional_writer(out, opts.report, dsmc_provisional_line),
+                          **kw)
     rec = res.as_dict()
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
@@ -319,6 +323,36 @@ def run_dsmc(case: dict, out, opts: RunOptions = RunOptions()) -> dict:
             plot_distributions(res, out / "distributions.png")
         finish_record(out, case, "ok")
     return {**rec, "scene": "dsmc", "status": "ok"}
+
+
+PROVISIONAL = "provisional.json"  # early estimates of a DSMC run, superseded by its final record
+
+
+def provisional_writer(out, report, line):
+    """The ``on_provisional`` callback of a DSMC run: writes each provisional record to
+    ``out/provisional.json`` (atomically; the final record replaces nothing else) and reports the first
+    one as ``line(record)`` through ``report`` (``granhydro run``: printed), so that a first result
+    with its SEs arrives after the first sampling blocks, long before the run ends."""
+    state = {"reported": False}
+
+    def write(rec: dict) -> None:
+        if out is not None:
+            pathlib.Path(out).mkdir(parents=True, exist_ok=True)
+            write_json_atomic(pathlib.Path(out) / PROVISIONAL, rec)
+        if report is not None and not state["reported"]:
+            state["reported"] = True
+            report(line(rec) + (f" -> {pathlib.Path(out) / PROVISIONAL}" if out is not None else ""))
+
+    return write
+
+
+def dsmc_provisional_line(rec: dict) -> str:
+    """One line of the provisional estimates of scene dsmc (T1/T2, zeta* with their SEs so far)."""
+    th = rec["theory"]
+    return (f"provisional ({rec['blocks']} of {rec['blocks_final']} blocks, after {rec['wall_time_s']:.1f} s of DSMC): "
+            f"T1/T2 = {rec['temperature_ratio']:.5f} +- {rec['temperature_ratio_error']:.1e} "
+            f"(Sonine {th['temperature_ratio']:.5f}, {rec['temperature_ratio_in_se']:+.1f} SE), "
+            f"zeta* = {rec['cooling_rate']:.5f} +- {rec['cooling_rate_error']:.1e}; the run goes on")
 
 
 def run_scene(case: dict, out_dir=None, opts: RunOptions | None = None) -> dict:

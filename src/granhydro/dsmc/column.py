@@ -53,6 +53,7 @@ is measured in scripts/dsmc_column_convergence.py (benchmarks/dsmc_column_conver
 
 from __future__ import annotations
 
+import logging
 import math
 import threading
 import time
@@ -328,7 +329,7 @@ def _targets_met(reps, mix, npt, opts) -> bool:
 def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_per_area: float = 10.0,
                     gravity: float = 1.0, top: str = "fixed", temperature_ratio: float = 0.5,
                     initial: dict | None = None, options: dict | None = None, progress: bool = False,
-                    stop: threading.Event | None = None) -> ColumnDSMCResult:
+                    stop: threading.Event | None = None, on_block=None) -> ColumnDSMCResult:
     """DSMC of the column (module docstring).  ``options``: the [dsmc] keys (``DEFAULTS``; 0 = auto).
 
     ``initial``: a starting profile (dict z, n1, n2, T in N/H and T_bottom units, e.g. the
@@ -338,6 +339,9 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
     ``sampling`` = 0 samples block after block (each ``block`` long, every replica in parallel) until
     the SEs of x1_bottom10 and x1_top10 are <= ``target_se_x1`` and that of T_mid <= ``target_se_T``
     (relative), with at least ``blocks`` blocks per replica and at most ``max_sampling`` per replica.
+    ``on_block``: called after every block round with the provisional :class:`ColumnDSMCResult` of
+    the blocks so far (the same analysis, on fewer blocks), while the run goes on; an error in the
+    provisional analysis is logged and does not stop the run.
     """
     if driving not in ("stochastic", "free"):
         raise ParameterError(f"driving must be 'stochastic' or 'free', got {driving!r}")
@@ -404,6 +408,11 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
             while nb < n_blk_max:
                 list(ex.map(lambda r: r.block(steps_blk, tick, stop), reps))
                 nb += 1
+                if on_block is not None:
+                    _provisional(on_block, mixture, driving, particles_per_area, gravity, top, temperature_ratio,
+                                 {**num, "blocks_done": nb, "adaptive": adaptive, "targets_reached": None,
+                                  "block_time": steps_blk * dt}, reps, time.perf_counter() - t0, compile_time,
+                                 nthreads)
                 if adaptive and nb >= n_blk_min:
                     reached = _targets_met(reps, mixture, int(num["particles"]), num)
                     if reached:
@@ -423,6 +432,17 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
     outs = [r.record() for r in reps]
     return _analyse(mixture, driving, float(particles_per_area), float(gravity), top, float(temperature_ratio), num,
                     outs, wall, compile_time, nthreads)
+
+
+def _provisional(on_block, mix, driving, ppa, gravity, top, t_ratio, num, reps, wall, compile_time, nthreads) -> None:
+    """``on_block(result of the blocks so far)``; a failing provisional analysis is logged, not raised."""
+    try:
+        res = _analyse(mix, driving, float(ppa), float(gravity), top, float(t_ratio), num, [r.record() for r in reps],
+                       wall, compile_time, nthreads)
+    except (ValueError, ArithmeticError, IndexError, np.linalg.LinAlgError) as exc:
+        logging.getLogger(__name__).warning("provisional analysis after %d blocks failed: %s", num["blocks_done"], exc)
+        return
+    on_block(res)
 
 
 def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_time, nthreads) -> ColumnDSMCResult:

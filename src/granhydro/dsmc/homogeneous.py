@@ -29,7 +29,7 @@ import os
 import sys
 import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,7 +40,7 @@ from . import _kernel as K
 from .engine import Simulation, compile_kernels, thermostat_for
 from .stats import batch_blocks, jackknife, pool_replicas
 
-__all__ = ["DSMCResult", "run_homogeneous", "DEFAULTS", "jackknife"]
+__all__ = ["DSMCResult", "run_homogeneous", "provisional_record", "DEFAULTS", "jackknife"]
 
 log = logging.getLogger(__name__)
 
@@ -117,7 +117,7 @@ _NREC = 6
 
 
 def _replica(mix: Mixture, driving: str, particles: int, n_chunks: int, warm_chunks: int, seed, temps, cmax: float,
-             bins: int, tick, sqrt_theta) -> dict:
+             bins: int, tick, sqrt_theta, live: dict | None = None) -> dict:
     thermostat = thermostat_for(driving)  # the one driving -> engine-mode map
     sim = Simulation(mix, particles, thermostat=thermostat, seed=seed, temperatures=temps)
     d = mix.dim
@@ -129,6 +129,8 @@ def _replica(mix: Mixture, driving: str, particles: int, n_chunks: int, warm_chu
     hs = np.zeros((2, bins))
     hc = np.zeros((2, bins))
     state = {"i": 0, "t": sim.time, "de": sim.energy_lost, "T": None}
+    if live is not None:  # rows rec[:state["i"]] are complete: the provisional estimate reads them
+        live.update(rec=rec, state=state, collisions=lambda: sim.collisions)
 
     def sample(s: Simulation) -> None:
         i = state["i"]
@@ -163,7 +165,8 @@ def _replica(mix: Mixture, driving: str, particles: int, n_chunks: int, warm_chu
 def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int = DEFAULTS["particles"],
                     collisions: float = DEFAULTS["collisions"], replicas: int = DEFAULTS["replicas"],
                     warmup: float = DEFAULTS["warmup"], blocks: int = DEFAULTS["blocks"], seed=DEFAULTS["seed"],
-                    bins: int = DEFAULTS["bins"], threads: int | None = None, progress: bool = False) -> DSMCResult:
+                    bins: int = DEFAULTS["bins"], threads: int | None = None, progress: bool = False,
+                    on_provisional=None) -> DSMCResult:
     """DSMC of the homogeneous state of ``mixture`` under ``driving`` (free, gaussian, stochastic).
 
     particles: N per replica (default 10^4: one replica's velocities stay in a core's L2 cache;
@@ -173,6 +176,9 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
         (default: one per core); blocks: blocks per replica for the jackknife.
     warmup: collisions per particle discarded first (the start is Maxwellian at the kinetic
         core's temperature ratio).
+    on_provisional: called (in the calling thread) with :func:`provisional_record` each time more
+        blocks are complete (from 2 blocks in all on): the estimates and jackknife SEs of the blocks
+        so far, while the run goes on.
     """
     if driving not in DRIVINGS:
         raise ParameterError(f"driving must be one of {', '.join(DRIVINGS)}, got {driving!r}")
@@ -218,11 +224,26 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
                 bar.update(n)
 
     nthreads = threads or min(replicas, os.cpu_count() or 1)
+    th = {"temperature_ratio": float(theory.temperature_ratio), "cooling_rate": float(theory.zeta_star),
+          "cumulants": [float(theory.c_1), float(theory.c_2)], "approximation": "sonine",
+          "maxwellian": {"temperature_ratio": float(maxw.temperature_ratio), "cooling_rate": float(maxw.zeta_star)}}
+    lives = [{} for _ in seeds]
+    block_len = per_rep / nblk  # chunks per block (np.array_split: lengths differ by at most one)
     t0 = time.perf_counter()
     with ThreadPoolExecutor(max_workers=nthreads) as ex:
-        outs = list(ex.map(lambda s: _replica(mixture, driving, particles, per_rep, warm, s, temps, cmax, bins, tick,
-                                                np.sqrt(theta)),
-                           seeds))
+        futs = [ex.submit(_replica, mixture, driving, particles, per_rep, warm, s, temps, cmax, bins, tick,
+                          np.sqrt(theta), lv) for s, lv in zip(seeds, lives)]
+        shown = 0
+        while True:
+            done, pending = wait(futs, timeout=0.25)
+            if on_provisional is not None and pending:
+                rec = provisional_record(lives, block_len, nblk, d, th, time.perf_counter() - t0)
+                if rec is not None and rec["blocks"] > shown:
+                    shown = rec["blocks"]
+                    on_provisional(rec)
+            if not pending:
+                break
+        outs = [f.result() for f in futs]
     wall = time.perf_counter() - t0
     if bar is not None:
         bar.close()
@@ -234,16 +255,7 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
         r = o["rec"].sum(axis=0)
         rep_ratio.append(float(r[0] / r[1]))
 
-    def est(tot):
-        # totals are sums over samples: a_k = sum T_k/T, b_k = sum m^2 <v^4>_k/T^2, S = samples
-        a1, a2, b1, b2, tau, dlnT, S = tot
-        A1, A2, B1, B2 = a1 / S, a2 / S, b1 / S, b2 / S
-        c1 = 2.0 * (B1 / (d * (d + 2) * A1 ** 2) - 1.0)  # Eq. (3.4): <V^4> = (1 + c/2) d(d+2)(T/m)^2
-        c2 = 2.0 * (B2 / (d * (d + 2) * A2 ** 2) - 1.0)
-        zeta = dlnT / tau if tau > 0 else 0.0
-        return np.array([A1 / A2, zeta, c1, c2, A1, A2])
-
-    val, err = jackknife(sums, est)
+    val, err = jackknife(sums, lambda tot: _estimates(tot, d))
     n1, n2 = outs[0]["counts"]
     x1_actual = n1 / (n1 + n2)
     coll = int(sum(o["collisions"] for o in outs))
@@ -253,9 +265,6 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
               "collisions_requested": float(collisions), "replicas": replicas, "warmup": warmup, "blocks": int(nblk),
               "seed": seed if isinstance(seed, int) else str(seed), "threads": nthreads,
               "chunks_per_replica": per_rep, "collisions_per_chunk": chunk}
-    th = {"temperature_ratio": float(theory.temperature_ratio), "cooling_rate": float(theory.zeta_star),
-          "cumulants": [float(theory.c_1), float(theory.c_2)], "approximation": "sonine",
-          "maxwellian": {"temperature_ratio": float(maxw.temperature_ratio), "cooling_rate": float(maxw.zeta_star)}}
     return DSMCResult(inputs=inputs, temperature_ratio=float(val[0]), temperature_ratio_error=float(err[0]),
                       cooling_rate=float(val[1]), cooling_rate_error=float(err[1]),
                       cumulants=(float(val[2]), float(val[3])), cumulants_error=(float(err[2]), float(err[3])),
@@ -264,6 +273,48 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
                       blocks=int(sums.shape[0]), acceptance=coll / max(cand, 1),
                       majorant_exceeded=int(sum(o["exceeded"] for o in outs)), distributions=dist,
                       replica_temperature_ratios=tuple(rep_ratio))
+
+
+def _estimates(tot, d):
+    """[T1/T2, zeta*, c1, c2, gamma_1, gamma_2] from block totals (sums over samples: a_k = sum T_k/T,
+    b_k = sum m^2 <v^4>_k/T^2, the reduced time tau, - Delta ln T, and the number of samples S)."""
+    a1, a2, b1, b2, tau, dlnT, S = tot
+    A1, A2, B1, B2 = a1 / S, a2 / S, b1 / S, b2 / S
+    c1 = 2.0 * (B1 / (d * (d + 2) * A1 ** 2) - 1.0)  # Eq. (3.4): <V^4> = (1 + c/2) d(d+2)(T/m)^2
+    c2 = 2.0 * (B2 / (d * (d + 2) * A2 ** 2) - 1.0)
+    zeta = dlnT / tau if tau > 0 else 0.0
+    return np.array([A1 / A2, zeta, c1, c2, A1, A2])
+
+
+def provisional_record(lives: list, block_len: float, blocks_total: int, d: int, theory: dict,
+                       wall: float) -> dict | None:
+    """The estimates and jackknife SEs of the blocks completed so far, while the run goes on (None
+    before 2 blocks are complete).  A replica that has completed k blocks contributes its first k
+    (a replica not yet started, when there are more replicas than threads, contributes none): the
+    same estimators and block length as the final record, on fewer blocks, so the SEs are larger
+    and the final dsmc.json supersedes it."""
+    parts, per = [], []
+    for lv in lives:
+        if "state" not in lv:
+            per.append(0)
+            continue
+        k = min(int(lv["state"]["i"] // block_len), blocks_total)
+        per.append(k)
+        if k > 0:
+            parts.append(batch_blocks(lv["rec"][:int(math.floor(k * block_len))].copy(), k))
+    if sum(per) < 2:
+        return None
+    val, err = jackknife(pool_replicas(parts), lambda tot: _estimates(tot, d))
+    return {"provisional": True, "blocks": int(sum(per)), "blocks_final": blocks_total * len(lives),
+            "blocks_per_replica": per, "collisions_so_far": int(sum(lv["collisions"]() for lv in lives if lv)),
+            "wall_time_s": wall,
+            "temperature_ratio": float(val[0]), "temperature_ratio_error": float(err[0]),
+            "cooling_rate": float(val[1]), "cooling_rate_error": float(err[1]),
+            "cumulants": [float(val[2]), float(val[3])], "cumulants_error": [float(err[2]), float(err[3])],
+            "theory": theory,
+            "temperature_ratio_in_se": _in_se(float(val[0]), theory["temperature_ratio"], float(err[0])),
+            "note": "provisional: the blocks completed so far (jackknife SE over those blocks, collisions "
+                    "counted after warm-up and during it); dsmc.json, written at the end, is the result"}
 
 
 def _distributions(outs, d, wmax, bins, m, val, theory, theta_hist) -> dict:

@@ -40,11 +40,11 @@ import json
 import logging
 import math
 import pathlib
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._compile_clock import RunClock
 from ...linear import critical_wavenumbers, dispersion_matrices, longitudinal_modes, transverse_mode
 from .. import _pde_compat as compat
 from .. import runs, states
@@ -200,6 +200,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
     writing summary.json (status "blow_up" / "interrupted") and keeping the frames so far.
     An existing non-empty ``out_dir`` is refused (FileExistsError) unless ``overwrite`` or ``resume``.
     """
+    clock = RunClock()  # every numba compilation of the run goes into the printed compile time
     runs.check_output_dir(out_dir, overwrite or resume is not None)
     su = _setup(case)
     mix, tc, approximation, mode, n_mode, N = su.mixture, su.transport, su.approximation, su.mode, su.n_mode, su.n_cells
@@ -303,11 +304,11 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
         runs.start_record(out, case, resumed_from=None if resume is None else t_start)
 
     # compile (or load from the disk cache) outside the timed stepping: the discretization's, then the solver's
-    t0 = time.perf_counter()
+    clock.warm_up_start()
     eq.warm_up(state)
     stepper.warm_up(eq, state)
-    compile_s = time.perf_counter() - t0
-    t1 = time.perf_counter()
+    clock.warm_up_end()
+    clock.stepping_start()
     status, message = "ok", ""
     try:
         with runs.interrupt_guard() as stop:
@@ -321,7 +322,8 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
         hint = getattr(stepper, "failure_hint", "")
         status, message, final = "blow_up", f"solver {solver} failed after tau = {t_fail:.6g}: {exc}{hint}", state
         info = dict(getattr(eq, "diagnostics", {}))
-    stepping_s = time.perf_counter() - t1
+    clock.stepping_end()
+    compile_s, stepping_s = clock.compile_s, clock.stepping_s
     t_reached = float(times[-1]) if times else t_start
     if status == "ok" and compat.was_interrupted(info):
         status = "interrupted"
@@ -330,7 +332,8 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
                    f"granhydro run --resume {out_dir}")
     if status != "ok":
         summary = {"scene": "hcs_1d", "status": status, "message": message, "t_reached": t_reached,
-                   "mixture": mix.as_dict(), "compile_time_s": compile_s, "stepping_time_s": stepping_s}
+                   "mixture": mix.as_dict(), "compile_time_s": compile_s, "stepping_time_s": stepping_s,
+                   "numba_compile_s": clock.numba_compile_s}
         if out_dir is not None:
             runs.write_json_atomic(pathlib.Path(out_dir) / "summary.json", summary)
             runs.finish_record(out_dir, case, status, message, t_reached)
@@ -353,7 +356,7 @@ def run_box_1d(case: dict, out_dir=None, perturbation=None, resume: runs.ResumeP
                 **({"scheme": eq.core.scheme, "dealias": eq.core.dealias,
                      "variables": getattr(eq.core, "variables", "conservative")} if disc == "spectral" else {})},
         "fit_window": window, "growth": records,
-        "compile_time_s": compile_s, "stepping_time_s": stepping_s,
+        "compile_time_s": compile_s, "stepping_time_s": stepping_s, "numba_compile_s": clock.numba_compile_s,
         "conservation": {
             "n1_max_relative_drift": runs.relative_drift(mass_a[:, 0], mass_a[0].sum()),
             "n2_max_relative_drift": runs.relative_drift(mass_a[:, 1], mass_a[0].sum()),

@@ -96,6 +96,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._compile_clock import RunClock
 from ...linear import critical_wavenumbers, dispersion_matrices
 from .. import _pde_compat as compat
 from .. import runs
@@ -312,6 +313,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     one-step starter, so the result agrees with an uninterrupted run to the solver tolerance).
     An existing non-empty ``out_dir`` is refused (FileExistsError) unless ``overwrite`` or ``resume``.
     """
+    clock = RunClock()  # every numba compilation of the run goes into the printed compile time
     runs.check_output_dir(out_dir, overwrite or resume is not None)
     su = _setup(case)
     mix, tc, approximation, k_perp, k_par, k_max = su.mixture, su.transport, su.approximation, su.k_perp, su.k_par, su.k_max
@@ -458,13 +460,13 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     if progress:
         trackers.append(compat.progress_tracker(interval))
 
-    t0 = time.perf_counter()  # compile (or load from the disk cache) outside the timed stepping
+    clock.warm_up_start()  # compile (or load from the disk cache) outside the timed stepping
     eq.warm_up(state)  # the discretization's compiled entry points, then the solver's own
     stepper.warm_up(eq, state)
-    compile_s = time.perf_counter() - t0
+    clock.warm_up_end()
     status, message, info, final_state = "ok", "", {}, state
-    t1 = time.perf_counter()
-    wall[:] = [t1]
+    clock.stepping_start()
+    wall[:] = [time.perf_counter()]
     try:
         with runs.interrupt_guard() as stop:
             trackers.append(InterruptTracker(stop, interval))
@@ -473,7 +475,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     except BlowUp as exc:
         status, message = "blow_up", str(exc)
         info = dict(getattr(eq, "diagnostics", {}))
-    stepping_s = time.perf_counter() - t1
+    clock.stepping_end()
+    compile_s, stepping_s = clock.compile_s, clock.stepping_s
     if stopped:
         status, message = stopped[0]
     elif status == "ok" and compat.was_interrupted(info):
@@ -487,6 +490,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
                        hist, zH, k_perp, k_par, kin_warnings, status, message,
                        flux_switch_tau=switched[0] if switched else None, sample_interval=interval)
     summary["resumed_from_tau"] = None if resume is None else t_start  # as hcs_1d's summary.json
+    summary["numba_compile_s"] = clock.numba_compile_s
     if out is not None:
         if hist_path is not None:  # every sample, also those after the last frame (an early stop ends between frames)
             runs.write_json_atomic(hist_path, hist)

@@ -32,11 +32,11 @@ import json
 import logging
 import math
 import pathlib
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._compile_clock import RunClock
 from ..._json import jsonable
 from ...column.steady import ColumnSetup, solve_column
 from ...column.steady import combination_table, composition_validity, cooling_number, particles_for_cooling_number
@@ -119,14 +119,18 @@ class SteadyRun:
 def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: float, steady_tol: float,
                         steady_window: int = 3, rtol: float = 1e-7, atol: float = 1e-10, method: str = "BDF",
                         y0: np.ndarray | None = None, storage_path=None, info: dict | None = None,
-                        jacobian: str = "coloured", t_start: float = 0.0, append: bool = False) -> SteadyRun:
+                        jacobian: str = "coloured", t_start: float = 0.0, append: bool = False,
+                        clock: RunClock | None = None) -> SteadyRun:
     """Integrate with py-pde's scipy solver (BDF, banded jac_sparsity) until R < steady_tol at
     ``steady_window`` consecutive checks, or t_max.
 
     ``jacobian``: "coloured" (default; :func:`.column_equations.jacobian_fd` passed as ``jac``) or
     "sparsity" (scipy's own finite differences with ``jac_sparsity``; erratic at tight atol because
     its increments for the momentum row near u = 0 are tied to atol -- measured in bench_column).
+    ``clock``: the run's :class:`granhydro._compile_clock.RunClock` (started with the run, so that any
+    numba compilation in its setup counts as compile time); a new one if None.
     """
+    clock = RunClock() if clock is None else clock
     eq = ColumnPDE(cp)
     y0 = initial_state(cp) if y0 is None else np.array(y0, dtype=float)
     grid = compat.bounded_grid_1d(1.0, cp.n_cells)
@@ -149,10 +153,10 @@ def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: f
                         .tracker(interrupts=float(check_interval)))
     # NaN, n_i < 0 or T <= 0: stop, frames kept; then the steady-state criterion
     trackers += [BlowUpTracker(FIELD_NAMES, cp.dz, check_interval, as_float=True), steady]
-    tc = time.perf_counter()  # compile (or load from the disk cache) before the timed integration
+    clock.warm_up_start()  # compile (or load from the disk cache) before the timed integration
     eq.rate(y0)
-    compile_s = time.perf_counter() - tc
-    t0 = time.perf_counter()
+    clock.warm_up_end()
+    clock.stepping_start()
     N = cp.n_cells
     typical = rate_scales(y0, cp)
 
@@ -167,7 +171,8 @@ def integrate_to_steady(cp: ColumnParameters, *, t_max: float, check_interval: f
         trackers.append(InterruptTracker(stop, check_interval))
         final, sinfo = solve(eq, state, t_max, solver="scipy", dt=None, trackers=trackers, method=method, stop=stop,
                              rtol=rtol, atol=atol, t_start=t_start, **extra)
-    wall = time.perf_counter() - t0
+    clock.stepping_end()
+    wall, compile_s = clock.stepping_s, clock.compile_s
     if compat.was_interrupted(sinfo):
         t_last = hist["t"][-1] if hist["t"] else t_start
         raise runs.Interrupted(f"interrupted at t = {t_last:.6g}")
@@ -255,6 +260,7 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
     the ColumnRun has steady = None there.
     """
     runs.check_output_dir(out, overwrite or resume is not None)
+    clock = RunClock()  # every numba compilation of the run goes into the printed compile time
     if case["scene"].get("model", "navier_stokes") == "dsmc":
         from .column_dsmc import run_column_dsmc_scene
         if resume is not None:
@@ -275,7 +281,8 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
                                  rtol=float(opts["rtol"]), atol=float(opts["atol"]), method=str(opts["method"]),
                                  storage_path=None if out is None else out / "fields.h5", info=info,
                                  y0=None if resume is None else resume.state,
-                                 t_start=0.0 if resume is None else resume.t, append=resume is not None)
+                                 t_start=0.0 if resume is None else resume.t, append=resume is not None,
+                                 clock=clock)
     except runs.Interrupted as exc:
         message = f"{exc}; continue with granhydro run --resume {out}"
         if out is not None:
@@ -342,7 +349,7 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
                                 "note": "verdict evaluated on cell-centre profiles (z from dz/2 to 1 - dz/2): "
                                         "x1_bottom/x1_top are the wall-cell values and x1_mean a Simpson mean "
                                         "over the centres; x1_mean_finite_volume is the exact column mean"},
-        "compile_time_s": sr.compile_time,
+        "compile_time_s": clock.compile_s, "numba_compile_s": clock.numba_compile_s,
         "wall_time_s": {"compile": sr.compile_time, "time_dependent": sr.wall_time},
     }
     sol = None

@@ -142,10 +142,50 @@ def _navier_stokes_record(prep: dict, prof: dict, seg_dsmc: dict, res_sum: dict)
     return out
 
 
+def _navier_stokes_scalars(prep: dict) -> dict | None:
+    """x1_bottom10, x1_top10, dz_cm, T_mid of the Navier-Stokes BVP of the case (None without one)."""
+    sol = prep["bvp"]
+    if sol is None:
+        return None
+    lf = layer_fractions(sol.z, sol.n1, sol.n2)
+    return {**{k: float(lf[k]) for k in ("x1_bottom10", "x1_top10", "dz_cm")},
+            "T_mid": float(sol.interpolate(np.array([0.5]))["T"][0])}
+
+
+PROVISIONAL = "provisional.json"
+PROVISIONAL_KEYS = ("x1_bottom10", "x1_top10", "dz_cm", "T_mid")
+
+
+def provisional_record(res, nav: dict | None = None) -> dict:
+    """The scalar estimates and SEs of a provisional DSMC column result (the blocks done so far), with
+    the Navier-Stokes values of the same case beside them when its BVP was solved (``nav``)."""
+    s = res.summary
+    rec = {"provisional": True, "blocks_per_replica": int(s["numerics"]["blocks_per_replica"]),
+           "replicas": int(s["numerics"]["replicas"]), "collisions_so_far": int(s["collisions"]),
+           "wall_time_s": float(s["wall_time_s"])}
+    for k in PROVISIONAL_KEYS:
+        rec[k], rec[f"{k}_se"] = float(s[k]), float(s[f"{k}_se"])
+    if nav:
+        rec["navier_stokes"] = {k: nav[k] for k in PROVISIONAL_KEYS if k in nav}
+    rec["note"] = ("provisional: the sampling blocks done so far (SE over those blocks); summary.json, written "
+                   "at the end, is the result")
+    return rec
+
+
+def provisional_line(rec: dict) -> str:
+    """One console line of :func:`provisional_record`."""
+    vals = ", ".join(f"{k} = {rec[k]:.4g} +- {rec[k + '_se']:.1g}" for k in PROVISIONAL_KEYS)
+    return (f"provisional ({rec['blocks_per_replica']} block(s) x {rec['replicas']} replicas, "
+            f"{rec['wall_time_s']:.0f} s): {vals}; the run goes on")
+
+
 def run_column_dsmc_scene(case: dict, out=None, *, figures: bool = True, progress: bool | None = None,
-                          prepared: dict | None = None):
+                          prepared: dict | None = None, report=None):
     """Run the DSMC column of ``case`` (validated dict) and write its files into ``out`` (if given).
 
+    After every block round the estimates so far (:func:`provisional_record`) go to
+    ``out/provisional.json``; the first is also passed to ``report`` (one line; ``granhydro run``
+    prints it), so a first result with SEs arrives long before the run ends.
     Returns (summary, profiles, bvp solution or None)."""
     prep = prepared or prepare(case)
     out = None if out is None else pathlib.Path(out)
@@ -160,10 +200,22 @@ def run_column_dsmc_scene(case: dict, out=None, *, figures: bool = True, progres
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         runs.start_record(out, case)
+    nav = _navier_stokes_scalars(prep)
+    shown = []
+
+    def on_block(res_so_far) -> None:
+        rec = provisional_record(res_so_far, nav)
+        if out is not None:
+            runs.write_json_atomic(out / PROVISIONAL, rec)
+        if report is not None and not shown:
+            shown.append(True)
+            report(provisional_line(rec) + (f" -> {out / PROVISIONAL}" if out is not None else ""))
+
     try:
         res = run_column_dsmc(mix, driving=inp["driving"], particles_per_area=inp["particles_per_area"],
                               gravity=inp["gravity"], top=inp["top"], temperature_ratio=inp["temperature_ratio"],
-                              initial=prep["initial"], options=prep["options"], progress=progress, stop=stop)
+                              initial=prep["initial"], options=prep["options"], progress=progress, stop=stop,
+                              on_block=on_block)
     except DSMCInterrupted as exc:
         message = f"{exc}; DSMC runs are not resumable: rerun (the same dsmc.seed gives the same run)"
         if out is not None:

@@ -1,11 +1,19 @@
-"""Compiled (numba + rocket-fft) Fourier pseudo-spectral right-hand side and time steppers.
+"""Fourier pseudo-spectral right-hand side and time steppers: numpy.fft transforms around one compiled
+(numba) pointwise loop.
 
 The same scaled equations as :mod:`.equations` (numpy reference, which tests hold equal), evaluated
 in Fourier space: the state is the rfft2 spectrum U[f, i, j] of the rows (n1, n2, gx, gy, T) on an
-(Nx, Ny) grid (a 1D box is Ny = 1, gy = 0 for a longitudinal-only run).  ``numpy.fft`` inside
-``@njit`` is provided by rocket-fft (pocketfft compiled into the kernel; no Python round trip per
-transform).  Mixture, grid and time step enter only as data (``params``, the spline table, the
-wavenumbers, the per-wavenumber propagator matrices), so one compiled kernel serves every run.
+(Nx, Ny) grid (a 1D box is Ny = 1, gy = 0 for a longitudinal-only run).  Mixture, grid and time step
+enter only as data (``params``, the spline table, the wavenumbers, the per-wavenumber propagator
+matrices), so one compiled kernel serves every run.
+
+What is compiled and what is not (compile time, issue 15): the transforms are ``numpy.fft`` (the
+same pocketfft that rocket-fft compiled into the kernels before, now batched over the rows), the
+per-wavenumber matrix product is ``numpy.einsum`` and the steppers are Python loops over whole-array
+numpy operations; only the pointwise flux loop (:func:`_pointwise_fluxes`: scalar arithmetic and the
+spline lookup) is ``@njit(cache=True)``.  With rocket-fft inside numba a first 1D spectral run
+compiled for ~60 s (the ETDRK4 stepper 48 s, the first ``rfft2`` 11 s; scripts/profile_compile.py);
+the Python overhead is a few tens of numpy calls per rate evaluation.
 
 Per evaluation: 5 + 10 inverse transforms (values, and gradients of n1, n2, gx, gy, T from U), 12
 forward transforms of the flux components (n1, n2, gx, gy, J_1, Q), 2 inverse (div J_1, div Q in
@@ -18,63 +26,45 @@ import math
 
 import numba as nb
 import numpy as np
-import rocket_fft  # noqa: F401  (registers numpy.fft for numba)
 
-from ..finite_volume._kernels_1d import _locate, _spline, face_coefficients
+from .._spline_lookup import _locate, _spline, face_coefficients
 
 __all__ = ["rhs_hat", "rate_hat", "etdrk4_steps", "sbdf2_steps", "to_hat", "to_phys"]
 
+_AX = (1, 2)  # the grid axes of a (rows, Nx, Ny) array
 
-@nb.njit(cache=True)
-def to_hat(y):  # pragma: no cover - compiled
+
+def to_hat(y):
     """rfft2 of every row of y (nf, Nx, Ny) -> (nf, Nx, Ny//2 + 1) complex."""
-    nf, Nx, Ny = y.shape
-    U = np.empty((nf, Nx, Ny // 2 + 1), dtype=np.complex128)
-    for f in range(nf):
-        U[f] = np.fft.rfft2(np.ascontiguousarray(y[f]))
-    return U
+    return np.fft.rfft2(np.asarray(y, dtype=float), axes=_AX)
+
+
+def to_phys(U, Nx, Ny):
+    """Inverse of :func:`to_hat`: (nf, Nx, Ny//2 + 1) complex -> (nf, Nx, Ny) real."""
+    return np.fft.irfft2(U, s=(Nx, Ny), axes=_AX)
+
+
+def _deriv(A, kx, ky, axis, Nx, Ny):
+    """d/ds_axis of the fields with spectra A (nf, Nx, Nyr), in physical space (Nyquist first
+    derivative zeroed via k)."""
+    k = kx[None, :, None] if axis == 0 else ky[None, None, :]
+    return np.fft.irfft2(1j * k * A, s=(Nx, Ny), axes=_AX)
 
 
 @nb.njit(cache=True)
-def to_phys(U, Nx, Ny):  # pragma: no cover - compiled
-    nf = U.shape[0]
-    y = np.empty((nf, Nx, Ny))
-    for f in range(nf):
-        y[f] = np.fft.irfft2(np.ascontiguousarray(U[f]), s=(Nx, Ny))
-    return y
-
-
-@nb.njit(cache=True)
-def _deriv(A, kx, ky, axis, Nx, Ny):  # pragma: no cover - compiled
-    """d/ds_axis of the field with spectrum A, in physical space (Nyquist first derivative zeroed via k)."""
-    B = np.empty_like(A)
-    for i in range(A.shape[0]):
-        for j in range(A.shape[1]):
-            B[i, j] = 1j * (kx[i] if axis == 0 else ky[j]) * A[i, j]
-    return np.fft.irfft2(B, s=(Nx, Ny))
-
-
-@nb.njit(cache=True)
-def rhs_hat(U, kx, ky, params, coefs, Nx, Ny):  # pragma: no cover - compiled
-    """Spectrum of d y/d tau (5, Nx, Ny//2 + 1) from the state spectrum U (module docstring)."""
+def _pointwise_fluxes(y, gr, params, coefs):  # pragma: no cover - compiled
+    """Pointwise fluxes F[c] (c = 2 r + axis, r in (n1, n2, gx, gy, J1, Q)), the T-row rate without the
+    flux divergences Tr, and the coefficients cJ, cQ of div J_1, div Q in the T row, from the fields y
+    (5, Nx, Ny) and their gradients gr (5, 2, Nx, Ny) (module docstring of :mod:`.equations`)."""
     zH, m1, m2, d, h = params[1], params[2], params[3], params[4], params[5]
     n_int = coefs.shape[2]
     theta_H = 0.5 * m1 * m2
-    two_d = Ny > 1
-    Nyr = U.shape[2]
-    y = np.empty((5, Nx, Ny))
-    gr = np.zeros((5, 2, Nx, Ny))
-    for f in range(5):
-        Uf = np.ascontiguousarray(U[f])
-        y[f] = np.fft.irfft2(Uf, s=(Nx, Ny))
-        gr[f, 0] = _deriv(Uf, kx, ky, 0, Nx, Ny)
-        if two_d:
-            gr[f, 1] = _deriv(Uf, kx, ky, 1, Nx, Ny)
-    # pointwise fluxes: F[c] for c = 2 r + axis, r in (n1, n2, gx, gy, J1, Q)
+    Nx, Ny = y.shape[1], y.shape[2]
     F = np.zeros((12, Nx, Ny))
     Tr = np.empty((Nx, Ny))
     cJ = np.empty((Nx, Ny))
     cQ = np.empty((Nx, Ny))
+    dw = np.empty((2, 2))  # dw[a, c] = d_a w_c (every entry rewritten per cell)
     for i in range(Nx):
         for j in range(Ny):
             # physical states pass unchanged; outside the domain (a Gibbs undershoot within a step) the
@@ -92,7 +82,6 @@ def rhs_hat(U, kx, ky, params, coefs, Nx, Ny):  # pragma: no cover - compiled
             jj, tt = _locate(x1, h, n_int)
             zeta = _spline(coefs, 0, jj, tt)
             eta = eta * X * sT
-            dw = np.empty((2, 2))  # dw[a, c] = d_a w_c
             for a in range(2):
                 dn1, dn2, dgx, dgy, dT = gr[0, a, i, j], gr[1, a, i, j], gr[2, a, i, j], gr[3, a, i, j], gr[4, a, i, j]
                 dn = dn1 + dn2
@@ -123,66 +112,62 @@ def rhs_hat(U, kx, ky, params, coefs, Nx, Ny):  # pragma: no cover - compiled
                         + zH * T - n * sT * zeta * T)  # Eq. (2.11) without the flux divergences
             cJ[i, j] = (T / n) * (1.0 - m1 / m2)
             cQ[i, j] = -2.0 / (d * n)
-    out = np.empty((5, Nx, Nyr), dtype=np.complex128)
-    divs = np.zeros((6, Nx, Nyr), dtype=np.complex128)
-    for r in range(6):
-        for a in range(2 if two_d else 1):
-            Fh = np.fft.rfft2(np.ascontiguousarray(F[2 * r + a]))
-            for i in range(Nx):
-                for j in range(Nyr):
-                    divs[r, i, j] += 1j * (kx[i] if a == 0 else ky[j]) * Fh[i, j]
-    divJ = np.fft.irfft2(np.ascontiguousarray(divs[4]), s=(Nx, Ny))
-    divQ = np.fft.irfft2(np.ascontiguousarray(divs[5]), s=(Nx, Ny))
-    for i in range(Nx):
-        for j in range(Ny):
-            Tr[i, j] += cJ[i, j] * divJ[i, j] + cQ[i, j] * divQ[i, j]
+    return F, Tr, cJ, cQ
+
+
+def rhs_hat(U, kx, ky, params, coefs, Nx, Ny):
+    """Spectrum of d y/d tau (5, Nx, Ny//2 + 1) from the state spectrum U (module docstring)."""
+    zH = params[1]
+    two_d = Ny > 1
+    U = np.asarray(U)
+    y = np.fft.irfft2(U, s=(Nx, Ny), axes=_AX)
+    gr = np.zeros((5, 2, Nx, Ny))
+    gr[:, 0] = _deriv(U, kx, ky, 0, Nx, Ny)
+    if two_d:
+        gr[:, 1] = _deriv(U, kx, ky, 1, Nx, Ny)
+    F, Tr, cJ, cQ = _pointwise_fluxes(y, gr, params, coefs)
+    Fh = np.fft.rfft2(F if two_d else F[0::2], axes=_AX)
+    divs = 1j * kx[None, :, None] * (Fh[0::2] if two_d else Fh)
+    if two_d:
+        divs += 1j * ky[None, None, :] * Fh[1::2]
+    dJQ = np.fft.irfft2(divs[4:6], s=(Nx, Ny), axes=_AX)
+    Tr += cJ * dJQ[0] + cQ * dJQ[1]
+    out = np.empty((5, Nx, U.shape[2]), dtype=np.complex128)
     out[4] = np.fft.rfft2(Tr)
-    for r in range(4):  # Eqs. (2.9), (2.10): divergence form, so the k = 0 mode is untouched
-        for i in range(Nx):
-            for j in range(Nyr):
-                out[r, i, j] = -divs[r, i, j]
-    for r in range(2, 4):
-        for i in range(Nx):
-            for j in range(Nyr):
-                out[r, i, j] += 0.5 * zH * U[r, i, j]
+    out[:4] = -divs[:4]  # Eqs. (2.9), (2.10): divergence form, so the k = 0 mode is untouched
+    out[2:4] += 0.5 * zH * U[2:4]
     return out
 
 
-@nb.njit(cache=True)
-def _pad(U, Mx, Myr, scale):  # pragma: no cover - compiled
+def _rows(Nx, Ny, Mx):
+    """Index ranges that map the kept modes of an (Nx, .) spectrum to an (Mx, .) one: the first ``lo``
+    rows keep their index, rows hx + 1 .. Nx - 1 go to Mx - Nx + i (the x-Nyquist row of an even Nx is dropped)."""
+    hx = Nx // 2
+    return hx + Nx % 2, hx + 1, Mx - Nx + hx + 1
+
+
+def _pad(U, Mx, Myr, scale):
     """Spectrum on the finer (Mx, My) grid: the same modes, zeros elsewhere (Nyquist rows dropped)."""
     nf, Nx, Nyr = U.shape
     V = np.zeros((nf, Mx, Myr), dtype=np.complex128)
-    hx = Nx // 2
     jmax = Nyr - 1 if Myr > Nyr else Nyr  # drop the y-Nyquist column when refining in y
-    for f in range(nf):
-        for i in range(Nx):
-            if i == hx and Nx % 2 == 0:
-                continue
-            ii = i if i < hx or (i == hx and Nx % 2 == 1) else Mx - (Nx - i)
-            for j in range(jmax):
-                V[f, ii, j] = U[f, i, j] * scale
+    lo, hi, hi_f = _rows(Nx, Nyr, Mx)
+    V[:, :lo, :jmax] = U[:, :lo, :jmax] * scale
+    V[:, hi_f:, :jmax] = U[:, hi:, :jmax] * scale
     return V
 
 
-@nb.njit(cache=True)
-def _truncate(V, Nx, Nyr, scale):  # pragma: no cover - compiled
+def _truncate(V, Nx, Nyr, scale):
     nf, Mx, Myr = V.shape
     U = np.zeros((nf, Nx, Nyr), dtype=np.complex128)
-    hx = Nx // 2
-    for f in range(nf):
-        for i in range(Nx):
-            if i == hx and Nx % 2 == 0:
-                continue
-            ii = i if i < hx or (i == hx and Nx % 2 == 1) else Mx - (Nx - i)
-            for j in range(Nyr):
-                if j < Myr:
-                    U[f, i, j] = V[f, ii, j] * scale
+    jm = min(Nyr, Myr)
+    lo, hi, hi_f = _rows(Nx, Nyr, Mx)
+    U[:, :lo, :jm] = V[:, :lo, :jm] * scale
+    U[:, hi:, :jm] = V[:, hi_f:, :jm] * scale
     return U
 
 
-@nb.njit(cache=True)
-def rate_hat(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My):  # pragma: no cover - compiled
+def rate_hat(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My):
     """Dealiased spectrum of d y/d tau: evaluated on the (Mx, My) grid (3/2 padding when larger),
     then multiplied by ``mask`` (1 on kept modes: the 2/3 rule, or only the Nyquist modes removed)."""
     if Mx == Nx and My == Ny:
@@ -190,30 +175,17 @@ def rate_hat(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My):  # pragm
     else:
         Vf = _pad(U, Mx, My // 2 + 1, (Mx * My) / (Nx * Ny))
         R = _truncate(rhs_hat(Vf, kxf, kyf, params, coefs, Mx, My), Nx, Ny // 2 + 1, (Nx * Ny) / (Mx * My))
-    for f in range(R.shape[0]):
-        for i in range(R.shape[1]):
-            for j in range(R.shape[2]):
-                R[f, i, j] *= mask[i, j]
+    R *= mask[None]
     return R
 
 
-@nb.njit(cache=True)
-def _mv(M, V):  # pragma: no cover - compiled
-    """out[:, i, j] = M[i, j] @ V[:, i, j] (a small matrix per wavenumber)."""
-    nf, Nx, Nyr = V.shape
-    out = np.zeros_like(V)
-    for i in range(Nx):
-        for j in range(Nyr):
-            for a in range(nf):
-                s = 0j
-                for b in range(nf):
-                    s += M[i, j, a, b] * V[b, i, j]
-                out[a, i, j] = s
-    return out
+def _mv(M, V):
+    """out[:, i, j] = M[i, j] @ V[:, i, j] (a small matrix per wavenumber; numpy.einsum, bit-identical to
+    the compiled loop it replaces and nothing to compile: 1D N = 256 21 us, 2D 256^2 6.5 ms per product)."""
+    return np.einsum("ijab,bij->aij", M, V)
 
 
-@nb.njit(cache=True)
-def etdrk4_steps(U, ops, Lop, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My, steps):  # pragma: no cover
+def etdrk4_steps(U, ops, Lop, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My, steps):
     """``steps`` ETDRK4 steps (Cox & Matthews 2002, Kassam & Trefethen 2005) of dU/dtau = L U + N(U),
     N = rate - L U, with per-wavenumber matrices ops = (E, E2, Q, f1, f2, f3) (see :mod:`.stepping`)."""
     E, E2, Qm, f1, f2, f3 = ops[0], ops[1], ops[2], ops[3], ops[4], ops[5]
@@ -229,9 +201,8 @@ def etdrk4_steps(U, ops, Lop, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx,
     return U
 
 
-@nb.njit(cache=True)
 def sbdf2_steps(U, Up, Np, Binv, Lop, a1, a2, w, dt, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My,
-                steps):  # pragma: no cover - compiled
+                steps):
     """``steps`` SBDF2 steps at fixed dt from (U, U^{n-1}, N^{n-1}) with Binv = (a0 I - dt L)^-1
     (a0 = (1+2w)/(1+w), a1 = 1 + w, a2 = w^2/(1+w); w = 1 after the first): returns (U, U_prev, N_prev)."""
     for _ in range(steps):

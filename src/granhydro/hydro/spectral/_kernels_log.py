@@ -1,10 +1,12 @@
-"""Compiled (numba + rocket-fft) pseudo-spectral rate and steppers of the log rows (ln n, x1, w, ln T).
+"""Pseudo-spectral rate and steppers of the log rows (ln n, x1, w, ln T): numpy.fft around one
+compiled (numba) pointwise loop.
 
 The equations of :mod:`.equations_log` (numpy reference, which tests hold equal), evaluated in
 Fourier space exactly as :mod:`._kernels` does for the conservative rows: mixture, grid and step
 enter only as data (``params``, the spline table, wavenumbers, per-wavenumber propagators), so one
-compiled kernel serves every mixture.  The padding/truncation and the per-wavenumber matrix
-product are :mod:`._kernels`' own.
+compiled kernel serves every mixture.  The transforms, padding/truncation and the per-wavenumber
+matrix product are :mod:`._kernels`' own; only :func:`_pointwise_log` is compiled (compile time:
+:mod:`._kernels`' docstring).
 
 Per evaluation (2D): 5 + 10 inverse transforms (values and gradients of the five rows), 7 forward
 (J_1, Q, eta S_xx, eta S_xy, eta S_yy), 4 inverse (div J_1, div Q, the two components of
@@ -17,31 +19,23 @@ import math
 
 import numba as nb
 import numpy as np
-import rocket_fft  # noqa: F401  (registers numpy.fft for numba)
 
-from ..finite_volume._kernels_1d import _locate, _spline, face_coefficients
-from ._kernels import _deriv, _mv, _pad, _truncate
+from .._spline_lookup import _locate, _spline, face_coefficients
+from ._kernels import _AX, _deriv, _mv, _pad, _truncate
 
 __all__ = ["rhs_hat_log", "rate_hat_log", "etdrk4_steps_log", "sbdf2_steps_log"]
 
 
 @nb.njit(cache=True)
-def rhs_hat_log(U, kx, ky, params, coefs, Nx, Ny):  # pragma: no cover - compiled
-    """Spectrum of d z/d tau (5, Nx, Ny//2 + 1) from the log-row spectrum U (module docstring)."""
+def _pointwise_log(z, gr, params, coefs):  # pragma: no cover - compiled
+    """Pointwise fluxes F (J1x, J1y, Qx, Qy, eta Sxx, eta Sxy, eta Syy), the rate rows without the flux
+    divergences R, the coefficients cJ (of div J1 in the ln n, x1, ln T rows), cQ (of div Q) and 1/rho,
+    from the log rows z (5, Nx, Ny) and their gradients gr (5, 2, Nx, Ny)."""
     zH, m1, m2, d, h = params[1], params[2], params[3], params[4], params[5]
     n_int = coefs.shape[2]
     theta_H = 0.5 * m1 * m2
     c = 1.0 - m1 / m2
-    two_d = Ny > 1
-    Nyr = U.shape[2]
-    z = np.empty((5, Nx, Ny))
-    gr = np.zeros((5, 2, Nx, Ny))
-    for f in range(5):
-        Uf = np.ascontiguousarray(U[f])
-        z[f] = np.fft.irfft2(Uf, s=(Nx, Ny))
-        gr[f, 0] = _deriv(Uf, kx, ky, 0, Nx, Ny)
-        if two_d:
-            gr[f, 1] = _deriv(Uf, kx, ky, 1, Nx, Ny)
+    Nx, Ny = z.shape[1], z.shape[2]
     F = np.zeros((7, Nx, Ny))  # J1x, J1y, Qx, Qy, eta Sxx, eta Sxy, eta Syy
     R = np.empty((5, Nx, Ny))
     cJ = np.empty((3, Nx, Ny))  # coefficients of div J1 in the ln n, x1, ln T rows
@@ -86,53 +80,45 @@ def rhs_hat_log(U, kx, ky, params, coefs, Nx, Ny):  # pragma: no cover - compile
             cJ[2, i, j] = c / n
             cQ[i, j] = -2.0 / (d * n * T)
             irho[i, j] = 1.0 / rho
-    Fh = np.empty((7, Nx, Nyr), dtype=np.complex128)
-    for r in range(7):
-        Fh[r] = np.fft.rfft2(np.ascontiguousarray(F[r]))
+    return F, R, cJ, cQ, irho
+
+
+def rhs_hat_log(U, kx, ky, params, coefs, Nx, Ny):
+    """Spectrum of d z/d tau (5, Nx, Ny//2 + 1) from the log-row spectrum U (module docstring)."""
+    two_d = Ny > 1
+    U = np.asarray(U)
+    z = np.fft.irfft2(U, s=(Nx, Ny), axes=_AX)
+    gr = np.zeros((5, 2, Nx, Ny))
+    gr[:, 0] = _deriv(U, kx, ky, 0, Nx, Ny)
+    if two_d:
+        gr[:, 1] = _deriv(U, kx, ky, 1, Nx, Ny)
+    F, R, cJ, cQ, irho = _pointwise_log(z, gr, params, coefs)
+    Fh = np.fft.rfft2(F, axes=_AX)
     # divergences: J1 (r = 0, 1), Q (2, 3), (eta S)_x. = (4, 5), (eta S)_y. = (5, 6)
-    pairs = ((0, 1), (2, 3), (4, 5), (5, 6))
-    dv = np.zeros((4, Nx, Nyr), dtype=np.complex128)
-    for q in range(4):
-        rx, ry = pairs[q]
-        for i in range(Nx):
-            for j in range(Nyr):
-                dv[q, i, j] = 1j * kx[i] * Fh[rx, i, j]
-                if two_d:
-                    dv[q, i, j] += 1j * ky[j] * Fh[ry, i, j]
-    divJ = np.fft.irfft2(np.ascontiguousarray(dv[0]), s=(Nx, Ny))
-    divQ = np.fft.irfft2(np.ascontiguousarray(dv[1]), s=(Nx, Ny))
-    divSx = np.fft.irfft2(np.ascontiguousarray(dv[2]), s=(Nx, Ny))
-    divSy = np.fft.irfft2(np.ascontiguousarray(dv[3]), s=(Nx, Ny))
-    for i in range(Nx):
-        for j in range(Ny):
-            R[0, i, j] += cJ[0, i, j] * divJ[i, j]
-            R[1, i, j] += cJ[1, i, j] * divJ[i, j]
-            R[2, i, j] += irho[i, j] * divSx[i, j]
-            R[3, i, j] += irho[i, j] * divSy[i, j]
-            R[4, i, j] += cJ[2, i, j] * divJ[i, j] + cQ[i, j] * divQ[i, j]
-    out = np.empty((5, Nx, Nyr), dtype=np.complex128)
-    for f in range(5):
-        out[f] = np.fft.rfft2(np.ascontiguousarray(R[f]))
-    return out
+    dv = 1j * kx[None, :, None] * Fh[[0, 2, 4, 5]]
+    if two_d:
+        dv += 1j * ky[None, None, :] * Fh[[1, 3, 5, 6]]
+    divJ, divQ, divSx, divSy = np.fft.irfft2(dv, s=(Nx, Ny), axes=_AX)
+    R[0] += cJ[0] * divJ
+    R[1] += cJ[1] * divJ
+    R[2] += irho * divSx
+    R[3] += irho * divSy
+    R[4] += cJ[2] * divJ + cQ * divQ
+    return np.fft.rfft2(R, axes=_AX)
 
 
-@nb.njit(cache=True)
-def rate_hat_log(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My):  # pragma: no cover - compiled
+def rate_hat_log(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My):
     """Dealiased spectrum of d z/d tau (as :func:`._kernels.rate_hat`)."""
     if Mx == Nx and My == Ny:
         R = rhs_hat_log(U, kx, ky, params, coefs, Nx, Ny)
     else:
         Vf = _pad(U, Mx, My // 2 + 1, (Mx * My) / (Nx * Ny))
         R = _truncate(rhs_hat_log(Vf, kxf, kyf, params, coefs, Mx, My), Nx, Ny // 2 + 1, (Nx * Ny) / (Mx * My))
-    for f in range(R.shape[0]):
-        for i in range(R.shape[1]):
-            for j in range(R.shape[2]):
-                R[f, i, j] *= mask[i, j]
+    R *= mask[None]
     return R
 
 
-@nb.njit(cache=True)
-def etdrk4_steps_log(U, ops, Lop, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My, steps):  # pragma: no cover
+def etdrk4_steps_log(U, ops, Lop, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My, steps):
     """ETDRK4 steps of the log rows (as :func:`._kernels.etdrk4_steps`)."""
     E, E2, Qm, f1, f2, f3 = ops[0], ops[1], ops[2], ops[3], ops[4], ops[5]
     for _ in range(steps):
@@ -147,9 +133,8 @@ def etdrk4_steps_log(U, ops, Lop, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny,
     return U
 
 
-@nb.njit(cache=True)
 def sbdf2_steps_log(U, Up, Np, Binv, Lop, a1, a2, w, dt, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My,
-                    steps):  # pragma: no cover - compiled
+                    steps):
     """SBDF2 steps of the log rows (as :func:`._kernels.sbdf2_steps`): returns (U, U_prev, N_prev)."""
     for _ in range(steps):
         Nu = rate_hat_log(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, U)
