@@ -162,6 +162,18 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
         return row
 
 
+def _commit(src: pathlib.Path) -> str | None:
+    """The git commit of the checkout that holds ``src`` (None outside git), and whether it had changes."""
+    try:
+        head = subprocess.run(["git", "-C", str(src), "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(src), "status", "--porcelain", "--", "."], capture_output=True,
+                               text=True, check=True).stdout.strip()
+        return head + (" (with uncommitted changes)" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return None
+
+
 def plot(data: dict, path: pathlib.Path) -> None:
     data = {**data, "runs": {k: v for k, v in data["runs"].items() if k in PLOTTED}}
     import matplotlib
@@ -239,7 +251,7 @@ def main(argv=None) -> int:
     merged.update({r["case"]: r for r in rows})
     data["runs"][a.label] = {"src": str(a.src), "numpy_reference_s": statistics.median(
         [r["numpy_reference_s"] for r in merged.values()]), "cases": sorted(merged.values(), key=lambda r: r["case"]),
-        "stop_after_first_s": a.stop_after_first}
+        "stop_after_first_s": a.stop_after_first, "commit": _commit(a.src)}
     # the same rows by case name, for markers such as first_result.json:runs.after.by_case[NAME].first_result_cpu_s
     data["runs"][a.label]["by_case"] = {r["case"]: r for r in data["runs"][a.label]["cases"]}
     a.out.parent.mkdir(parents=True, exist_ok=True)

@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT / "docs" / "_ext"))
 
 from granhydro_docs import bench_lookup, format_value  # noqa: E402  (the docs' own reader)
 
-TOML_MARK = re.compile(r"\[(bench|test):\s*([^\]]+?)\s*\]")
+TOML_MARK = re.compile(r"\[(bench|test):\s*((?:[^\[\]]|\[[^\]]*\])+?)\s*\]")  # a [key] may sit inside
 MD_MARK = re.compile(r"<!--\s*bench:\s*(.+?)\s*-->")
 NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
 # a value (or a range a-b) with an optional unit, at the end of the text before a marker
@@ -103,9 +103,26 @@ def _check_marker(path, lineno, before: str, kind: str, spec: str, out: list) ->
     except Exception as exc:  # noqa: BLE001 - any failure to read is reported as such
         out.append(Finding(path, lineno, "unreadable", before.strip()[-60:], written, repr(exc), spec))
         return None
-    ok = bool(written) and _norm(before).endswith(_norm(want))
+    ok = bool(written) and _agrees(written, want)
     out.append(Finding(path, lineno, "ok" if ok else "mismatch", before.strip()[-60:], written, want, spec))
-    return None if ok or not written else (written, want)
+    if ok or not written:
+        return None
+    unit = _unit(written)
+    return written, want if _unit(want) or not unit else f"{want} {unit}"
+
+
+def _unit(value: str) -> str:
+    m = re.search(r"(?:\d|\.)\s*(s|min|ms|%|SE|h)$", value.strip())
+    return m.group(1) if m else ""
+
+
+def _agrees(written: str, want: str) -> bool:
+    """The written value is the file's (formatted) value; a unit written after a unit-less value is allowed."""
+    w, v = _norm(written), _norm(want)
+    if w == v:
+        return True
+    unit = _unit(w)
+    return bool(unit) and not _unit(v) and _norm(w[: w.rfind(unit)]) == v
 
 
 def check_toml(path: pathlib.Path, fix: bool = False) -> list[Finding]:

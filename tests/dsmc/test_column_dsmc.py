@@ -149,5 +149,11 @@ def test_cli_runs_a_tiny_dsmc_column_and_writes_its_files(tmp_path):
     assert set(s["segregation"]) >= {"x1_bottom", "x1_top", "effect", "theory_effect"}
     assert "verdicts_agree" in s["navier_stokes"] and "max_abs_dx1" in s["navier_stokes"]["distance"]
     assert (out / "profiles.h5").exists() and (out / "profiles.csv").read_text().startswith("z,n1,n1_se")
+    # the first result arrives early: provisional estimates with SEs after the first block round, printed once
+    prov = json.loads((out / "provisional.json").read_text())
+    assert prov["provisional"] is True and prov["blocks_per_replica"] >= 1 and prov["replicas"] == 2
+    assert all(prov[k + "_se"] > 0 for k in ("x1_bottom10", "x1_top10", "dz_cm", "T_mid"))
+    assert set(prov["navier_stokes"]) == {"x1_bottom10", "x1_top10", "dz_cm", "T_mid"}
+    assert res.stdout.count("provisional (") == 1
     res2 = _cli(tmp_path, str(CASES / "column_driven.toml"), "--out", str(out), "--set", "scene.model=dsmc")
     assert res2.returncode == 2 and "not empty" in res2.stderr  # a finished run is never touched again

@@ -153,3 +153,26 @@ def test_finite_n_bias_small():
     large = run_homogeneous(mix, "free", collisions=1e7, seed=4, particles=20000, replicas=4)
     err = np.hypot(small.temperature_ratio_error, large.temperature_ratio_error)
     assert abs(small.temperature_ratio - large.temperature_ratio) < 3.5 * err
+
+
+def test_provisional_estimates_arrive_early_and_change_nothing(monkeypatch):
+    """The provisional records (issue 15: a first result long before the run ends) come from fewer
+    blocks than the final record, carry SEs, are consistent with the final estimate within their
+    SEs, and leave the run itself unchanged (same seed: bit-identical final estimates)."""
+    from granhydro.dsmc import homogeneous as H
+
+    monkeypatch.setattr(H, "POLL_S", 0.005)
+    mix = Mixture.create(dim=2, mass_ratio=2.0, alpha=0.8, x_1=0.5)
+    kw = dict(collisions=1.2e6, seed=3, particles=1000, replicas=2, blocks=8, warmup=5.0, threads=2)
+    recs = []
+    res = run_homogeneous(mix, "free", on_provisional=recs.append, **kw)
+    plain = run_homogeneous(mix, "free", **kw)
+    assert res.temperature_ratio == plain.temperature_ratio and res.cumulants == plain.cumulants
+    assert recs, "no provisional record before the run ended"
+    first = recs[0]
+    assert first["provisional"] is True and 2 <= first["blocks"] < first["blocks_final"] == 16
+    assert [r["blocks"] for r in recs] == sorted({r["blocks"] for r in recs})  # one record per new block
+    assert first["temperature_ratio_error"] > res.temperature_ratio_error > 0
+    last = recs[-1]
+    assert abs(last["temperature_ratio"] - res.temperature_ratio) < 4 * last["temperature_ratio_error"]
+    assert set(first) >= {"cooling_rate", "cooling_rate_error", "cumulants", "cumulants_error", "theory", "note"}

@@ -47,6 +47,7 @@ log = logging.getLogger(__name__)
 DEFAULTS = {"particles": 10_000, "collisions": 10_000_000, "replicas": 8, "warmup": 30.0, "blocks": 16,
             "seed": 0, "bins": 100}
 MIN_BLOCK = 8  # chunks (of N collisions each) per block at least
+POLL_S = 0.25  # seconds between looks at the replicas' progress (provisional estimates)
 
 
 @dataclass(frozen=True)
@@ -235,7 +236,7 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
                           np.sqrt(theta), lv) for s, lv in zip(seeds, lives)]
         shown = 0
         while True:
-            done, pending = wait(futs, timeout=0.25)
+            done, pending = wait(futs, timeout=POLL_S)
             if on_provisional is not None and pending:
                 rec = provisional_record(lives, block_len, nblk, d, th, time.perf_counter() - t0)
                 if rec is not None and rec["blocks"] > shown:

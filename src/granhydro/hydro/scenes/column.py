@@ -317,6 +317,7 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
     verdict = segregation_verdict(prof["z"], prof["n1"], prof["n2"], prof["T"], prof["p"], setup.mixture,
                                   driving=setup.driving, approximation=setup.approximation, gravity=setup.gravity,
                                   table=steady_table)
+    compile_s = clock.compile_s  # every numba compilation of the run so far (RunClock)
     summary = {
         "scene": "column",
         "inputs": {"mixture": setup.mixture.as_dict(), "driving": setup.driving, "top": setup.top,
@@ -349,8 +350,8 @@ def run_column(case: dict, out=None, *, figures: bool = True, bvp: bool = True,
                                 "note": "verdict evaluated on cell-centre profiles (z from dz/2 to 1 - dz/2): "
                                         "x1_bottom/x1_top are the wall-cell values and x1_mean a Simpson mean "
                                         "over the centres; x1_mean_finite_volume is the exact column mean"},
-        "compile_time_s": clock.compile_s, "numba_compile_s": clock.numba_compile_s,
-        "wall_time_s": {"compile": sr.compile_time, "time_dependent": sr.wall_time},
+        "compile_time_s": compile_s, "numba_compile_s": clock.numba_compile_s,
+        "wall_time_s": {"compile": compile_s, "time_dependent": sr.wall_time},
     }
     sol = None
     if bvp:
