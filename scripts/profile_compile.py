@@ -93,6 +93,31 @@ def profile(case: str, overrides=(), warm_cache: str | None = None, timeout: flo
         return data
 
 
+def summarise(data: dict) -> dict:
+    """Per function: top-level and nested seconds, signatures, first start; plus the totals."""
+    by: dict = {}
+    for e in data["events"]:
+        r = by.setdefault(e["function"], {"top_s": 0.0, "nested_s": 0.0, "signatures": set(), "first_s": e["start_s"]})
+        r["signatures"].add(e["args"])
+        r["top_s" if e["depth"] == 0 else "nested_s"] += e["seconds"]
+        r["first_s"] = min(r["first_s"], e["start_s"])
+    funcs = {k: {**v, "signatures": len(v["signatures"])} for k, v in sorted(by.items(), key=lambda kv: kv[1]["first_s"])}
+    return {"numba_compile_s": sum(e["seconds"] for e in data["events"] if e["depth"] == 0),
+            "events": len(data["events"]), "process_cpu_s": data.get("process_cpu_s"), "wall_s": data.get("wall_s"),
+            "printed_compile_time_s": data.get("printed_compile_time_s"), "loadavg": data.get("loadavg"),
+            "functions": funcs}
+
+
+def save(path: pathlib.Path, label: str, case: str, data: dict) -> None:
+    """Merge the summary of one profiled run into ``path`` under [label][case]."""
+    book = json.loads(path.read_text()) if path.is_file() else {
+        "what": "numba compilation of one run per case on an empty NUMBA_CACHE_DIR (scripts/profile_compile.py): per "
+                "function top-level seconds (compiled as an entry point), nested seconds (compiled inside a caller), "
+                "signatures, first start after the CLI began; wall seconds on the shared 2-core machine"}
+    book.setdefault(label, {})[case] = summarise(data)
+    path.write_text(json.dumps(book, indent=1))
+
+
 def table(data: dict) -> str:
     ev = data["events"]
     by: dict = {}
@@ -121,6 +146,9 @@ def main(argv=None) -> int:
     p.add_argument("--json", type=pathlib.Path, help="write the events here")
     p.add_argument("--warm", help="use (and keep) this numba cache folder instead of an empty one")
     p.add_argument("--timeout", type=float, default=1800.0)
+    p.add_argument("--save", type=pathlib.Path, help="merge the per-function summary into this JSON (e.g. "
+                   "benchmarks/compile_profile.json) under --label")
+    p.add_argument("--label", default="after")
     a = p.parse_args(argv)
     data = profile(a.case, a.set, a.warm, a.timeout)
     data["case"] = a.case + "".join(f" {o}" for o in a.set)
@@ -129,6 +157,8 @@ def main(argv=None) -> int:
     print("\n".join(data["log_tail"]))
     if a.json:
         a.json.write_text(json.dumps(data, indent=1))
+    if a.save:
+        save(a.save, a.label, data["case"], data)
     return 0
 
 

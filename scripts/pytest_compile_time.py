@@ -30,17 +30,25 @@ def _recorder():
 
     class Recorder(ev.Listener):
         def __init__(self):
-            self.total, self._depth, self._start = 0.0, 0, 0.0
+            self.total, self._depth, self._start, self._name = 0.0, 0, 0.0, ""
+            self.by_function: dict = {}  # top-level compilations: function -> [seconds, signatures]
 
         def on_start(self, event) -> None:
             if self._depth == 0:
                 self._start = time.perf_counter()
+                disp = (event.data or {}).get("dispatcher")
+                f = getattr(disp, "py_func", None)
+                self._name = f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', '?')}"
             self._depth += 1
 
         def on_end(self, event) -> None:
             self._depth -= 1
             if self._depth == 0:
-                self.total += time.perf_counter() - self._start
+                dt = time.perf_counter() - self._start
+                self.total += dt
+                row = self.by_function.setdefault(self._name, [0.0, 0])
+                row[0] += dt
+                row[1] += 1
 
     rec = Recorder()
     ev.register("numba:compile", rec)
@@ -98,6 +106,9 @@ def pytest_sessionfinish(session, exitstatus):
                   "checking_s": wall - comp, "compile_in_collect_s": _PHASE.get("compile_in_collect_s", 0.0)}
     out = {"tests": len(_ROWS), "wall_s": wall, "numba_compile_s": comp, "phases": phases, "by_file": by_file,
            "slowest": sorted(_ROWS, key=lambda r: -r["wall_s"])[:30]}
+    if _REC and _REC[0] is not None:  # what compiled: function -> seconds and number of signatures
+        out["by_function"] = {k: {"seconds": v[0], "signatures": v[1]} for k, v in
+                              sorted(_REC[0].by_function.items(), key=lambda kv: -kv[1][0])}
     if path:
         p = pathlib.Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)

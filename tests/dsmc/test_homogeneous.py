@@ -170,7 +170,8 @@ def test_provisional_estimates_arrive_early_and_change_nothing(monkeypatch):
     assert res.temperature_ratio == plain.temperature_ratio and res.cumulants == plain.cumulants
     assert recs, "no provisional record before the run ended"
     first = recs[0]
-    assert first["provisional"] is True and 2 <= first["blocks"] < first["blocks_final"] == 16
+    assert first["provisional"] is True and H.MIN_PROVISIONAL_BLOCKS <= first["blocks"] < first["blocks_final"] == 16
+    assert all(0 <= k <= 8 for r in recs for k in r["blocks_per_replica"])
     assert [r["blocks"] for r in recs] == sorted({r["blocks"] for r in recs})  # one record per new block
     assert first["temperature_ratio_error"] > res.temperature_ratio_error > 0
     last = recs[-1]

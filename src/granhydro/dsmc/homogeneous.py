@@ -48,6 +48,7 @@ DEFAULTS = {"particles": 10_000, "collisions": 10_000_000, "replicas": 8, "warmu
             "seed": 0, "bins": 100}
 MIN_BLOCK = 8  # chunks (of N collisions each) per block at least
 POLL_S = 0.25  # seconds between looks at the replicas' progress (provisional estimates)
+MIN_PROVISIONAL_BLOCKS = 4  # a jackknife SE from fewer blocks is itself too uncertain to show
 
 
 @dataclass(frozen=True)
@@ -178,7 +179,7 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
     warmup: collisions per particle discarded first (the start is Maxwellian at the kinetic
         core's temperature ratio).
     on_provisional: called (in the calling thread) with :func:`provisional_record` each time more
-        blocks are complete (from 2 blocks in all on): the estimates and jackknife SEs of the blocks
+        blocks are complete (from ``MIN_PROVISIONAL_BLOCKS`` blocks in all on): the estimates and jackknife SEs of the blocks
         so far, while the run goes on.
     """
     if driving not in DRIVINGS:
@@ -229,7 +230,8 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
           "cumulants": [float(theory.c_1), float(theory.c_2)], "approximation": "sonine",
           "maxwellian": {"temperature_ratio": float(maxw.temperature_ratio), "cooling_rate": float(maxw.zeta_star)}}
     lives = [{} for _ in seeds]
-    block_len = per_rep / nblk  # chunks per block (np.array_split: lengths differ by at most one)
+    # the final record's block boundaries (np.array_split of per_rep chunks into nblk blocks)
+    bounds = np.cumsum(np.full(nblk, per_rep // nblk) + (np.arange(nblk) < per_rep % nblk))
     t0 = time.perf_counter()
     with ThreadPoolExecutor(max_workers=nthreads) as ex:
         futs = [ex.submit(_replica, mixture, driving, particles, per_rep, warm, s, temps, cmax, bins, tick,
@@ -238,7 +240,7 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
         while True:
             done, pending = wait(futs, timeout=POLL_S)
             if on_provisional is not None and pending:
-                rec = provisional_record(lives, block_len, nblk, d, th, time.perf_counter() - t0)
+                rec = provisional_record(lives, bounds, d, th, time.perf_counter() - t0)
                 if rec is not None and rec["blocks"] > shown:
                     shown = rec["blocks"]
                     on_provisional(rec)
@@ -287,23 +289,24 @@ def _estimates(tot, d):
     return np.array([A1 / A2, zeta, c1, c2, A1, A2])
 
 
-def provisional_record(lives: list, block_len: float, blocks_total: int, d: int, theory: dict,
-                       wall: float) -> dict | None:
+def provisional_record(lives: list, bounds: np.ndarray, d: int, theory: dict, wall: float) -> dict | None:
     """The estimates and jackknife SEs of the blocks completed so far, while the run goes on (None
-    before 2 blocks are complete).  A replica that has completed k blocks contributes its first k
+    before ``MIN_PROVISIONAL_BLOCKS`` blocks are complete).  A replica that has completed k blocks contributes its first k
     (a replica not yet started, when there are more replicas than threads, contributes none): the
     same estimators and block length as the final record, on fewer blocks, so the SEs are larger
-    and the final dsmc.json supersedes it."""
+    and the final dsmc.json supersedes it.  ``bounds``: the chunk index at which each of the final
+    record's blocks ends, so that the blocks used here are exactly the final record's first ones."""
     parts, per = [], []
+    blocks_total = len(bounds)
     for lv in lives:
         if "state" not in lv:
             per.append(0)
             continue
-        k = min(int(lv["state"]["i"] // block_len), blocks_total)
+        k = int(np.searchsorted(bounds, lv["state"]["i"], side="right"))
         per.append(k)
         if k > 0:
-            parts.append(batch_blocks(lv["rec"][:int(math.floor(k * block_len))].copy(), k))
-    if sum(per) < 2:
+            parts.append(batch_blocks(lv["rec"][:int(bounds[k - 1])].copy(), k))
+    if sum(per) < MIN_PROVISIONAL_BLOCKS:
         return None
     val, err = jackknife(pool_replicas(parts), lambda tot: _estimates(tot, d))
     return {"provisional": True, "blocks": int(sum(per)), "blocks_final": blocks_total * len(lives),

@@ -120,7 +120,8 @@ def rhs_hat(U, kx, ky, params, coefs, Nx, Ny):
     zH = params[1]
     two_d = Ny > 1
     U = np.asarray(U)
-    y = np.fft.irfft2(U, s=(Nx, Ny), axes=_AX)
+    # C order always: numpy may return an F-ordered array for a tiny grid, a second compiled signature
+    y = np.ascontiguousarray(np.fft.irfft2(U, s=(Nx, Ny), axes=_AX))
     gr = np.zeros((5, 2, Nx, Ny))
     gr[:, 0] = _deriv(U, kx, ky, 0, Nx, Ny)
     if two_d:

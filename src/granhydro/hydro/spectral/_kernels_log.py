@@ -87,7 +87,8 @@ def rhs_hat_log(U, kx, ky, params, coefs, Nx, Ny):
     """Spectrum of d z/d tau (5, Nx, Ny//2 + 1) from the log-row spectrum U (module docstring)."""
     two_d = Ny > 1
     U = np.asarray(U)
-    z = np.fft.irfft2(U, s=(Nx, Ny), axes=_AX)
+    # C order always: numpy may return an F-ordered array for a tiny grid, a second compiled signature
+    z = np.ascontiguousarray(np.fft.irfft2(U, s=(Nx, Ny), axes=_AX))
     gr = np.zeros((5, 2, Nx, Ny))
     gr[:, 0] = _deriv(U, kx, ky, 0, Nx, Ny)
     if two_d:
