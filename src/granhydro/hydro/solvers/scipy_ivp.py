@@ -25,8 +25,8 @@ def _python_rhs(eq):
         return None
     params, coefs = eq.params, eq.coefs
 
-    def rhs(y, t):
-        return kernel(y, params, coefs)
+    def rhs(y, t):  # C order: solve_ivp may hand over a strided view, which would compile an 'A' signature
+        return kernel(np.ascontiguousarray(y), params, coefs)
 
     return rhs
 
