@@ -15,7 +15,7 @@ that holds dots and ``*`` for a range over a list or dict, an optional format af
 
 The check: the text right before a marker must end with the value formatted as the spec says (the
 stated rounding: ``.2g``, ``.1f``, ``sci`` = 2 significant digits as ``4.7e-5``, ``s`` = seconds to 2
-digits, ``%``; none = 4 significant digits), ``-`` and ``–`` counting as the same dash of a range.
+digits, ``%``; none = 4 significant digits), ``-``, ``–`` and the minus sign ``−`` counting as the same dash.
 Unmarked in a case comment: a number with a time unit (``12 s``, ``2 min``, ``ms``), a number in
 e-notation (``1e-16``: an accuracy), a percentage or a number of SEs, with no marker after it on
 the same line.  A line may opt out with ``[not measured]`` after the number (a parameter or a
@@ -42,7 +42,7 @@ from granhydro_docs import bench_lookup, format_value  # noqa: E402  (the docs' 
 
 TOML_MARK = re.compile(r"\[(bench|test):\s*((?:[^\[\]]|\[[^\]]*\])+?)\s*\]")  # a [key] may sit inside
 MD_MARK = re.compile(r"<!--\s*bench:\s*(.+?)\s*-->")
-NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
+NUMBER = r"[-+\u2212]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
 # a value (or a range a-b) with an optional unit, at the end of the text before a marker
 VALUE_AT_END = re.compile(rf"({NUMBER}(?:\s*[-–]\s*{NUMBER})?(?:\s*(?:s|min|ms|%|SE|h))?)\s*$")
 CANDIDATE = re.compile(rf"(?<![\w.^/*])~?\s*({NUMBER})(\s*(?:s|min|ms|%|SE)(?!\w))?")
@@ -61,7 +61,7 @@ class Finding:
 
 
 def _norm(s: str) -> str:
-    return re.sub(r"\s+", " ", s.replace("–", "-")).strip()
+    return re.sub(r"\s+", " ", s.replace("–", "-").replace("\u2212", "-")).strip()
 
 
 def expected(spec: str) -> str:
