@@ -193,11 +193,13 @@ def plot(data: dict, path: pathlib.Path) -> None:
         first_wall = [rows[c]["first_result_s"] or np.nan if c in rows else np.nan for c in cases]
         comp = [rows[c].get("numba_compile_s", np.nan) if c in rows else np.nan for c in cases]
         printed = [rows[c].get("compile_time_s") or 0.0 if c in rows else np.nan for c in cases]
-        bars = axs[0].barh(y, first, height=h, label=f"{lab}: CPU s of the run to its first result")
-        axs[0].plot(first_wall, y, "o", mfc="none", color=bars.patches[0].get_facecolor(),
+        col = f"C{i}"  # one colour per label in both panels
+        axs[0].barh(y, first, height=h, color=col, label=f"{lab}: CPU s of the run to its first result")
+        axs[0].plot(first_wall, y, "o", mfc="none", color=col,
                     label=f"{lab}: wall s (numpy reference {ref:.2f} s: loaded machine)")
-        axs[1].barh(y, comp, height=h, alpha=0.45, label=f"{lab}: all numba compilation (wall)")
-        axs[1].barh(y, printed, height=h * 0.5, label=f"{lab}: printed compile_time_s")
+        axs[1].barh(y, comp, height=h, color=col, alpha=0.35, label=f"{lab}: all numba compilation (wall)")
+        axs[1].barh(y, printed, height=h * 0.45, color=col, edgecolor="k", lw=0.5,
+                    label=f"{lab}: printed compile_time_s (none: run ended after its first result)")
     axs[0].axvline(10.0, color="k", ls="--", lw=1, label="target 10 s")
     axs[0].set_yticks(np.arange(len(cases)), cases)
     axs[0].set_xlabel("first result after process start [s] (fresh clone: empty numba cache)")

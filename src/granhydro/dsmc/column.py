@@ -408,11 +408,6 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
             while nb < n_blk_max:
                 list(ex.map(lambda r: r.block(steps_blk, tick, stop), reps))
                 nb += 1
-                if on_block is not None:
-                    _provisional(on_block, mixture, driving, particles_per_area, gravity, top, temperature_ratio,
-                                 {**num, "blocks_done": nb, "adaptive": adaptive, "targets_reached": None,
-                                  "block_time": steps_blk * dt}, reps, time.perf_counter() - t0, compile_time,
-                                 nthreads)
                 if adaptive and nb >= n_blk_min:
                     reached = _targets_met(reps, mixture, int(num["particles"]), num)
                     if reached:
@@ -421,6 +416,11 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
                         with lock:
                             bar.total += R * steps_blk
                             bar.refresh()
+                if on_block is not None and nb < n_blk_max:  # the run goes on: the blocks so far, provisionally
+                    _provisional(on_block, mixture, driving, particles_per_area, gravity, top, temperature_ratio,
+                                 {**num, "blocks_done": nb, "adaptive": adaptive, "targets_reached": None,
+                                  "block_time": steps_blk * dt}, reps, time.perf_counter() - t0, compile_time,
+                                 nthreads)
     finally:
         if bar is not None:
             bar.close()
