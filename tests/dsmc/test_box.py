@@ -121,9 +121,15 @@ def test_same_box_and_k_as_the_navier_stokes_case(root):
     assert ctx["window"] == (5.0, 20.0)  # run.fit_window [0.25, 1] of t_end = 20, as the NS box
 
 
-def test_elastic_shear_mode_decays_at_the_viscous_rate_loose():
-    s, est, series = run_dsmc_box(_case())
+def test_elastic_shear_mode_decays_at_the_viscous_rate_loose(tmp_path):
+    lines = []
+    s, est, series = run_dsmc_box(_case(), out_dir=tmp_path, report=lines.append)
     g = s["growth"][0]
+    # the first result arrives early (issue 15): the rate and SE of the first replicas, printed once
+    prov = json.loads((tmp_path / "provisional.json").read_text())
+    assert prov["provisional"] is True and 4 <= prov["replicas_done"] < 8 == prov["replicas"]
+    assert prov["simulated_se"] > 0 and abs(prov["simulated"] - g["simulated"]) < 4 * prov["simulated_se"]
+    assert len(lines) == 1 and lines[0].startswith("provisional (4 of 8 replicas")
     assert g["simulated"] < 0  # decays
     assert g["simulated_se"] > 0 and np.isfinite(g["simulated_se"])
     # -eta k^2/rho with the exact viscosity, within 5 SE (the slow test checks 3 %)

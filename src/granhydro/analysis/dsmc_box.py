@@ -151,8 +151,51 @@ def _matrix_at(tc, k):
     return dispersion_matrices(tc).at(k)
 
 
-def run_dsmc_box(case: dict, out_dir=None, progress: bool = False):
-    """Run the DSMC box; returns (summary, estimate, series); writes the outputs when out_dir is given."""
+MIN_PROVISIONAL_REPLICAS = 4  # a jackknife SE over fewer replicas is itself too uncertain to show
+PROVISIONAL = "provisional.json"
+
+
+def provisional_estimate(series: list, ctx: dict, spec, replicas: int, wall: float) -> dict:
+    """The growth rate and its jackknife SE from the replicas done so far (the same grid, window and fit
+    as the final record, on fewer replicas), while the run goes on."""
+    from ..dsmc.box_growth import common_grid, replica_growth
+
+    grid, amps = common_grid([s.tau for s in series], [s.amplitude for s in series], ctx["interval"], spec.t_end)
+    real_mode = ctx["mode"] == "transverse" or abs(_imag_rate(spec, ctx)) < 1e-12
+    est = replica_growth(grid, amps, ctx["window"], phase=0.0 if real_mode else None)
+    theory = ctx["theory"]
+    return {"provisional": True, "replicas_done": len(series), "replicas": replicas, "wall_time_s": wall,
+            "k": ctx["k"], "mode": ctx["mode"], "simulated": est.rate, "simulated_se": est.rate_se, "theory": theory,
+            "z_score": (est.rate - theory) / est.rate_se if est.rate_se > 0 else None, "snr_min": est.snr_min,
+            "note": "provisional: the replicas done so far (jackknife SE over them); summary.json, written at the "
+                    "end, is the result"}
+
+
+def _provisional(out_dir, report, series, ctx, spec, replicas, wall, shown: list) -> None:
+    try:
+        with np.errstate(all="ignore"):
+            rec = provisional_estimate(series, ctx, spec, replicas, wall)
+    except (ValueError, ArithmeticError) as exc:  # e.g. a window still dominated by noise: no estimate yet
+        log.info("no provisional estimate from %d replicas: %s", len(series), exc)
+        return
+    if out_dir is not None:
+        out = pathlib.Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        _write_json(out / PROVISIONAL, rec)
+    if report is not None and not shown:
+        shown.append(True)
+        z = f", {rec['z_score']:+.1f} SE" if rec["z_score"] is not None else ""
+        report(f"provisional ({rec['replicas_done']} of {replicas} replicas, after {wall:.1f} s of DSMC): growth rate "
+               f"{rec['simulated']:.5g} +- {rec['simulated_se']:.2g} (theory {rec['theory']:.5g}{z}); the run goes on"
+               + (f" -> {pathlib.Path(out_dir) / PROVISIONAL}" if out_dir is not None else ""))
+
+
+def run_dsmc_box(case: dict, out_dir=None, progress: bool = False, report=None):
+    """Run the DSMC box; returns (summary, estimate, series); writes the outputs when out_dir is given.
+
+    From ``MIN_PROVISIONAL_REPLICAS`` finished replicas on, the growth rate and SE of the replicas done
+    so far go to ``out_dir/provisional.json`` after each further replica (the first also to ``report``,
+    one line; ``granhydro run`` prints it), while the others run: a first result long before the end."""
     from ..dsmc.box import run_replica
     from ..dsmc.box_growth import common_grid, replica_growth
 
@@ -172,12 +215,18 @@ def run_dsmc_box(case: dict, out_dir=None, progress: bool = False):
 
         bar = tqdm(total=R, desc="dsmc box replicas", unit="replica")
     series = [None] * R
+    done: list = []
+    shown: list = []
     with ThreadPoolExecutor(max_workers=threads) as ex:
         futs = {ex.submit(run_replica, spec, s): r for r, s in enumerate(seqs)}
         for f in _as_completed(futs):
             series[futs[f]] = f.result()
+            done.append(futs[f])
             if bar is not None:
                 bar.update(1)
+            if MIN_PROVISIONAL_REPLICAS <= len(done) < R:  # in seed order: the same replicas whatever finished first
+                _provisional(out_dir, report, [series[i] for i in sorted(done)], ctx, spec, R,
+                             time.perf_counter() - t1, shown)
     if bar is not None:
         bar.close()
     wall = time.perf_counter() - t1

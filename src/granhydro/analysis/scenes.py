@@ -254,7 +254,7 @@ def run_hcs_1d(case: dict, out, opts: RunOptions = RunOptions()) -> dict:
         if opts.resume is not None:
             raise CaseError("--resume is not supported for scene.model = 'dsmc' (replicas are seeded: rerun with "
                             "the same dsmc.seed)")
-        return run_dsmc_box(case, out, progress=opts.progress)[0]
+        return run_dsmc_box(case, out, progress=opts.progress, report=opts.report)[0]
     from ..hydro.scenes.box1d import run_box_1d
 
     return run_box_1d(case, out, resume=opts.resume, overwrite=opts.overwrite).summary
