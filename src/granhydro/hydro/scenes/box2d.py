@@ -30,14 +30,18 @@ positivity scaling and the Rusanov flux on the Euler part), "weno5z-cu" (the sam
 Kurganov-Noelle-Petrova central-upwind flux), "muscl" (the earlier positivity-preserving
 MUSCL-Rusanov) or "central" (the scheme whose linearisation is exactly Eq. 8.20 at the modified
 wavenumber; it loses positivity in the cluster regime); :mod:`..finite_volume.equations_2d`.  "auto"
-runs the central flux while the flow is subsonic and switches to AUTO_UPWIND = "weno5z", for the rest
+runs the central flux while the flow is subsonic and switches to AUTO_UPWIND = "weno5z-cu", for the rest
 of the run, at the first check where the local Mach number exceeds FLUX_SWITCH_MACH = 1 (supersonic flow
 relative to the cold clusters forms shocklets; on cases/hcs_2d_collapse.toml this is tau ~ 41).  Why:
 in the smooth phase the central flux is as accurate and 2.5x cheaper per RHS; in the cluster regime
-WENO5-Z keeps the density maxima that the MUSCL limiter clipped (measured against a converged 512^2
-reference, benchmarks/cluster_collapse.json; docs/guide/cluster-regime.md), at equal accuracy to
-"weno5z-cu" and without its rejected steps.  The switch time is ``summary["flux_switch_tau"]``.  With
-run.solver = "scipy" (parameters frozen into its compiled trampoline) "auto" means "weno5z" throughout.
+WENO5-Z keeps the density maxima that the MUSCL limiter clipped, and the central-upwind flux, whose
+numerical viscosity is below Rusanov's, keeps them best: at 128^2 peak n within 4.5 % of the converged
+512^2 reference up to tau = 51 and 9.5 % up to 52 (with the WENO epsilon EPS_REL = 0.1; "weno5z" at
+the earlier 1e-12: 5.5 % and 13.3 %), at equal cost; rejected (non-positive) steps, each redone at half
+the step: 7 of 497 over the 128^2 run, 60 of 1033 at 256^2 (measured, benchmarks/cluster_collapse.json;
+docs/guide/cluster-regime.md).  The switch time is
+``summary["flux_switch_tau"]``.  With run.solver = "scipy" (parameters frozen into its compiled
+trampoline) "auto" means AUTO_UPWIND throughout.
 
 Sampling.  Every sample time (t_end/run.n_samples) ends a step, so a sampling interval below half the
 initial adaptive step would set dt (run.t_end = 1 with the collapse case's n_samples = 600 took 600
@@ -96,6 +100,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._compile_clock import RunClock
 from ...linear import critical_wavenumbers, dispersion_matrices
 from .. import _pde_compat as compat
 from .. import runs
@@ -116,7 +121,7 @@ log = logging.getLogger(__name__)
 
 RK4_RADIUS = 2.78
 FLUX_SWITCH_MACH = 1.0  # scene.flux = "auto": central -> AUTO_UPWIND once the local Mach number exceeds this
-AUTO_UPWIND = "weno5z"  # the cluster-regime flux of scene.flux = "auto" (docs/guide/cluster-regime.md)
+AUTO_UPWIND = "weno5z-cu"  # the cluster-regime flux of scene.flux = "auto" (docs/guide/cluster-regime.md)
 MIN_CLUSTER_CELLS = 1.0  # default scene.min_cluster_cells (the "unresolved" stop), measured with weno5z (module docstring)
 DEFAULT_SOLVER = {"spectral": "granhydro-spectral", "finite_volume": "granhydro-imex"}  # run.solver absent
 SOLVERS_2D = ("granhydro-imex", "granhydro-rk4", "scipy", "granhydro-spectral")  # the registered solvers this scene takes
@@ -312,6 +317,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     one-step starter, so the result agrees with an uninterrupted run to the solver tolerance).
     An existing non-empty ``out_dir`` is refused (FileExistsError) unless ``overwrite`` or ``resume``.
     """
+    clock = RunClock()  # every numba compilation of the run goes into the printed compile time
     runs.check_output_dir(out_dir, overwrite or resume is not None)
     su = _setup(case)
     mix, tc, approximation, k_perp, k_par, k_max = su.mixture, su.transport, su.approximation, su.k_perp, su.k_par, su.k_max
@@ -458,13 +464,13 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     if progress:
         trackers.append(compat.progress_tracker(interval))
 
-    t0 = time.perf_counter()  # compile (or load from the disk cache) outside the timed stepping
+    clock.warm_up_start()  # compile (or load from the disk cache) outside the timed stepping
     eq.warm_up(state)  # the discretization's compiled entry points, then the solver's own
     stepper.warm_up(eq, state)
-    compile_s = time.perf_counter() - t0
+    clock.warm_up_end()
     status, message, info, final_state = "ok", "", {}, state
-    t1 = time.perf_counter()
-    wall[:] = [t1]
+    clock.stepping_start()
+    wall[:] = [time.perf_counter()]
     try:
         with runs.interrupt_guard() as stop:
             trackers.append(InterruptTracker(stop, interval))
@@ -473,7 +479,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     except BlowUp as exc:
         status, message = "blow_up", str(exc)
         info = dict(getattr(eq, "diagnostics", {}))
-    stepping_s = time.perf_counter() - t1
+    clock.stepping_end()
+    compile_s, stepping_s = clock.compile_s, clock.stepping_s
     if stopped:
         status, message = stopped[0]
     elif status == "ok" and compat.was_interrupted(info):
@@ -487,6 +494,7 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
                        hist, zH, k_perp, k_par, kin_warnings, status, message,
                        flux_switch_tau=switched[0] if switched else None, sample_interval=interval)
     summary["resumed_from_tau"] = None if resume is None else t_start  # as hcs_1d's summary.json
+    summary["numba_compile_s"] = clock.numba_compile_s
     if out is not None:
         if hist_path is not None:  # every sample, also those after the last frame (an early stop ends between frames)
             runs.write_json_atomic(hist_path, hist)
