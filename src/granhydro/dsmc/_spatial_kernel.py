@@ -400,6 +400,54 @@ def sample_cells(pos, vel, cs, n_species, n_cells, f, acc):
 
 
 @njit(cache=True, nogil=True)
+def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, vmax, cum, cnt,
+                  pair_cnt, closs):
+    """Collide every cell over dtau (:func:`collide_cell`); closs[c] = energy the cell dissipated (u units).
+
+    Returns the total dissipated energy.  The arrays are (cell, species)-sorted, cs the start offsets."""
+    cell_off = np.zeros(n_species + 1, dtype=np.int64)
+    tot = 0.0
+    for c in range(n_cells):
+        base = c * n_species
+        for k in range(n_species + 1):
+            cell_off[k] = cs[base + k]
+        for k in range(n_species):
+            vm = 0.0
+            for q in range(cell_off[k], cell_off[k + 1]):
+                v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
+                if v2 > vm:
+                    vm = v2
+            vmax[k] = np.sqrt(vm)
+        loss = collide_cell(vel, cell_off, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, vmax, cum, cnt,
+                            pair_cnt)
+        closs[c] = loss
+        tot += loss
+    return tot
+
+
+@njit(cache=True, nogil=True)
+def drive_cells(vel, spec, cs, n_species, n_cells, mass, dim, kicks, rng, closs, buf, sc, cnt):
+    """The locally balanced stochastic driving: return closs[c] to cell c as kicks (:func:`kick_cell`).
+
+    Returns the energy injected (u units); books E_INJECTED / E_UNRETURNED (true units) in sc."""
+    s2 = sc[SCALE] * sc[SCALE]
+    tot = 0.0
+    for c in range(n_cells):
+        loss = closs[c]
+        if loss > 0.0:
+            lo = cs[c * n_species]
+            hi = cs[(c + 1) * n_species]
+            if hi - lo < 2:
+                sc[E_UNRETURNED] += loss * s2
+                cnt[LONE_CELLS] += 1
+            else:
+                gained = kick_cell(vel, lo, hi, spec, mass, dim, loss, kicks, rng, buf)
+                sc[E_INJECTED] += gained * s2
+                tot += gained
+    return tot
+
+
+@njit(cache=True, nogil=True)
 def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mred, dim, length, n_cells,
               accel, bc, sdev, driving, kicks, scaled, dtau, n_steps, sample_every, acc, rng, sc, cnt, pair_cnt,
               wacc, cs):
@@ -422,7 +470,7 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
     npt = pa.size
     cum = np.empty(max(npt, 1))
     vmax = np.zeros(n_species)
-    cell_off = np.zeros(n_species + 1, dtype=np.int64)
+    closs = np.zeros(n_cells)
     buf = np.empty((n + 1, 3))
     acc_eff = np.empty(n_species)
     s = sc[SCALE]
@@ -438,32 +486,11 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
         va_, vb_ = vb_, va_
         sa_, sb_ = sb_, sa_
         swapped = not swapped
-        loss_step = 0.0
-        for c in range(n_cells):
-            base = c * n_species
-            for k in range(n_species + 1):
-                cell_off[k] = cs[base + k]
-            for k in range(n_species):
-                vm = 0.0
-                for q in range(cell_off[k], cell_off[k + 1]):
-                    v2 = va_[q, 0] ** 2 + va_[q, 1] ** 2 + va_[q, 2] ** 2
-                    if v2 > vm:
-                        vm = v2
-                vmax[k] = np.sqrt(vm)
-            loss = collide_cell(va_, cell_off, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, vmax, cum, cnt,
-                                pair_cnt)
-            loss_step += loss
-            sc[E_LOST] += loss * s * s
-            if driving == DRIVE_STOCHASTIC and loss > 0.0:
-                lo = cell_off[0]
-                hi = cell_off[n_species]
-                if hi - lo < 2:
-                    sc[E_UNRETURNED] += loss * s * s
-                    cnt[LONE_CELLS] += 1
-                else:
-                    gained = kick_cell(va_, lo, hi, sa_, mass, dim, loss, kicks, rng, buf)
-                    sc[E_INJECTED] += gained * s * s
-                    loss_step -= gained
+        loss_step = collide_cells(va_, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng,
+                                  vmax, cum, cnt, pair_cnt, closs)
+        sc[E_LOST] += loss_step * s * s
+        if driving == DRIVE_STOCHASTIC:
+            loss_step -= drive_cells(va_, sa_, cs, n_species, n_cells, mass, dim, kicks, rng, closs, buf, sc, cnt)
         e_after = e_u - loss_step
         if scaled:
             # scaled frame: multiply u by f at the start of the next stream so that the kinetic energy in u
