@@ -78,7 +78,7 @@ def profile(make, steps, sample_every=4, seed=0) -> dict:
     """Where a step's time goes: the phases of ``_spatial_kernel.run_steps`` called one by one from Python.
 
     Same kernels, same order as run_steps (stream, cell sort, collisions, driving, sampling); each phase
-    is timed with perf_counter around its compiled call (call overhead ~1 us per phase and step is
+    is timed in thread CPU time around its compiled call (call overhead ~1 us per phase and step is
     included, under 2 % here).  Returns ns per particle-step per phase and their sum, beside the
     run_steps time per particle-step of the same state."""
     import granhydro.dsmc._spatial_kernel as SK
@@ -87,55 +87,51 @@ def profile(make, steps, sample_every=4, seed=0) -> dict:
     sim.run(20, dt, sample_every)
     n = sim.n_particles
     pos, vel, spec = sim.pos, sim.vel, sim.spec
-    pos2, vel2, spec2 = np.empty_like(pos), np.empty_like(vel), np.empty_like(spec)
-    npt = sim.pa.size
-    cum = np.empty(max(npt, 1))
-    vmax = np.zeros(sim.n_species)
-    closs = np.zeros(sim.n_cells)
-    buf = np.empty((n + 1, 3))
+    pos2, vel2, spec2, key, fill, vmax2, closs, buf = SK.step_buffers(n, sim.n_species, sim.n_cells)
     acc = np.zeros_like(sim.acc)
     t = dict.fromkeys(("stream", "sort", "collide", "drive", "sample"), 0.0)
     s = sim.sc[SK.SCALE]
     rescale = 1.0
-    pc = time.perf_counter
+    clock = time.thread_time
     for step in range(steps):
         acc_eff = sim.accel / (s * s)
-        t0 = pc()
+        t0 = clock()
+        sim.cs[:] = 0
         e_u = SK.stream(pos, vel, spec, sim.masses, acc_eff, sim.length, sim.bc, sim.sdev, sim.dim, dt, s, rescale,
-                        sim.rng_state, sim.cnt, sim.wall)
-        t1 = pc()
-        SK.sort_cells(pos, vel, spec, pos2, vel2, spec2, sim.n_species, sim.n_cells, sim.length, sim.cs)
+                        sim.rng_state, sim.cnt, sim.wall, sim.n_species, sim.n_cells, key, sim.cs)
+        t1 = clock()
+        SK.sort_cells(pos, vel, spec, key, pos2, vel2, spec2, sim.cs, fill, vmax2)
         pos, pos2, vel, vel2, spec, spec2 = pos2, pos, vel2, vel, spec2, spec
-        t2 = pc()
+        t2 = clock()
         loss = SK.collide_cells(vel, sim.cs, sim.n_species, sim.n_cells, sim.pa, sim.pb, sim.pref, sim.alpha_p,
-                                sim.mua, sim.mub, sim.mred, sim.dim, dt, sim.rng_state, vmax, cum, sim.cnt,
-                                sim.pair_cnt, closs)
-        t3 = pc()
+                                sim.mua, sim.mub, sim.mred, sim.dim, dt, sim.rng_state, vmax2, sim.cnt,
+                                sim.pair_cnt, closs, sim._work)
+        t3 = clock()
         if sim.driving == "stochastic":
             loss -= SK.drive_cells(vel, spec, sim.cs, sim.n_species, sim.n_cells, sim.masses, sim.dim,
                                    KICKS_ID[sim.kicks], sim.rng_state, closs, buf, sim.sc, sim.cnt)
-        t4 = pc()
+        t4 = clock()
         if sim.scaled and e_u - loss > 0.0:
             rescale = np.sqrt(sim.sc[SK.E_REF] / (e_u - loss))
             s /= rescale
             sim.sc[SK.SCALE] = s
         if (step + 1) % sample_every == 0:
             SK.sample_cells(pos, vel, sim.cs, sim.n_species, sim.n_cells, rescale if sim.scaled else 1.0, acc)
-        t5 = pc()
-        for key, a, b in (("stream", t0, t1), ("sort", t1, t2), ("collide", t2, t3), ("drive", t3, t4),
-                          ("sample", t4, t5)):
-            t[key] += b - a
+        t5 = clock()
+        for key_, a, b in (("stream", t0, t1), ("sort", t1, t2), ("collide", t2, t3), ("drive", t3, t4),
+                           ("sample", t4, t5)):
+            t[key_] += b - a
     ns = {k: 1e9 * v / (steps * n) for k, v in t.items()}
     sim2, dt = make(seed)
     sim2.run(20, dt, sample_every)
-    t0 = pc()
+    t0 = time.thread_time()
     c0 = sim2.collisions
     sim2.run(steps, dt, sample_every)
-    whole = pc() - t0
+    whole = time.thread_time() - t0
     return {"ns_per_particle_step": ns, "sum_of_phases_ns": sum(ns.values()),
             "run_steps_ns_per_particle_step": 1e9 * whole / (steps * n),
             "collisions_per_particle_per_step": (sim2.collisions - c0) / (steps * n),
-            "note": "phases called one by one from Python (perf_counter around each compiled call); "
+            "note": "phases called one by one from Python (thread CPU time around each compiled call); "
                     "sample every %d steps" % sample_every}
 
 

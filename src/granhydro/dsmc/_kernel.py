@@ -64,7 +64,8 @@ from __future__ import annotations
 import numpy as np
 from numba import int64, njit, uint64
 
-from ._rng import normal, uniform
+from ._rng import normal
+from ._rng import xoshiro as _xoshiro
 
 # slots of the float state vector sc
 T_NOW, T_NEXT, SCALE, E_U, E_REF, I_INV, DE_ACC, J_S, SHEAR, BOUND, E_VMAX, SHEAR_PHYS, W_ACC = range(13)
@@ -87,19 +88,427 @@ def majorant(pa, pb, pref, vmax, bound, cum):
     return tot
 
 
+# rows of the float pair table ptab[row, p] and of the integer one itab[row, p] (see pair_tables)
+P_PREF, P_IPREF, P_CUM, P_CLO, P_KA, P_KB, P_LOSS = range(7)
+N_PTAB = 7
+I_OA, I_OB, I_NA, I_NB, I_SAME = range(5)
+N_ITAB = 5
+# why collide_cell returned: t_end reached, max_collisions reached, the gas cooled (rescale u, then call again)
+STOP_END, STOP_MAX, STOP_RESCALE = 0, 1, 2
+
+
+@njit(cache=True, nogil=True)
+def pair_tables(off, pa, pb, pref, alpha, mua, mub, mred, cell_weights, ptab, itab):
+    """Fill the pair tables of :func:`collide_cell` for the species blocks ``off`` (species k is off[k]:off[k+1]).
+
+    ``cell_weights`` False: ``pref[p]`` already holds w_p sigma_ij^(d-1) B_d/V (the homogeneous gas, w_p =
+    N_i N_j or N_i^2/2, set by the caller).  True: ``pref[p]`` is per unit weight and the weights of a cell
+    with Poisson populations are applied here, w_p = N_i N_j (i != j) or N_i (N_i - 1)/2 (Bird 1994,
+    Sec. 11.1: <N(N-1)> = <N>^2).  Rows: P_PREF (weighted prefactor), P_IPREF (its inverse), P_KA/P_KB
+    (mu_ba (1 + alpha), mu_ab (1 + alpha)), P_LOSS ((1 - alpha^2) m_a m_b/(2(m_a + m_b))); I_OA/I_OB first
+    index of the a and b species, I_NA/I_NB their counts (b excludes a when i = j), I_SAME (i = j)."""
+    for p in range(pa.size):
+        i = pa[p]
+        j = pb[p]
+        ni = off[i + 1] - off[i]
+        same = 1 if i == j else 0
+        w = 1.0
+        if cell_weights:
+            w = 0.5 * ni * (ni - 1) if same else float(ni * (off[j + 1] - off[j]))
+        pr = w * pref[p]
+        ptab[P_PREF, p] = pr
+        ptab[P_IPREF, p] = 1.0 / pr if pr > 0.0 else 0.0
+        ptab[P_KA, p] = mua[p] * (1.0 + alpha[p])
+        ptab[P_KB, p] = mub[p] * (1.0 + alpha[p])
+        ptab[P_LOSS, p] = 0.5 * mred[p] * (1.0 - alpha[p] * alpha[p])
+        itab[I_OA, p] = off[i]
+        itab[I_OB, p] = off[j]
+        itab[I_NA, p] = ni
+        itab[I_SAME, p] = same
+        itab[I_NB, p] = off[j + 1] - off[j] - same
+
+
+@njit(cache=True, nogil=True)
+def majorant_table(pa, pb, ptab, vmax, bound):
+    """Cumulative majorant rates into ptab[P_CUM] (and cum_(p-1) into ptab[P_CLO]); returns the total."""
+    tot = 0.0
+    for p in range(pa.size):
+        ptab[P_CLO, p] = tot
+        tot += ptab[P_PREF, p] * bound * (vmax[pa[p]] + vmax[pb[p]])
+        ptab[P_CUM, p] = tot
+    return tot
+
+
 @njit(inline="always", cache=True)
-def _xoshiro(s0, s1, s2, s3):
-    """One xoshiro256** step on a state held in registers (same sequence as :func:`._rng.next_u64`)."""
-    x = s1 * uint64(5)
-    result = ((x << uint64(7)) | (x >> uint64(57))) * uint64(9)
-    t = s1 << uint64(17)
-    s2 ^= s0
-    s3 ^= s1
-    s1 ^= s2
-    s0 ^= s3
-    s2 ^= t
-    s3 = (s3 << uint64(45)) | (s3 >> uint64(19))
-    return result, s0, s1, s2, s3
+def _candidate(s0, s1, s2, s3, rate, ptab, itab, npt):
+    """Draw one candidate with two xoshiro draws: its pair type p, particles a, b and squared thinning variate.
+
+    (1) One 53-bit uniform r on [0, R): the pair type p (probability R_p/R, a branch-free count of
+    cum_q <= r: the pair type is random, a search loop mispredicts) and, from the remainder, the thinning
+    variate: conditional on p, r - cum_(p-1) is uniform on [0, R_p) (Devroye 1986, Non-Uniform Random
+    Variate Generation, Sec. II.2), so thr = (r - cum_(p-1))/pref_p is uniform on [0, bound (vmax_i +
+    vmax_j)) and the candidate collides when thr < |g|.  (2) One 64-bit draw: the two particles, 32 bits
+    each, by Lemire's multiply-shift with its exact rejection (D. Lemire, ACM Trans. Model. Comput. Simul.
+    29(1), 2019; a redraw has probability < n/2^32); for i = j, b is uniform over the other N_i - 1."""
+    r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
+    r = float(int64(r64 >> uint64(11))) * (rate / 9007199254740992.0)
+    p = 0
+    for q in range(npt - 1):
+        p += r >= ptab[P_CUM, q]
+    ni = itab[I_NA, p]
+    nj = itab[I_NB, p]
+    mask32 = uint64(0xFFFFFFFF)
+    while True:
+        r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
+        ma = (r64 >> uint64(32)) * uint64(ni)
+        mb = (r64 & mask32) * uint64(nj)
+        la = ma & mask32
+        lb = mb & mask32
+        if la >= uint64(ni) and lb >= uint64(nj):
+            break
+        if la >= (uint64(4294967296) - uint64(ni)) % uint64(ni) and \
+                lb >= (uint64(4294967296) - uint64(nj)) % uint64(nj):
+            break
+    a = itab[I_OA, p] + int64(ma >> uint64(32))
+    b = itab[I_OB, p] + int64(mb >> uint64(32))
+    b += itab[I_SAME, p] & (b >= a)
+    thr = (r - ptab[P_CLO, p]) * ptab[P_IPREF, p]
+    return p, a, b, thr * thr, s0, s1, s2, s3
+
+
+@njit(inline="always", cache=True)
+def _impulse(gx, gy, gz, g2, dim, s0, s1, s2, s3):
+    """The impact direction sigma (weight Theta(sigma.g)(sigma.g)) as J = (sigma.g) sigma, and (sigma.g)^2.
+
+    d = 3: u uniform on the unit sphere (Marsaglia 1972, two 32-bit halves of one draw, rejection from the
+    square: 21 % redraws); sigma = (g_hat + u)/|g_hat + u| is then cosine-weighted on the hemisphere about
+    g_hat (the sphere g_hat + u passes through the origin, so the polar angle of sigma is half that of u:
+    cos^2 theta is uniform), and J = (w.g) w/|w|^2 with w = g + |g| u needs no orthonormal frame.
+    d = 2: b = sin(theta) uniform on [-1, 1): J = cos(theta) [cos(theta) g + b g_perp]."""
+    r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
+    if dim == 3:
+        mask32 = uint64(0xFFFFFFFF)
+        while True:
+            ux = float(int64(r64 >> uint64(32))) * (2.0 / 4294967296.0) - 1.0
+            uy = float(int64(r64 & mask32)) * (2.0 / 4294967296.0) - 1.0
+            q2 = ux * ux + uy * uy
+            if q2 < 1.0:
+                break
+            r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
+        gm = np.sqrt(g2)
+        h = 2.0 * np.sqrt(1.0 - q2) * gm
+        wx = gx + h * ux
+        wy = gy + h * uy
+        wz = gz + gm * (1.0 - 2.0 * q2)
+        ww = wx * wx + wy * wy + wz * wz
+        wg = wx * gx + wy * gy + wz * gz
+        c = wg / ww
+        return c * wx, c * wy, c * wz, wg * c, s0, s1, s2, s3
+    bb = float(int64(r64 >> uint64(11))) * (2.0 / 9007199254740992.0) - 1.0
+    ct2 = 1.0 - bb * bb
+    ct = np.sqrt(ct2)
+    return ct2 * gx - ct * bb * gy, ct2 * gy + ct * bb * gx, 0.0, ct2 * g2, s0, s1, s2, s3
+
+
+@njit(inline="always", cache=True)
+def _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax, s0, s1, s2, s3):
+    """The collision rule (Eq. 2.3 inverted) on particles a (species i) and b (species j): draws sigma,
+    updates both velocities (b unchanged if species i is passive), raises vmax.  Returns the energy lost
+    (u units; 0 for a passive pair), whether a vmax grew, and the RNG state."""
+    jx, jy, jz, gn2, s0, s1, s2, s3 = _impulse(gx, gy, gz, g2, dim, s0, s1, s2, s3)
+    fa = ptab[P_KA, p]  # mu_ba (1 + alpha_ab)
+    vax = vel[a, 0] - fa * jx
+    vay = vel[a, 1] - fa * jy
+    vaz = vel[a, 2] - fa * jz
+    vel[a, 0] = vax
+    vel[a, 1] = vay
+    vel[a, 2] = vaz
+    changed = False
+    if vax * vax + vay * vay + vaz * vaz > vmax[i] * vmax[i]:
+        vmax[i] = np.sqrt(vax * vax + vay * vay + vaz * vaz)
+        changed = True
+    if passive[i]:
+        return 0.0, changed, s0, s1, s2, s3
+    fb = ptab[P_KB, p]  # mu_ab (1 + alpha_ab)
+    vbx = vel[b, 0] + fb * jx
+    vby = vel[b, 1] + fb * jy
+    vbz = vel[b, 2] + fb * jz
+    vel[b, 0] = vbx
+    vel[b, 1] = vby
+    vel[b, 2] = vbz
+    if vbx * vbx + vby * vby + vbz * vbz > vmax[j] * vmax[j]:
+        vmax[j] = np.sqrt(vbx * vbx + vby * vby + vbz * vbz)
+        changed = True
+    return ptab[P_LOSS, p] * gn2, changed, s0, s1, s2, s3
+
+
+@njit(cache=True, nogil=True)
+def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, stamp, dim, gauss, track, phase,
+                 rng, sc, pcoll, t_end, max_collisions):
+    """The one collision loop: candidates of one cell (or of the whole homogeneous gas) up to t_end.
+
+    The cell's particles of species k are a block (``pair_tables`` holds the blocks and the weighted
+    prefactors); ``vmax[k]`` must be the exact largest |u| of species k in the cell (kept exact here).
+    State in ``sc`` (slots T_NOW, T_NEXT, SCALE, E_U, E_REF, I_INV, DE_ACC, J_S, BOUND, E_VMAX as in
+    :func:`advance`): candidates are spaced 1/(s R) from T_NEXT (``phase``: from T_NOW plus a uniform
+    fraction of a spacing, the random phase of a cell's step); ``gauss``: the Gaussian factor s follows
+    every loss (E_U -= loss, s = sqrt(E_REF/E_U)); ``track``: free-flight positions settled at each
+    collision (clock J_S).  DE_ACC accumulates the loss times s^2 (true units).  Stops at t_end, after
+    ``max_collisions`` collisions, or when the energy in u units fell below E_VMAX/RESCALE_AT (the caller
+    rescales and calls again); returns (collisions, candidates, STOP_*).  cbi (4, BATCH), cthr (BATCH),
+    stamp (N + 1, uint16; stamp[N] holds the batch label) are scratch that persists between calls.
+
+    Batches: up to BATCH candidates are drawn ahead; a batch ends before the first candidate that shares
+    a particle with an earlier one of the same batch (that candidate opens the next batch, so no draw is
+    lost or chosen by its value).  Within a batch no collision can change another candidate's particles,
+    so their |g|^2 and the thinning test thr^2 < |g|^2 run ahead in a branch-free loop (its loads overlap)
+    and the sequential pass visits only the accepted ones, in order, at their exact event times.  When the
+    majorant changes, the rest of the batch is dropped: a drop decided by the past leaves the
+    undrawn-in-effect candidates independent of it, so the chain is that of the one-at-a-time loop.
+    """
+    npt = pa.size
+    n = stamp.size - 1
+    t = sc[T_NOW]
+    tn = sc[T_NEXT]
+    s = sc[SCALE]
+    eu = sc[E_U]
+    eref = sc[E_REF]
+    iinv = sc[I_INV]
+    de = sc[DE_ACC]
+    js = sc[J_S]
+    bound = sc[BOUND]
+    e_vmax = sc[E_VMAX]
+    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
+    rate = majorant_table(pa, pb, ptab, vmax, bound)
+    ncoll = 0
+    ncand = 0
+    status = STOP_END
+    if rate <= 0.0:  # nothing can collide: pure streaming up to t_end
+        if t_end < np.inf:
+            iinv += (t_end - t) / s
+            js += (t_end - t) * s
+            t = t_end
+        sc[T_NOW] = t
+        sc[I_INV] = iinv
+        sc[J_S] = js
+        return 0, 0, STOP_END
+    irate = 1.0 / rate
+    dt = irate / s
+    dtc = irate / np.sqrt(eref) if eref > 0.0 else 0.0  # Gaussian: dt = dtc sqrt(E_u)
+    s_stale = False
+    if phase:
+        r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
+        tn = t + float(int64(r64 >> uint64(11))) * (dt / 9007199254740992.0)
+    elif tn < t:
+        tn = t + dt
+    c_p = cbi[0]
+    c_a = cbi[1]
+    c_b = cbi[2]
+    c_acc = cbi[3]
+    bid = int64(stamp[n])
+    carry = False  # c_*[0] holds the candidate that ended the previous batch
+    carry_p, carry_a, carry_b, carry_thr = 0, 0, 0, 0.0
+    done = False
+    while not done:
+        # -- draw a batch --
+        bid += 1
+        if bid == 65536:  # uint16 stamps (they stay in L1): restart the labels
+            stamp[:n] = 0
+            bid = 1
+        nb = 0
+        nacc = 0
+        carry_flag = False
+        if carry:
+            stamp[c_a[0]] = bid
+            stamp[c_b[0]] = bid
+            c_acc[0] = 0
+            nb = 1
+            a = c_a[0]
+            b = c_b[0]
+            gx = vel[a, 0] - vel[b, 0]
+            gy = vel[a, 1] - vel[b, 1]
+            gz = vel[a, 2] - vel[b, 2]
+            nacc += cthr[0] < gx * gx + gy * gy + gz * gz  # its test at its own turn (after the last batch)
+            carry = False
+        while nb < BATCH:
+            p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, ptab, itab, npt)
+            if stamp[a] == bid or stamp[b] == bid:  # shares a particle: it opens the next batch
+                carry_p, carry_a, carry_b, carry_thr = p, a, b, thr2
+                carry_flag = True
+                break
+            stamp[a] = bid
+            stamp[b] = bid
+            c_p[nb] = p
+            c_a[nb] = a
+            c_b[nb] = b
+            cthr[nb] = thr2
+            gx = vel[a, 0] - vel[b, 0]
+            gy = vel[a, 1] - vel[b, 1]
+            gz = vel[a, 2] - vel[b, 2]
+            c_acc[nacc] = nb
+            nacc += thr2 < gx * gx + gy * gy + gz * gz  # branch-free compaction
+            nb += 1
+        # -- the sequential pass: candidate k of the batch happens at tn + (k - knext) dt --
+        knext = 0
+        drop = False
+        for m in range(nacc):
+            k = c_acc[m]
+            tk = tn + (k - knext) * dt
+            if tk > t_end:
+                done = True
+                break
+            if track:  # s is constant since the last visit: exact for the skipped rejected candidates too
+                iinv += (tk - t) / s
+                js += (tk - t) * s
+            t = tk
+            ncand += k - knext + 1
+            knext = k + 1
+            tn = t + dt
+            p = c_p[k]
+            a = c_a[k]
+            b = c_b[k]
+            if track:
+                # velocities change only here, so a and b fly freely since their last collision (or chunk
+                # boundary) and are settled now
+                for q in (a, b):
+                    dj = js - jlast[q]
+                    pos[q, 0] += vel[q, 0] * dj
+                    pos[q, 1] += vel[q, 1] * dj
+                    pos[q, 2] += vel[q, 2] * dj
+                    jlast[q] = js
+            gx = vel[a, 0] - vel[b, 0]
+            gy = vel[a, 1] - vel[b, 1]
+            gz = vel[a, 2] - vel[b, 2]
+            loss, changed, s0, s1, s2, s3 = _collide(vel, a, b, p, pa[p], pb[p], gx, gy, gz,
+                                                     gx * gx + gy * gy + gz * gz, dim, ptab, passive, vmax,
+                                                     s0, s1, s2, s3)
+            if gauss:
+                if loss > 0.0:
+                    de += loss * (eref / eu)  # s^2 = E_ref/E_u before the loss
+                    eu -= loss
+                    if eu > 0.0:
+                        # s = sqrt(E_ref/E_u) is only needed where it is used (s_stale); the candidate
+                        # spacing 1/(s R) = sqrt(E_u/E_ref)/R costs one square root
+                        dt = dtc * np.sqrt(eu)
+                        tn = t + dt
+                        if track:
+                            s = np.sqrt(eref / eu)
+                        else:
+                            s_stale = True
+            else:
+                eu -= loss
+                de += loss * s * s
+            ncoll += 1
+            pcoll[p] += 1
+            if eu * RESCALE_AT < e_vmax:  # the gas cooled in u units: the caller rescales u (O(N))
+                status = STOP_RESCALE
+                done = True
+                break
+            if changed:
+                rate = majorant_table(pa, pb, ptab, vmax, bound)
+                irate = 1.0 / rate
+                dtc = irate / np.sqrt(eref) if eref > 0.0 else 0.0
+                if s_stale:
+                    s = np.sqrt(eref / eu)
+                    s_stale = False
+                dt = irate / s
+                tn = t + dt
+                drop = True
+            if ncoll >= max_collisions:
+                status = STOP_MAX
+                done = True
+            if drop or done:
+                break
+        if not (drop or done):
+            # the rejected candidates after the last visited one
+            tl = tn + (nb - 1 - knext) * dt
+            if tl > t_end:
+                done = True
+            else:
+                if track:
+                    iinv += (tl - t) / s
+                    js += (tl - t) * s
+                ncand += nb - knext
+                t = tl
+                tn = t + dt
+        if drop:
+            carry = False
+        elif carry_flag:
+            c_p[0], c_a[0], c_b[0], cthr[0] = carry_p, carry_a, carry_b, carry_thr
+            carry = True
+    if status == STOP_END and t_end < np.inf:
+        # stopped by t_end: count the candidates with times in (t, t_end] and set the first one after it
+        while tn <= t_end:
+            ncand += 1
+            tn += dt
+        if track:
+            iinv += (t_end - t) / s
+            js += (t_end - t) * s
+        t = t_end
+    if s_stale:
+        s = np.sqrt(eref / eu)
+    if status == STOP_RESCALE:
+        tn = -np.inf  # the next call starts a fresh spacing at t (the majorant changes with the rescale)
+    rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+    stamp[n] = bid
+    sc[T_NOW] = t
+    sc[T_NEXT] = tn
+    sc[SCALE] = s
+    sc[E_U] = eu
+    sc[I_INV] = iinv
+    sc[DE_ACC] = de
+    sc[J_S] = js
+    return ncoll, ncand, status
+
+
+@njit(cache=True, nogil=True)
+def _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc):
+    """The gas cooled in u units: rescale u (Gaussian thermostat; O(N), exact in c = v/v0) and recompute the
+    exact per-species vmax so that the acceptance stays high (also without the thermostat, factor 1)."""
+    s = sc[SCALE]
+    eref = sc[E_REF]
+    js = sc[J_S]
+    fsc = s if gauss else 1.0
+    if track:  # positions integrate s u dt: settle them before u changes scale
+        for q in range(vel.shape[0]):
+            dj = js - jlast[q]
+            pos[q, 0] += vel[q, 0] * dj
+            pos[q, 1] += vel[q, 1] * dj
+            pos[q, 2] += vel[q, 2] * dj
+            jlast[q] = js
+    # the gas momentum (zero up to round-off) is removed first: a thermostat acting on
+    # lab-frame velocities would amplify it exponentially (Eq. 3.5 acts on peculiar velocities)
+    px = 0.0
+    py = 0.0
+    pz = 0.0
+    mt = 0.0
+    for k in range(off.size - 1):
+        if not passive[k]:
+            for q in range(off[k], off[k + 1]):
+                px += mass[k] * vel[q, 0]
+                py += mass[k] * vel[q, 1]
+                pz += mass[k] * vel[q, 2]
+            mt += mass[k] * (off[k + 1] - off[k])
+    px /= mt
+    py /= mt
+    pz /= mt
+    eu = 0.0  # recomputed exactly: a tracked sum would carry its round-off through every rescale
+    for k in range(off.size - 1):
+        vm = 0.0
+        cx, cy, cz = (0.0, 0.0, 0.0) if passive[k] else (px, py, pz)
+        for q in range(off[k], off[k + 1]):
+            vel[q, 0] = (vel[q, 0] - cx) * fsc
+            vel[q, 1] = (vel[q, 1] - cy) * fsc
+            vel[q, 2] = (vel[q, 2] - cz) * fsc
+            v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
+            if v2 > vm:
+                vm = v2
+            if not passive[k]:
+                eu += 0.5 * mass[k] * v2
+        vmax[k] = np.sqrt(vm)
+    sc[SCALE] = np.sqrt(eref / eu) if gauss else s
+    sc[E_U] = eu
+    sc[E_VMAX] = eu
 
 
 @njit(cache=True, nogil=True)
@@ -109,33 +518,51 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
 
     Mutates vel, pos, tlast, ilast, jlast, vmax, rng, sc and cnt in place.  Returns the number
     of collisions done.  Physics: Bird (1994) Sec. 11.1 with the exact majorant (module
-    docstring); the batch layout below changes the order of the work, not the Markov chain.
+    docstring).  Without lazy streaming the homogeneous gas is one cell of :func:`collide_cell`
+    (weights N_i N_j and N_i^2/2 in ``pref``); with it (force, shear, noise) every candidate is
+    streamed before its test, one at a time, with the same candidate draw and collision rule.
     """
     npt = pa.size
     n = vel.shape[0]
-    cum = np.empty(npt)
-    clo = np.zeros(npt)  # cum_(p-1)
-    ipref = np.empty(npt)  # 1/pref_p: thr = (r - cum_(p-1))/pref_p is the thinning variate
-    # per pair type: first index and count of the 'a' and 'b' species (b excludes a when i = j)
-    t_oa = np.empty(npt, dtype=np.int64)
-    t_ob = np.empty(npt, dtype=np.int64)
-    t_na = np.empty(npt, dtype=np.int64)
-    t_nb = np.empty(npt, dtype=np.int64)
-    t_same = np.empty(npt, dtype=np.int64)
-    kick_a = np.empty(npt)
-    kick_b = np.empty(npt)
-    lossc = np.empty(npt)
+    ptab = np.empty((N_PTAB, npt))
+    itab = np.empty((N_ITAB, npt), dtype=np.int64)
+    pair_tables(off, pa, pb, pref, alpha, mua, mub, mred, False, ptab, itab)
     pcoll = np.zeros(npt, dtype=np.int64)
+    gauss = mode == MODE_GAUSSIAN
+    ncoll = 0
+    ncand = 0
+    nexc = 0
+    if not stream:
+        cbi = np.empty((4, BATCH), dtype=np.int64)
+        cthr = np.empty(BATCH)
+        stamp = np.zeros(n + 1, dtype=np.uint16)
+        while True:
+            nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, stamp, dim,
+                                          gauss, track, False, rng, sc, pcoll, t_end, max_collisions - ncoll)
+            ncoll += nc
+            ncand += nd
+            if status != STOP_RESCALE:
+                break
+            _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc)
+    else:
+        ncoll, ncand, nexc = _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, passive,
+                                                vmax, accel, xi2, dim, gauss, track, rng, sc, pcoll, t_end,
+                                                max_collisions)
+    cnt[CANDIDATES] += ncand
+    cnt[COLLISIONS] += ncoll
+    cnt[EXCEED] += nexc
     for p in range(npt):
-        kick_a[p] = mua[p] * (1.0 + alpha[p])
-        kick_b[p] = mub[p] * (1.0 + alpha[p])
-        lossc[p] = 0.5 * mred[p] * (1.0 - alpha[p] * alpha[p])
-        ipref[p] = 1.0 / pref[p] if pref[p] > 0.0 else 0.0
-        t_oa[p] = off[pa[p]]
-        t_ob[p] = off[pb[p]]
-        t_na[p] = off[pa[p] + 1] - off[pa[p]]
-        t_same[p] = 1 if pa[p] == pb[p] else 0
-        t_nb[p] = off[pb[p] + 1] - off[pb[p]] - t_same[p]
+        cnt[PAIR0 + p] += pcoll[p]
+    return ncoll
+
+
+@njit(cache=True, nogil=True)
+def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, passive, vmax, accel, xi2, dim,
+                       gauss, track, rng, sc, pcoll, t_end, max_collisions):
+    """The loop with lazy streaming (force, shear, noise): every candidate is visited, its two particles
+    streamed up to its time, then tested (capped thinning: a streamed particle may outrun vmax, then it
+    collides and the bound grows; counted).  Returns (collisions, candidates, exceedances)."""
+    npt = pa.size
     t = sc[T_NOW]
     tn = sc[T_NEXT]
     s = sc[SCALE]
@@ -147,389 +574,114 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
     shear = sc[SHEAR]
     shear_phys = sc[SHEAR_PHYS] != 0.0
     bound = sc[BOUND]
-    e_vmax = sc[E_VMAX]
     wst = sc[W_ACC]
-    gauss = mode == MODE_GAUSSIAN
-    lazy = stream  # every candidate must be visited (streamed) before its test
-    clock = stream or track  # the integrals I = int dt/s and J = int s dt are needed
-    rate = majorant(pa, pb, pref, vmax, bound, cum)
+    rate = majorant_table(pa, pb, ptab, vmax, bound)
     if rate <= 0.0:  # nothing can collide: pure streaming up to t_end
         if t_end < np.inf:
             sc[I_INV] += (t_end - t) / s
             sc[J_S] += (t_end - t) * s
             sc[T_NOW] = t_end
-        return 0
-    for p in range(1, npt):
-        clo[p] = cum[p - 1]
+        return 0, 0, 0
     irate = 1.0 / rate
     dt = irate / s
-    dtc = irate / np.sqrt(eref) if eref > 0.0 else 0.0  # Gaussian: dt = dtc sqrt(E_u)
-    s_stale = False
+    dtc = irate / np.sqrt(eref) if eref > 0.0 else 0.0
     if tn < t:
         tn = t + dt
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
-    mask32 = uint64(0xFFFFFFFF)
-    # ---- candidate batches ----
-    # Up to BATCH candidates are drawn ahead; a batch ends before the first candidate that shares a
-    # particle with an earlier one of the same batch (that candidate opens the next batch, so no draw
-    # is lost or chosen by its value).  Within a batch no collision can change another candidate's
-    # particles, so without lazy streaming their |g|^2 and the thinning test are evaluated ahead in a
-    # branch-free loop (its loads overlap) and the sequential pass visits only the accepted ones.
-    # When the majorant changes, the rest of the batch is dropped: a drop decided by the past leaves
-    # the undrawn-in-effect candidates independent of it, so the chain is that of the one-at-a-time loop.
-    c_p = np.empty(BATCH, dtype=np.int64)
-    c_a = np.empty(BATCH, dtype=np.int64)
-    c_b = np.empty(BATCH, dtype=np.int64)
-    c_thr = np.empty(BATCH)
-    c_acc = np.empty(BATCH, dtype=np.int64)
-    stamp = np.zeros(n, dtype=np.uint16)
-    bid = 0
-    carry = False  # c_*[0] holds the candidate that ended the previous batch
-    carry_p, carry_a, carry_b, carry_thr = 0, 0, 0, 0.0
     ncoll = 0
     ncand = 0
     nexc = 0
-    done = False
-    while not done:
-        # -- draw a batch --
-        bid += 1
-        if bid == 65536:  # uint16 stamps (they stay in L1): restart the labels
-            stamp[:] = 0
-            bid = 1
-        nb = 0
-        nacc = 0
-        carry_flag = False
-        if carry:
-            stamp[c_a[0]] = bid
-            stamp[c_b[0]] = bid
-            c_acc[0] = 0
-            nb = 1
-            if not lazy:  # its thinning test at its own turn, i.e. now (after the previous batch's collisions)
-                a = c_a[0]
-                b = c_b[0]
-                gx = vel[a, 0] - vel[b, 0]
-                gy = vel[a, 1] - vel[b, 1]
-                gz = vel[a, 2] - vel[b, 2]
-                nacc += c_thr[0] < gx * gx + gy * gy + gz * gz
-            carry = False
-        while nb < BATCH:
-            # (1) one 53-bit uniform: the pair type p (probability R_p/R) and, from the remainder, the
-            # thinning variate: conditional on p, r - cum_(p-1) is uniform on [0, R_p) (Devroye 1986,
-            # Non-Uniform Random Variate Generation, Sec. II.2), so thr = (r - cum_(p-1))/pref_p is uniform
-            # on [0, bound (vmax_i + vmax_j)) and the candidate collides when thr < |g|
-            r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
-            r = float(int64(r64 >> uint64(11))) * (rate / 9007199254740992.0)
-            p = 0
-            for q in range(npt - 1):  # branch-free: the pair type is random, a search loop mispredicts
-                p += r >= cum[q]
-            ni = t_na[p]
-            nj = t_nb[p]
-            # (2) one 64-bit draw: the two particles, 32 bits each, by Lemire's multiply-shift with its
-            # exact rejection (D. Lemire, ACM Trans. Model. Comput. Simul. 29(1), 2019; a redraw has
-            # probability < n/2^32)
-            while True:
-                r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
-                ma = (r64 >> uint64(32)) * uint64(ni)
-                mb = (r64 & mask32) * uint64(nj)
-                la = ma & mask32
-                lb = mb & mask32
-                if la >= uint64(ni) and lb >= uint64(nj):
-                    break
-                if la >= (uint64(4294967296) - uint64(ni)) % uint64(ni) and \
-                        lb >= (uint64(4294967296) - uint64(nj)) % uint64(nj):
-                    break
-            a = t_oa[p] + int64(ma >> uint64(32))
-            b = t_ob[p] + int64(mb >> uint64(32))
-            b += t_same[p] & (b >= a)  # same species: skip a (b uniform over the other ni - 1)
-            thr = (r - clo[p]) * ipref[p]
-            if stamp[a] == bid or stamp[b] == bid:  # shares a particle: it opens the next batch
-                carry_p, carry_a, carry_b, carry_thr = p, a, b, thr * thr
-                carry_flag = True
-                break
-            stamp[a] = bid
-            stamp[b] = bid
-            c_p[nb] = p
-            c_a[nb] = a
-            c_b[nb] = b
-            c_thr[nb] = thr * thr
-            if lazy:
-                c_acc[nb] = nb
-            else:  # the thinning test ahead: no earlier candidate of the batch touches a or b
-                gx = vel[a, 0] - vel[b, 0]
-                gy = vel[a, 1] - vel[b, 1]
-                gz = vel[a, 2] - vel[b, 2]
-                c_acc[nacc] = nb
-                nacc += c_thr[nb] < gx * gx + gy * gy + gz * gz  # branch-free compaction
-            nb += 1
-        if lazy:
-            nacc = nb
-        # -- the sequential pass: candidate k of the batch happens at tn + (k - knext) dt --
-        knext = 0
-        drop = False
-        for m in range(nacc):
-            k = c_acc[m]
-            tk = tn + (k - knext) * dt
-            if tk > t_end:
-                done = True
-                break
-            if clock:  # s is constant since the last visit: exact for the skipped rejected candidates too
-                iinv += (tk - t) / s
-                js += (tk - t) * s
-            t = tk
-            ncand += k - knext + 1
-            knext = k + 1
+    while tn <= t_end and ncoll < max_collisions:
+        iinv += (tn - t) / s
+        js += (tn - t) * s
+        t = tn
+        ncand += 1
+        tn = t + dt
+        p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, ptab, itab, npt)
+        i = pa[p]
+        j = pb[p]
+        changed = False
+        gb = bound * (vmax[i] + vmax[j])  # the majorant of |g| this candidate was drawn with
+        # lazy streaming of both particles up to t (inlined: a numba call with a dozen array
+        # arguments costs ~100 ns in reference counting), then their positions
+        rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
+        de_touch = 0.0
+        for side in range(2):
+            q = a if side == 0 else b
+            kq = i if side == 0 else j
+            u0x, u0y, u0z = vel[q, 0], vel[q, 1], vel[q, 2]
+            dtp = t - tlast[q]
+            if dtp > 0.0:
+                di = iinv - ilast[q]
+                ux = u0x + accel[kq, 0] * di
+                uy = u0y + accel[kq, 1] * di
+                uz = u0z + accel[kq, 2] * di
+                ux -= shear * uy * ((js - jlast[q]) if shear_phys else dtp)
+                if xi2[kq] > 0.0:
+                    sd = np.sqrt(xi2[kq] * dtp) / s
+                    ux += sd * normal(rng)
+                    uy += sd * normal(rng)
+                    if dim == 3:
+                        uz += sd * normal(rng)
+                vel[q, 0] = ux
+                vel[q, 1] = uy
+                vel[q, 2] = uz
+            tlast[q] = t
+            ilast[q] = iinv
+            if track:
+                dj = js - jlast[q]
+                pos[q, 0] += 0.5 * (u0x + vel[q, 0]) * dj
+                pos[q, 1] += 0.5 * (u0y + vel[q, 1]) * dj
+                pos[q, 2] += 0.5 * (u0z + vel[q, 2]) * dj
+            jlast[q] = js
+            if not passive[kq]:
+                de_touch += 0.5 * mass[kq] * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2 - u0x * u0x - u0y * u0y
+                                             - u0z * u0z)
+            v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
+            if v2 > vmax[kq] * vmax[kq]:
+                vmax[kq] = np.sqrt(v2)
+                changed = True
+        s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
+        eu += de_touch
+        wst += de_touch * s * s
+        if gauss and eu > 0.0:
+            s = np.sqrt(eref / eu)
+            dt = irate / s
             tn = t + dt
-            p = c_p[k]
-            a = c_a[k]
-            b = c_b[k]
-            i = pa[p]
-            j = pb[p]
-            changed = False
-            if lazy:
-                gb = bound * (vmax[i] + vmax[j])  # the majorant of |g| this candidate was drawn with
-                # lazy streaming of both particles up to t (inlined: a numba call with a dozen array
-                # arguments costs ~100 ns in reference counting), then their positions
-                rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
-                de_touch = 0.0
-                for side in range(2):
-                    q = a if side == 0 else b
-                    kq = i if side == 0 else j
-                    u0x, u0y, u0z = vel[q, 0], vel[q, 1], vel[q, 2]
-                    if stream:
-                        dtp = t - tlast[q]
-                        if dtp > 0.0:
-                            di = iinv - ilast[q]
-                            ux = u0x + accel[kq, 0] * di
-                            uy = u0y + accel[kq, 1] * di
-                            uz = u0z + accel[kq, 2] * di
-                            ux -= shear * uy * ((js - jlast[q]) if shear_phys else dtp)
-                            if xi2[kq] > 0.0:
-                                sd = np.sqrt(xi2[kq] * dtp) / s
-                                ux += sd * normal(rng)
-                                uy += sd * normal(rng)
-                                if dim == 3:
-                                    uz += sd * normal(rng)
-                            vel[q, 0] = ux
-                            vel[q, 1] = uy
-                            vel[q, 2] = uz
-                        tlast[q] = t
-                        ilast[q] = iinv
-                    if track:
-                        dj = js - jlast[q]
-                        pos[q, 0] += 0.5 * (u0x + vel[q, 0]) * dj
-                        pos[q, 1] += 0.5 * (u0y + vel[q, 1]) * dj
-                        pos[q, 2] += 0.5 * (u0z + vel[q, 2]) * dj
-                    jlast[q] = js
-                    if not passive[kq]:
-                        de_touch += 0.5 * mass[kq] * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2 - u0x * u0x - u0y * u0y
-                                                     - u0z * u0z)
-                    if stream:
-                        v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
-                        if v2 > vmax[kq] * vmax[kq]:
-                            vmax[kq] = np.sqrt(v2)
-                            changed = True
-                s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
-                eu += de_touch
-                wst += de_touch * s * s
-                if stream and gauss and eu > 0.0:
-                    s = np.sqrt(eref / eu)
-                    dt = irate / s
-                    tn = t + dt
-            gx = vel[a, 0] - vel[b, 0]
-            gy = vel[a, 1] - vel[b, 1]
-            gz = vel[a, 2] - vel[b, 2]
-            g2 = gx * gx + gy * gy + gz * gz
-            if lazy:
-                if stream and g2 > gb * gb:
-                    nexc += 1  # a lazily streamed particle outran vmax: the candidate collides (capped thinning)
-                accept = c_thr[k] < g2
-            else:
-                accept = True  # tested ahead
-            if accept:
-                if track and not stream:
-                    # positions without streaming: velocities change only here, so a and b fly freely
-                    # since their last collision (or chunk boundary) and are settled now
-                    for q in (a, b):
-                        dj = js - jlast[q]
-                        pos[q, 0] += vel[q, 0] * dj
-                        pos[q, 1] += vel[q, 1] * dj
-                        pos[q, 2] += vel[q, 2] * dj
-                        jlast[q] = js
-                # (3) the impact direction sigma, weight Theta(sigma.g)(sigma.g); J = (sigma.g) sigma
-                r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
-                if dim == 3:
-                    # u uniform on the unit sphere (Marsaglia 1972, two 32-bit halves of one draw, rejection
-                    # from the square: 21 % redraws); sigma = (g_hat + u)/|g_hat + u| is then cosine-weighted on
-                    # the hemisphere about g_hat (the sphere g_hat + u passes through the origin, so the polar
-                    # angle of sigma is half that of u: cos^2 theta is uniform), and
-                    # J = (w.g) w/|w|^2 with w = g + |g| u needs no orthonormal frame
-                    while True:
-                        ux = float(int64(r64 >> uint64(32))) * (2.0 / 4294967296.0) - 1.0
-                        uy = float(int64(r64 & mask32)) * (2.0 / 4294967296.0) - 1.0
-                        q2 = ux * ux + uy * uy
-                        if q2 < 1.0:
-                            break
-                        r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
-                    gm = np.sqrt(g2)
-                    h = 2.0 * np.sqrt(1.0 - q2) * gm
-                    wx = gx + h * ux
-                    wy = gy + h * uy
-                    wz = gz + gm * (1.0 - 2.0 * q2)
-                    ww = wx * wx + wy * wy + wz * wz
-                    wg = wx * gx + wy * gy + wz * gz
-                    c = wg / ww
-                    jx, jy, jz = c * wx, c * wy, c * wz
-                    gn2 = wg * c  # (sigma.g)^2
-                else:
-                    # b = sin(theta) uniform on [-1, 1): sigma = cos(theta) g_hat + b g_hat_perp, so
-                    # J = (sigma.g) sigma = cos(theta) [cos(theta) g + b g_perp]
-                    bb = float(int64(r64 >> uint64(11))) * (2.0 / 9007199254740992.0) - 1.0
-                    ct2 = 1.0 - bb * bb
-                    ct = np.sqrt(ct2)
-                    jx = ct2 * gx - ct * bb * gy
-                    jy = ct2 * gy + ct * bb * gx
-                    jz = 0.0
-                    gn2 = ct2 * g2
-                fa = kick_a[p]  # mu_ba (1 + alpha_ab)
-                vax = vel[a, 0] - fa * jx
-                vay = vel[a, 1] - fa * jy
-                vaz = vel[a, 2] - fa * jz
-                vel[a, 0] = vax
-                vel[a, 1] = vay
-                vel[a, 2] = vaz
-                va2 = vax * vax + vay * vay + vaz * vaz
-                if not passive[i]:
-                    fb = kick_b[p]  # mu_ab (1 + alpha_ab)
-                    vbx = vel[b, 0] + fb * jx
-                    vby = vel[b, 1] + fb * jy
-                    vbz = vel[b, 2] + fb * jz
-                    vel[b, 0] = vbx
-                    vel[b, 1] = vby
-                    vel[b, 2] = vbz
-                    vb2 = vbx * vbx + vby * vby + vbz * vbz
-                    loss = lossc[p] * gn2  # (1 - alpha^2) m_a m_b/(2(m_a + m_b)) (sigma.g)^2
-                    if gauss:
-                        de += loss * (eref / eu)  # s^2 = E_ref/E_u before the loss
-                        eu -= loss
-                        if eu > 0.0:
-                            # s = sqrt(E_ref/E_u) is only needed where it is used (s_stale); the candidate
-                            # spacing 1/(s R) = sqrt(E_u/E_ref)/R costs one square root
-                            dt = dtc * np.sqrt(eu)
-                            tn = t + dt
-                            if clock:
-                                s = np.sqrt(eref / eu)
-                            else:
-                                s_stale = True
-                    else:
-                        eu -= loss
-                        de += loss * s * s
-                else:
-                    vb2 = 0.0
-                if va2 > vmax[i] * vmax[i]:
-                    vmax[i] = np.sqrt(va2)
-                    changed = True
-                if vb2 > vmax[j] * vmax[j]:
-                    vmax[j] = np.sqrt(vb2)
-                    changed = True
-                ncoll += 1
-                pcoll[p] += 1
-                if not stream and eu * RESCALE_AT < e_vmax:
-                    # the gas cooled in u units: rescale u (Gaussian thermostat; O(N), exact in c = v/v0)
-                    # and recompute the exact per-species vmax so that the acceptance stays high
-                    if s_stale:
+        gx = vel[a, 0] - vel[b, 0]
+        gy = vel[a, 1] - vel[b, 1]
+        gz = vel[a, 2] - vel[b, 2]
+        g2 = gx * gx + gy * gy + gz * gz
+        if g2 > gb * gb:
+            nexc += 1  # a lazily streamed particle outran vmax: the candidate collides (capped thinning)
+        if thr2 < g2:
+            loss, ch, s0, s1, s2, s3 = _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax,
+                                                s0, s1, s2, s3)
+            changed = changed or ch
+            if gauss:
+                if loss > 0.0:
+                    de += loss * (eref / eu)
+                    eu -= loss
+                    if eu > 0.0:
+                        dt = dtc * np.sqrt(eu)
+                        tn = t + dt
                         s = np.sqrt(eref / eu)
-                        s_stale = False
-                    fsc = s if gauss else 1.0
-                    if track:  # positions integrate s u dt: settle them before u changes scale
-                        for q in range(vel.shape[0]):
-                            dj = js - jlast[q]
-                            pos[q, 0] += vel[q, 0] * dj
-                            pos[q, 1] += vel[q, 1] * dj
-                            pos[q, 2] += vel[q, 2] * dj
-                            jlast[q] = js
-                    # the gas momentum (zero up to round-off) is removed first: a thermostat acting on
-                    # lab-frame velocities would amplify it exponentially (Eq. 3.5 acts on peculiar velocities)
-                    px = 0.0
-                    py = 0.0
-                    pz = 0.0
-                    mt = 0.0
-                    for k in range(off.size - 1):
-                        if not passive[k]:
-                            for q in range(off[k], off[k + 1]):
-                                px += mass[k] * vel[q, 0]
-                                py += mass[k] * vel[q, 1]
-                                pz += mass[k] * vel[q, 2]
-                            mt += mass[k] * (off[k + 1] - off[k])
-                    px /= mt
-                    py /= mt
-                    pz /= mt
-                    eu = 0.0  # recomputed exactly: a tracked sum would carry its round-off through every rescale
-                    for k in range(off.size - 1):
-                        vm = 0.0
-                        cx, cy, cz = (0.0, 0.0, 0.0) if passive[k] else (px, py, pz)
-                        for q in range(off[k], off[k + 1]):
-                            vel[q, 0] = (vel[q, 0] - cx) * fsc
-                            vel[q, 1] = (vel[q, 1] - cy) * fsc
-                            vel[q, 2] = (vel[q, 2] - cz) * fsc
-                            v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
-                            if v2 > vm:
-                                vm = v2
-                            if not passive[k]:
-                                eu += 0.5 * mass[k] * v2
-                        vmax[k] = np.sqrt(vm)
-                    s = np.sqrt(eref / eu) if gauss else s
-                    e_vmax = eu
-                    changed = True
-            if changed:
-                rate = majorant(pa, pb, pref, vmax, bound, cum)
-                for q in range(1, npt):
-                    clo[q] = cum[q - 1]
-                irate = 1.0 / rate
-                dtc = irate / np.sqrt(eref) if eref > 0.0 else 0.0
-                if s_stale:
-                    s = np.sqrt(eref / eu)
-                    s_stale = False
-                dt = irate / s
-                tn = t + dt
-                drop = True
-            if ncoll >= max_collisions:
-                done = True
-            if drop or done:
-                break
-        if not (drop or done):
-            # the rejected candidates after the last visited one
-            tl = tn + (nb - 1 - knext) * dt
-            if tl > t_end:
-                done = True
             else:
-                if clock:
-                    iinv += (tl - t) / s
-                    js += (tl - t) * s
-                ncand += nb - knext
-                t = tl
-                tn = t + dt
-        if drop:
-            carry = False
-        elif carry_flag:
-            c_p[0], c_a[0], c_b[0], c_thr[0] = carry_p, carry_a, carry_b, carry_thr
-            carry = True
+                eu -= loss
+                de += loss * s * s
+            ncoll += 1
+            pcoll[p] += 1
+        if changed:
+            rate = majorant_table(pa, pb, ptab, vmax, bound)
+            irate = 1.0 / rate
+            dtc = irate / np.sqrt(eref) if eref > 0.0 else 0.0
+            dt = irate / s
+            tn = t + dt
     if ncoll < max_collisions and t_end < np.inf:
-        # stopped by t_end: count the candidates with times in (t, t_end] and set the first one after it
-        while tn <= t_end:
-            ncand += 1
-            tn += dt
-        if clock:
-            iinv += (t_end - t) / s
-            js += (t_end - t) * s
+        iinv += (t_end - t) / s
+        js += (t_end - t) * s
         t = t_end
-    if s_stale:
-        s = np.sqrt(eref / eu)
     rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
-    cnt[CANDIDATES] += ncand
-    cnt[COLLISIONS] += ncoll
-    cnt[EXCEED] += nexc
-    for p in range(npt):
-        cnt[PAIR0 + p] += pcoll[p]
     sc[T_NOW] = t
     sc[T_NEXT] = tn
     sc[SCALE] = s
@@ -537,9 +689,8 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
     sc[I_INV] = iinv
     sc[DE_ACC] = de
     sc[J_S] = js
-    sc[E_VMAX] = e_vmax
     sc[W_ACC] = wst
-    return ncoll
+    return ncoll, ncand, nexc
 
 
 @njit(cache=True, nogil=True)

@@ -55,6 +55,21 @@ def seed_state(seq: np.random.SeedSequence) -> np.ndarray:
 
 
 @njit(inline="always", cache=True)
+def xoshiro(s0, s1, s2, s3):
+    """One xoshiro256** step on a state held in registers (same sequence as :func:`next_u64`)."""
+    x = s1 * uint64(5)
+    result = ((x << uint64(7)) | (x >> uint64(57))) * uint64(9)
+    t = s1 << uint64(17)
+    s2 ^= s0
+    s3 ^= s1
+    s1 ^= s2
+    s0 ^= s3
+    s2 ^= t
+    s3 = (s3 << uint64(45)) | (s3 >> uint64(19))
+    return result, s0, s1, s2, s3
+
+
+@njit(inline="always", cache=True)
 def next_u64(st):
     s0, s1, s2, s3 = st[0], st[1], st[2], st[3]
     x = s1 * uint64(5)
@@ -103,6 +118,23 @@ def normal(st):
         z = _normal_slow(st, i, u * ZIG_X[i])
         if z == z:
             return z
+
+
+@njit(inline="always", cache=True)
+def normal_registers(s0, s1, s2, s3, st):
+    """:func:`normal` with the state in registers (the same sequence); ``st`` carries it through the rare
+    slow branch.  Returns (z, s0, s1, s2, s3)."""
+    while True:
+        r, s0, s1, s2, s3 = xoshiro(s0, s1, s2, s3)
+        i = int64(r & uint64(255))
+        u = float(int64(r >> uint64(11))) * (2.0 / 9007199254740992.0) - 1.0  # [-1, 1)
+        if abs(u) < ZIG_RATIO[i]:
+            return u * ZIG_X[i], s0, s1, s2, s3
+        st[0], st[1], st[2], st[3] = s0, s1, s2, s3
+        z = _normal_slow(st, i, u * ZIG_X[i])
+        s0, s1, s2, s3 = st[0], st[1], st[2], st[3]
+        if z == z:
+            return z, s0, s1, s2, s3
 
 
 @njit(inline="always", cache=True)

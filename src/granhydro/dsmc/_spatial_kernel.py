@@ -8,21 +8,22 @@ Layout and units are described in :mod:`granhydro.dsmc.spatial`; in short:
   ``spec[N]``: species index.  Velocities are stored as u = v/s with a global scale s
   (``sc[SCALE]``; s = 1 unless ``scaled`` is set, the free-cooling scaled frame).
 * A step of length dtau (scaled time; dtau = dt when s = 1): stream every particle (constant
-  acceleration along axis 0, exact parabolic flights, exact wall-hit times, wall rules), sort by
-  (cell, species) (counting sort into ping-pong buffers, so the arrays stay cell-ordered), collide
-  cell by cell (:func:`collide_cell`), apply the driving cell by cell, sample.
+  acceleration along axis 0, exact parabolic flights, exact wall-hit times, wall rules) and, in the same
+  pass, the (cell, species) key of every particle and the key counts; sort by key (one counting-sort
+  scatter into ping-pong buffers, which also records the largest |u|^2 per key, so the arrays stay
+  cell-ordered); collide cell by cell (:func:`granhydro.dsmc._kernel.collide_cell`, the one collision
+  loop of the package); apply the driving cell by cell; sample.
 
 Collision scheme per cell: the exact-majorant ("null collision") selection of the homogeneous engine
-(:mod:`granhydro.dsmc._kernel`, Bird 1994 Sec. 11.1 in event form), with the cell's own populations:
-pair type p = (i, j) has majorant rate R_p = w_p pref_p (vmax_i + vmax_j), pref_p =
-F sigma_ij^(d-1) B_d/dz (F = physical particles represented per simulated particle, per unit
-transverse area, in the units of the scene), w_p = N_i N_j (i != j) or N_i (N_i - 1)/2 (i = j:
-Bird's N(N-1) form, unbiased for Poisson cell populations, <N(N-1)> = <N>^2), vmax_k the exact
-largest |u| of species k in the cell (recomputed each step, raised after every collision), so
-|g| <= vmax_i + vmax_j and the thinning (accept with |g|/(vmax_i + vmax_j)) is exact.  Candidates
-are spaced 1/R in time from a uniform random phase, so their expected number in a step is R dtau
-exactly.  Collision rule: Eq. (2.3) inverted, copied from :func:`granhydro.dsmc._kernel.advance`
-(kept identical on purpose; the coordinator unifies the two copies).
+(Bird 1994 Sec. 11.1 in event form), with the cell's own populations: the same compiled
+:func:`granhydro.dsmc._kernel.collide_cell` serves the homogeneous gas (one cell, weights N_i N_j and
+N_i^2/2) and every cell here, with pair type p = (i, j) of majorant rate R_p = w_p pref_p (vmax_i +
+vmax_j), pref_p = F sigma_ij^(d-1) B_d/dz (F = physical particles represented per simulated particle,
+per unit transverse area, in the units of the scene), w_p = N_i N_j (i != j) or N_i (N_i - 1)/2 (i = j:
+Bird's N(N-1) form, unbiased for Poisson cell populations, <N(N-1)> = <N>^2), vmax_k the exact largest
+|u| of species k in the cell (from the sort, raised after every collision), so |g| <= vmax_i + vmax_j
+and the thinning (accept with |g|/(vmax_i + vmax_j)) is exact.  Candidates are spaced 1/R in time from
+a uniform random phase, so their expected number in a step is R dtau exactly.
 """
 
 from __future__ import annotations
@@ -30,7 +31,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._rng import normal, uniform
+from ._kernel import BATCH, E_VMAX, I_OA, I_OB, N_ITAB, N_PTAB, N_SCALARS as K_SCALARS, collide_cell, pair_tables
+from ._kernel import BOUND as K_BOUND
+from ._kernel import DE_ACC as K_DE_ACC
+from ._kernel import SCALE as K_SCALE
+from ._kernel import T_NOW as K_T_NOW
+from ._rng import normal, normal_registers, uniform
 
 # boundary rules at each end of the axis
 BC_DIFFUSE, BC_SPECULAR, BC_PERIODIC = 0, 1, 2
@@ -52,131 +58,6 @@ W_HITS, W_ENERGY, W_MOMENTUM = range(3)
 
 
 @njit(cache=True, nogil=True)
-def collide_cell(vel, off, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, vmax, cum, cnt, pair_cnt):
-    """Collisions of one cell over a step dtau: the cell's particles of species k are off[k]:off[k+1].
-
-    ``vmax[k]`` must hold the exact largest |u| of species k in the cell (updated here); ``cum`` is
-    scratch of pa.size.  Returns the kinetic energy dissipated (u units, i.e. times s^2 in true units).
-    This is the homogeneous engine's collision loop for one cell (the homogeneous gas is one cell).
-    """
-    npt = pa.size
-    rate = 0.0
-    for p in range(npt):
-        i = pa[p]
-        j = pb[p]
-        ni = off[i + 1] - off[i]
-        if i == j:
-            w = 0.5 * ni * (ni - 1)
-        else:
-            w = ni * (off[j + 1] - off[j])
-        rate += w * pref[p] * (vmax[i] + vmax[j])
-        cum[p] = rate
-    if rate <= 0.0:
-        return 0.0
-    loss_tot = 0.0
-    t = uniform(rng) / rate
-    ncand = 0
-    ncoll = 0
-    while t < dtau:
-        ncand += 1
-        r = uniform(rng) * rate
-        p = 0
-        while p < npt - 1 and r >= cum[p]:
-            p += 1
-        i = pa[p]
-        j = pb[p]
-        ni = off[i + 1] - off[i]
-        a = off[i] + int(uniform(rng) * ni)
-        if a >= off[i + 1]:
-            a = off[i + 1] - 1
-        if i == j:
-            b = off[i] + int(uniform(rng) * (ni - 1))
-            if b >= off[i + 1] - 1:
-                b = off[i + 1] - 2
-            if b >= a:
-                b += 1
-        else:
-            nj = off[j + 1] - off[j]
-            b = off[j] + int(uniform(rng) * nj)
-            if b >= off[j + 1]:
-                b = off[j + 1] - 1
-        gx = vel[a, 0] - vel[b, 0]
-        gy = vel[a, 1] - vel[b, 1]
-        gz = vel[a, 2] - vel[b, 2]
-        gm = np.sqrt(gx * gx + gy * gy + gz * gz)
-        gmax = vmax[i] + vmax[j]
-        if gm > 0.0 and uniform(rng) * gmax < gm:
-            # --- collision rule, as in _kernel.advance ---
-            hx, hy, hz = gx / gm, gy / gm, gz / gm
-            if dim == 3:
-                while True:
-                    bx = 2.0 * uniform(rng) - 1.0
-                    by = 2.0 * uniform(rng) - 1.0
-                    b2 = bx * bx + by * by
-                    if b2 < 1.0:
-                        break
-                ct = np.sqrt(1.0 - b2)
-                if abs(hx) < 0.6:
-                    e1x, e1y, e1z = 0.0, hz, -hy
-                else:
-                    e1x, e1y, e1z = -hz, 0.0, hx
-                nrm = 1.0 / np.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
-                e1x *= nrm
-                e1y *= nrm
-                e1z *= nrm
-                e2x = hy * e1z - hz * e1y
-                e2y = hz * e1x - hx * e1z
-                e2z = hx * e1y - hy * e1x
-                sx = ct * hx + bx * e1x + by * e2x
-                sy = ct * hy + bx * e1y + by * e2y
-                sz = ct * hz + bx * e1z + by * e2z
-            else:
-                bx = 2.0 * uniform(rng) - 1.0
-                ct = np.sqrt(1.0 - bx * bx)
-                sx = ct * hx - bx * hy
-                sy = ct * hy + bx * hx
-                sz = 0.0
-            gn = gm * ct
-            f = (1.0 + alpha[p]) * gn
-            fa = mua[p] * f
-            vel[a, 0] -= fa * sx
-            vel[a, 1] -= fa * sy
-            vel[a, 2] -= fa * sz
-            fb = mub[p] * f
-            vel[b, 0] += fb * sx
-            vel[b, 1] += fb * sy
-            vel[b, 2] += fb * sz
-            loss_tot += 0.5 * mred[p] * (1.0 - alpha[p] * alpha[p]) * gn * gn
-            changed = False
-            v2 = vel[a, 0] ** 2 + vel[a, 1] ** 2 + vel[a, 2] ** 2
-            if v2 > vmax[i] * vmax[i]:
-                vmax[i] = np.sqrt(v2)
-                changed = True
-            v2 = vel[b, 0] ** 2 + vel[b, 1] ** 2 + vel[b, 2] ** 2
-            if v2 > vmax[j] * vmax[j]:
-                vmax[j] = np.sqrt(v2)
-                changed = True
-            ncoll += 1
-            pair_cnt[p] += 1
-            if changed:  # the majorant grew: new rate from here on (exact thinning)
-                rate = 0.0
-                for p2 in range(npt):
-                    i2 = pa[p2]
-                    j2 = pb[p2]
-                    n2 = off[i2 + 1] - off[i2]
-                    if i2 == j2:
-                        w = 0.5 * n2 * (n2 - 1)
-                    else:
-                        w = n2 * (off[j2 + 1] - off[j2])
-                    rate += w * pref[p2] * (vmax[i2] + vmax[j2])
-                    cum[p2] = rate
-        t += 1.0 / rate
-    cnt[CANDIDATES] += ncand
-    cnt[COLLISIONS] += ncoll
-    return loss_tot
-
-
-@njit(cache=True, nogil=True)
 def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
     """Return ``energy`` (u units) to particles lo:hi as white-noise kicks of one common variance
     for every species (the same acceleration variance, Eq. 3.6), the cell momentum unchanged.
@@ -188,6 +69,7 @@ def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
     xi^2 dt = a^2 set by the cell's dissipation); KICKS_EXACT: a solves a^2 A + a B = E with the
     drawn kicks (A = sum m |eta - eta_bar|^2/2, B = sum m u.(eta - eta_bar)), so the input is E
     exactly.  Returns the energy actually injected (u units); cells with < 2 particles get nothing.
+    Two passes: the normals (state in registers) and the sums A, B from the raw moments; then the kicks.
     """
     n = hi - lo
     if n < 2 or energy <= 0.0:
@@ -197,11 +79,19 @@ def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
     px = 0.0
     py = 0.0
     pz = 0.0
+    e2 = 0.0  # sum m |eta|^2
+    ue = 0.0  # sum m u.eta
+    qx = 0.0  # sum m u
+    qy = 0.0
+    qz = 0.0
+    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
     for q in range(lo, hi):
         m = mass[spec[q]]
-        ex = normal(rng)
-        ey = normal(rng)
-        ez = normal(rng) if dim == 3 else 0.0
+        ex, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+        ey, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+        ez = 0.0
+        if dim == 3:
+            ez, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
         buf[q - lo, 0] = ex
         buf[q - lo, 1] = ey
         buf[q - lo, 2] = ez
@@ -210,21 +100,17 @@ def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
         px += m * ex
         py += m * ey
         pz += m * ez
+        e2 += m * (ex * ex + ey * ey + ez * ez)
+        ue += m * (vel[q, 0] * ex + vel[q, 1] * ey + vel[q, 2] * ez)
+        qx += m * vel[q, 0]
+        qy += m * vel[q, 1]
+        qz += m * vel[q, 2]
+    rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
     px /= mt
     py /= mt
     pz /= mt
-    A = 0.0
-    B = 0.0
-    for q in range(lo, hi):
-        m = mass[spec[q]]
-        ex = buf[q - lo, 0] - px
-        ey = buf[q - lo, 1] - py
-        ez = buf[q - lo, 2] - pz
-        buf[q - lo, 0] = ex
-        buf[q - lo, 1] = ey
-        buf[q - lo, 2] = ez
-        A += 0.5 * m * (ex * ex + ey * ey + ez * ez)
-        B += m * (vel[q, 0] * ex + vel[q, 1] * ey + vel[q, 2] * ez)
+    A = 0.5 * (e2 - mt * (px * px + py * py + pz * pz))  # sum m |eta - eta_bar|^2 / 2
+    B = ue - (qx * px + qy * py + qz * pz)  # sum m u.(eta - eta_bar)
     if kicks == KICKS_EXACT:
         if A <= 0.0:
             return 0.0
@@ -232,9 +118,9 @@ def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
     else:
         a = np.sqrt(2.0 * energy / (dim * (mt - m2 / mt)))
     for q in range(lo, hi):
-        vel[q, 0] += a * buf[q - lo, 0]
-        vel[q, 1] += a * buf[q - lo, 1]
-        vel[q, 2] += a * buf[q - lo, 2]
+        vel[q, 0] += a * (buf[q - lo, 0] - px)
+        vel[q, 1] += a * (buf[q - lo, 1] - py)
+        vel[q, 2] += a * (buf[q - lo, 2] - pz)
     return a * a * A + a * B
 
 
@@ -252,131 +138,155 @@ def _wall_emit(vel, q, k, end, bc, sdev, rng, dim):
 
 
 @njit(cache=True, nogil=True)
-def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, rescale, rng, cnt, wacc):
+def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, rescale, rng, cnt, wacc, n_species,
+           n_cells, key, cs):
     """Move every particle over dtau (u units): exact parabolic flights under accel[k] (along axis 0,
     already divided by s^2), exact wall-hit times, wall rules at each end; velocities are first
-    multiplied by ``rescale`` (the scaled frame).  Returns the kinetic energy after the step (u units)."""
+    multiplied by ``rescale`` (the scaled frame).  In the same pass: key[q] = cell * S + species and
+    cs[key + 1] += 1 (cs must be zero on entry).  Returns the kinetic energy after the step (u units)."""
     n = pos.size
     e_tot = 0.0
+    inv = n_cells / length
+    h2 = 0.5 * dtau * dtau
     for q in range(n):
         k = spec[q]
-        if rescale != 1.0:
-            vel[q, 0] *= rescale
-            vel[q, 1] *= rescale
-            vel[q, 2] *= rescale
+        vz = vel[q, 0] * rescale
+        vy = vel[q, 1] * rescale
+        vw = vel[q, 2] * rescale
+        vel[q, 1] = vy
+        vel[q, 2] = vw
         z = pos[q]
-        vz = vel[q, 0]
-        g = -accel[k]  # g > 0: acceleration towards the low end
-        trem = dtau
-        while True:
-            znew = z + vz * trem - 0.5 * g * trem * trem
-            # does the flight reach the high end within trem?  (concave for g >= 0)
-            hit_hi = False
-            if vz > 0.0:
-                if g > 0.0:
-                    tpk = vz / g
-                    zmax = z + 0.5 * vz * tpk if tpk < trem else znew
-                    hit_hi = zmax >= length
-                else:
-                    hit_hi = znew >= length
-            if hit_hi:
-                h = length - z
-                disc = vz * vz - 2.0 * g * h
-                if disc < 0.0:
-                    disc = 0.0
-                tau = 2.0 * h / (vz + np.sqrt(disc))
-                if tau > trem:
-                    tau = trem
-                vhit = vz - g * tau
-                trem -= tau
-                if bc[1] == BC_PERIODIC:
-                    z = 0.0
-                    vz = vhit
-                    continue
-                m = mass[k]
-                e_in = 0.5 * m * (vhit * vhit + vel[q, 1] ** 2 + vel[q, 2] ** 2)
-                vel[q, 0] = vhit
-                _wall_emit(vel, q, k, 1, bc, sdev, rng, dim)
-                e_out = 0.5 * m * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2)
-                wacc[1, W_HITS] += 1.0
-                wacc[1, W_ENERGY] += (e_out - e_in) * scale * scale
-                wacc[1, W_MOMENTUM] += m * (vhit - vel[q, 0]) * scale
-                cnt[WALL_HITS] += 1
-                z = length
-                vz = vel[q, 0]
-                continue
-            if znew < 0.0:
-                # time to reach the low end: positive root of z + vz t - g t^2/2 = 0
-                if g > 0.0:
-                    disc = vz * vz + 2.0 * g * z
-                    sq = np.sqrt(disc)
-                    tau = 2.0 * z / (sq - vz) if vz < 0.0 else (vz + sq) / g
-                else:
-                    tau = -z / vz
-                if tau > trem:
-                    tau = trem
-                vhit = vz - g * tau
-                trem -= tau
-                if bc[0] == BC_PERIODIC:
-                    z = length
-                    vz = vhit
-                    if z >= length:  # keep pos in [0, L)
-                        z = np.nextafter(length, 0.0)
-                    continue
-                m = mass[k]
-                e_in = 0.5 * m * (vhit * vhit + vel[q, 1] ** 2 + vel[q, 2] ** 2)
-                vel[q, 0] = vhit
-                _wall_emit(vel, q, k, 0, bc, sdev, rng, dim)
-                e_out = 0.5 * m * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2)
-                wacc[0, W_HITS] += 1.0
-                wacc[0, W_ENERGY] += (e_out - e_in) * scale * scale
-                wacc[0, W_MOMENTUM] += m * (vel[q, 0] - vhit) * scale
-                cnt[WALL_HITS] += 1
-                z = 0.0
-                vz = vel[q, 0]
-                continue
+        g = -accel[k]  # g >= 0: acceleration towards the low end
+        znew = z + vz * dtau - g * h2
+        if znew >= 0.0 and z + vz * dtau < length:
+            # no wall within the step: z(t) <= z + vz t (g >= 0) stays below L, and the concave z(t) is
+            # >= 0 at both ends of the step, so inside it (the common case, one branch)
             z = znew
-            vz = vz - g * trem
-            break
-        if z >= length:
-            z = np.nextafter(length, 0.0) if bc[1] != BC_PERIODIC else z - length
-        if z < 0.0:
-            z = 0.0
+            vz = vz - g * dtau
+        else:
+            vel[q, 0] = vz
+            z, vz = _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dtau, scale, rng,
+                                       cnt, wacc)
+            vy = vel[q, 1]
+            vw = vel[q, 2]
         pos[q] = z
         vel[q, 0] = vz
-        e_tot += 0.5 * mass[k] * (vz * vz + vel[q, 1] ** 2 + vel[q, 2] ** 2)
+        e_tot += 0.5 * mass[k] * (vz * vz + vy * vy + vw * vw)
+        c = int(z * inv)
+        if c >= n_cells:
+            c = n_cells - 1
+        kk = c * n_species + k
+        key[q] = kk
+        cs[kk + 1] += 1
     return e_tot
 
 
 @njit(cache=True, nogil=True)
-def sort_cells(pos, vel, spec, pos2, vel2, spec2, n_species, n_cells, length, cs):
-    """Counting sort by key = cell * S + species into (pos2, vel2, spec2); cs[key] = start offsets."""
-    nk = n_cells * n_species
-    for i in range(nk + 1):
-        cs[i] = 0
-    inv = n_cells / length
-    n = pos.size
-    for q in range(n):
-        c = int(pos[q] * inv)
-        if c >= n_cells:
-            c = n_cells - 1
-        cs[c * n_species + spec[q] + 1] += 1
+def _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dtau, scale, rng, cnt, wacc):
+    """The flight of particle q over dtau when it may meet a wall: exact parabolic pieces between exact
+    hit times, the wall rule at each hit.  Returns the final (z, vz); vel[q, 1:] hold the tangential ones."""
+    trem = dtau
+    while True:
+        znew = z + vz * trem - 0.5 * g * trem * trem
+        # does the flight reach the high end within trem?  (concave for g >= 0)
+        hit_hi = False
+        if vz > 0.0:
+            if g > 0.0:
+                tpk = vz / g
+                zmax = z + 0.5 * vz * tpk if tpk < trem else znew
+                hit_hi = zmax >= length
+            else:
+                hit_hi = znew >= length
+        if hit_hi:
+            h = length - z
+            disc = vz * vz - 2.0 * g * h
+            if disc < 0.0:
+                disc = 0.0
+            tau = 2.0 * h / (vz + np.sqrt(disc))
+            if tau > trem:
+                tau = trem
+            vhit = vz - g * tau
+            trem -= tau
+            if bc[1] == BC_PERIODIC:
+                z = 0.0
+                vz = vhit
+                continue
+            m = mass[k]
+            e_in = 0.5 * m * (vhit * vhit + vel[q, 1] ** 2 + vel[q, 2] ** 2)
+            vel[q, 0] = vhit
+            _wall_emit(vel, q, k, 1, bc, sdev, rng, dim)
+            e_out = 0.5 * m * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2)
+            wacc[1, W_HITS] += 1.0
+            wacc[1, W_ENERGY] += (e_out - e_in) * scale * scale
+            wacc[1, W_MOMENTUM] += m * (vhit - vel[q, 0]) * scale
+            cnt[WALL_HITS] += 1
+            z = length
+            vz = vel[q, 0]
+            continue
+        if znew < 0.0:
+            # time to reach the low end: positive root of z + vz t - g t^2/2 = 0
+            if g > 0.0:
+                disc = vz * vz + 2.0 * g * z
+                sq = np.sqrt(disc)
+                tau = 2.0 * z / (sq - vz) if vz < 0.0 else (vz + sq) / g
+            else:
+                tau = -z / vz
+            if tau > trem:
+                tau = trem
+            vhit = vz - g * tau
+            trem -= tau
+            if bc[0] == BC_PERIODIC:
+                z = length
+                vz = vhit
+                if z >= length:  # keep pos in [0, L)
+                    z = np.nextafter(length, 0.0)
+                continue
+            m = mass[k]
+            e_in = 0.5 * m * (vhit * vhit + vel[q, 1] ** 2 + vel[q, 2] ** 2)
+            vel[q, 0] = vhit
+            _wall_emit(vel, q, k, 0, bc, sdev, rng, dim)
+            e_out = 0.5 * m * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2)
+            wacc[0, W_HITS] += 1.0
+            wacc[0, W_ENERGY] += (e_out - e_in) * scale * scale
+            wacc[0, W_MOMENTUM] += m * (vel[q, 0] - vhit) * scale
+            cnt[WALL_HITS] += 1
+            z = 0.0
+            vz = vel[q, 0]
+            continue
+        z = znew
+        vz = vz - g * trem
+        break
+    if z >= length:
+        z = np.nextafter(length, 0.0) if bc[1] != BC_PERIODIC else z - length
+    if z < 0.0:
+        z = 0.0
+    return z, vz
+
+
+@njit(cache=True, nogil=True)
+def sort_cells(pos, vel, spec, key, pos2, vel2, spec2, cs, fill, vmax2):
+    """Counting sort by key (from :func:`stream`, with the key counts in cs[key + 1]) into (pos2, vel2,
+    spec2); on return cs[key] holds the start offsets and vmax2[key] the largest |u|^2 of each key."""
+    nk = fill.size
     for i in range(nk):
         cs[i + 1] += cs[i]
-    # cs[key] now holds the start; use a running fill pointer in cs shifted copy
-    fill = cs[:nk].copy()
-    for q in range(n):
-        c = int(pos[q] * inv)
-        if c >= n_cells:
-            c = n_cells - 1
-        key = c * n_species + spec[q]
-        r = fill[key]
-        fill[key] = r + 1
+        fill[i] = cs[i]
+        vmax2[i] = 0.0
+    for q in range(pos.size):
+        kk = key[q]
+        r = fill[kk]
+        fill[kk] = r + 1
         pos2[r] = pos[q]
-        vel2[r, 0] = vel[q, 0]
-        vel2[r, 1] = vel[q, 1]
-        vel2[r, 2] = vel[q, 2]
+        vx = vel[q, 0]
+        vy = vel[q, 1]
+        vz = vel[q, 2]
+        vel2[r, 0] = vx
+        vel2[r, 1] = vy
+        vel2[r, 2] = vz
         spec2[r] = spec[q]
+        v2 = vx * vx + vy * vy + vz * vz
+        if v2 > vmax2[kk]:
+            vmax2[kk] = v2
 
 
 @njit(cache=True, nogil=True)
@@ -399,30 +309,54 @@ def sample_cells(pos, vel, cs, n_species, n_cells, f, acc):
                 acc[c, k, F_POS] += pos[q]
 
 
-@njit(cache=True, nogil=True)
-def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, vmax, cum, cnt,
-                  pair_cnt, closs):
-    """Collide every cell over dtau (:func:`collide_cell`); closs[c] = energy the cell dissipated (u units).
 
-    Returns the total dissipated energy.  The arrays are (cell, species)-sorted, cs the start offsets."""
-    cell_off = np.zeros(n_species + 1, dtype=np.int64)
+
+@njit(cache=True, nogil=True)
+def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, vmax2, cnt,
+                  pair_cnt, closs, work):
+    """Collide every cell over dtau with the one collision loop (:func:`._kernel.collide_cell`, Poisson
+    cell weights, a random phase per cell); closs[c] = energy the cell dissipated (u units).
+
+    The arrays are (cell, species)-sorted, cs the start offsets, vmax2 the largest |u|^2 per (cell,
+    species) from the sort.  ``work`` holds the scratch (:func:`collision_scratch`).  Returns the total."""
+    ptab, itab, cbi, cthr, stamp, csc, vmax, cell_off, passive, dpos, djl = work
+    for k in range(csc.size):
+        csc[k] = 0.0
+    csc[K_SCALE] = 1.0
+    csc[K_BOUND] = 1.0
+    csc[E_VMAX] = -np.inf  # never a global rescale inside a cell
     tot = 0.0
+    ncand = 0
     for c in range(n_cells):
         base = c * n_species
         for k in range(n_species + 1):
-            cell_off[k] = cs[base + k]
+            cell_off[k] = cs[base + k] - cs[base]
         for k in range(n_species):
-            vm = 0.0
-            for q in range(cell_off[k], cell_off[k + 1]):
-                v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
-                if v2 > vm:
-                    vm = v2
-            vmax[k] = np.sqrt(vm)
-        loss = collide_cell(vel, cell_off, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, vmax, cum, cnt,
-                            pair_cnt)
+            vmax[k] = np.sqrt(vmax2[base + k])
+        lo = cs[base]
+        pair_tables(cell_off, pa, pb, pref, alpha, mua, mub, mred, True, ptab, itab)
+        for p in range(pa.size):  # particle indices of the cell's blocks
+            itab[I_OA, p] += lo
+            itab[I_OB, p] += lo
+        csc[K_T_NOW] = 0.0
+        csc[K_DE_ACC] = 0.0
+        nc, nd, st = collide_cell(vel, dpos, djl, pa, pb, ptab, itab, passive, vmax, cbi, cthr, stamp, dim, False,
+                                  False, True, rng, csc, pair_cnt, dtau, np.iinfo(np.int64).max)
+        ncand += nd
+        cnt[COLLISIONS] += nc
+        loss = csc[K_DE_ACC]
         closs[c] = loss
         tot += loss
+    cnt[CANDIDATES] += ncand
     return tot
+
+
+def collision_scratch(n: int, n_species: int, npt: int):
+    """Scratch arrays of :func:`collide_cells` for n particles, S species and npt pair types."""
+    return (np.empty((N_PTAB, npt)), np.empty((N_ITAB, npt), dtype=np.int64), np.empty((4, BATCH), dtype=np.int64),
+            np.empty(BATCH), np.zeros(n + 1, dtype=np.uint16), np.zeros(K_SCALARS), np.zeros(n_species),
+            np.zeros(n_species + 1, dtype=np.int64), np.zeros(n_species, dtype=np.bool_), np.zeros((1, 3)),
+            np.zeros(1))
 
 
 @njit(cache=True, nogil=True)
@@ -450,16 +384,15 @@ def drive_cells(vel, spec, cs, n_species, n_cells, mass, dim, kicks, rng, closs,
 @njit(cache=True, nogil=True)
 def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mred, dim, length, n_cells,
               accel, bc, sdev, driving, kicks, scaled, dtau, n_steps, sample_every, acc, rng, sc, cnt, pair_cnt,
-              wacc, cs):
+              wacc, cs, work, bufs):
     """``n_steps`` steps of length dtau; samples into ``acc`` after every ``sample_every``-th step (0: never).
 
     pos, vel, spec are cell-sorted on return (and ``cs`` holds the (cell, species) start offsets).
-    Mutates every array argument; returns nothing.  See the module docstring for the step.
+    ``work`` is :func:`collision_scratch`, ``bufs`` = (pos2, vel2, spec2, key, fill, vmax2, closs, kick buffer)
+    (allocated once per replica).  Mutates every array argument; returns nothing.  See the module docstring.
     """
     n = pos.size
-    pos2 = np.empty_like(pos)
-    vel2 = np.empty_like(vel)
-    spec2 = np.empty_like(spec)
+    pos2, vel2, spec2, key, fill, vmax2, closs, buf = bufs
     pa_ = pos
     va_ = vel
     sa_ = spec
@@ -467,27 +400,24 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
     vb_ = vel2
     sb_ = spec2
     swapped = False
-    npt = pa.size
-    cum = np.empty(max(npt, 1))
-    vmax = np.zeros(n_species)
-    closs = np.zeros(n_cells)
-    buf = np.empty((n + 1, 3))
     acc_eff = np.empty(n_species)
     s = sc[SCALE]
     rescale = 1.0
     for step in range(n_steps):
         for k in range(n_species):
             acc_eff[k] = accel[k] / (s * s)  # dv = a dt, dt = dtau/s, v = s u  ->  du = (a/s^2) dtau
-        e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, rng, cnt, wacc)
+        cs[:] = 0
+        e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, rng, cnt, wacc, n_species,
+                     n_cells, key, cs)
         sc[T_REAL] += dtau / s
         sc[TAU] += dtau
-        sort_cells(pa_, va_, sa_, pb_, vb_, sb_, n_species, n_cells, length, cs)
+        sort_cells(pa_, va_, sa_, key, pb_, vb_, sb_, cs, fill, vmax2)
         pa_, pb_ = pb_, pa_
         va_, vb_ = vb_, va_
         sa_, sb_ = sb_, sa_
         swapped = not swapped
         loss_step = collide_cells(va_, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng,
-                                  vmax, cum, cnt, pair_cnt, closs)
+                                  vmax2, cnt, pair_cnt, closs, work)
         sc[E_LOST] += loss_step * s * s
         if driving == DRIVE_STOCHASTIC:
             loss_step -= drive_cells(va_, sa_, cs, n_species, n_cells, mass, dim, kicks, rng, closs, buf, sc, cnt)
@@ -515,3 +445,10 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
             vel[q, 1] = va_[q, 1]
             vel[q, 2] = va_[q, 2]
             spec[q] = sa_[q]
+
+
+def step_buffers(n: int, n_species: int, n_cells: int):
+    """The per-replica buffers of :func:`run_steps` (allocated once, not per call)."""
+    nk = n_cells * n_species
+    return (np.empty(n), np.empty((n, 3)), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
+            np.empty(nk, dtype=np.int64), np.empty(nk), np.zeros(n_cells), np.empty((n + 1, 3)))

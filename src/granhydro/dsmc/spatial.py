@@ -27,7 +27,7 @@ Step (:meth:`SpatialDSMC.run`): for each of ``n_steps`` steps of length dt (scal
      Maxwellian of the species' mass, m v_n exp(-m v_n^2/2T), tangential ones Maxwellian),
      ``"specular"`` (v_n -> -v_n) or ``"periodic"`` (both ends);
   2. sort into ``n_cells`` equal cells;
-  3. collide cell by cell (:func:`._spatial_kernel.collide_cell`: exact majorant per cell);
+  3. collide cell by cell (:func:`._kernel.collide_cell`, the one collision loop: exact majorant per cell);
   4. drive: ``"free"`` nothing; ``"stochastic"``: the energy each cell's collisions dissipated in
      the step is returned to the cell's particles as white-noise kicks of one common variance for
      every species (the same acceleration variance of Eq. 3.6), the cell momentum unchanged
@@ -157,6 +157,8 @@ class SpatialDSMC:
         self.wall = np.zeros((2, 3))
         self.cs = np.zeros(self.n_cells * S + 1, dtype=np.int64)
         self.acc = np.zeros((self.n_cells, S, SK.N_FIELDS))
+        self._work = SK.collision_scratch(n, S, self.pa.size)
+        self._bufs = SK.step_buffers(n, S, self.n_cells)
 
     # ---- set-up ----
     def _build_pairs(self) -> None:
@@ -242,7 +244,7 @@ class SpatialDSMC:
                      self.alpha_p, self.mua, self.mub, self.mred, self.dim, self.length, self.n_cells, self.accel,
                      self.bc, self.sdev, DRIVINGS[self.driving], KICKS[self.kicks], self.scaled, float(dt),
                      int(n_steps), int(sample_every), self.acc, self.rng_state, self.sc, self.cnt, self.pair_cnt,
-                     self.wall, self.cs)
+                     self.wall, self.cs, self._work, self._bufs)
 
     def reset_samples(self) -> None:
         self.acc[...] = 0.0
