@@ -140,7 +140,7 @@ def majorant_table(pa, pb, ptab, vmax, bound):
 
 
 @njit(inline="always", cache=True)
-def _candidate(s0, s1, s2, s3, rate, ptab, itab, npt):
+def _candidate(s0, s1, s2, s3, rate, cum, clo, ipref, t_oa, t_ob, t_na, t_nb, t_same, npt):
     """Draw one candidate with two xoshiro draws: its pair type p, particles a, b and squared thinning variate.
 
     (1) One 53-bit uniform r on [0, R): the pair type p (probability R_p/R, a branch-free count of
@@ -154,9 +154,9 @@ def _candidate(s0, s1, s2, s3, rate, ptab, itab, npt):
     r = float(int64(r64 >> uint64(11))) * (rate / 9007199254740992.0)
     p = 0
     for q in range(npt - 1):
-        p += r >= ptab[P_CUM, q]
-    ni = itab[I_NA, p]
-    nj = itab[I_NB, p]
+        p += r >= cum[q]
+    ni = t_na[p]
+    nj = t_nb[p]
     mask32 = uint64(0xFFFFFFFF)
     while True:
         r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
@@ -169,10 +169,10 @@ def _candidate(s0, s1, s2, s3, rate, ptab, itab, npt):
         if la >= (uint64(4294967296) - uint64(ni)) % uint64(ni) and \
                 lb >= (uint64(4294967296) - uint64(nj)) % uint64(nj):
             break
-    a = itab[I_OA, p] + int64(ma >> uint64(32))
-    b = itab[I_OB, p] + int64(mb >> uint64(32))
-    b += itab[I_SAME, p] & (b >= a)
-    thr = (r - ptab[P_CLO, p]) * ptab[P_IPREF, p]
+    a = t_oa[p] + int64(ma >> uint64(32))
+    b = t_ob[p] + int64(mb >> uint64(32))
+    b += t_same[p] & (b >= a)
+    thr = (r - clo[p]) * ipref[p]
     return p, a, b, thr * thr, s0, s1, s2, s3
 
 
@@ -203,11 +203,13 @@ def _impulse(gx, gy, gz, g2, dim, s0, s1, s2, s3):
         ww = wx * wx + wy * wy + wz * wz
         wg = wx * gx + wy * gy + wz * gz
         c = wg / ww
-        return c * wx, c * wy, c * wz, wg * c, s0, s1, s2, s3
-    bb = float(int64(r64 >> uint64(11))) * (2.0 / 9007199254740992.0) - 1.0
-    ct2 = 1.0 - bb * bb
-    ct = np.sqrt(ct2)
-    return ct2 * gx - ct * bb * gy, ct2 * gy + ct * bb * gx, 0.0, ct2 * g2, s0, s1, s2, s3
+        jx, jy, jz, gn2 = c * wx, c * wy, c * wz, wg * c
+    else:
+        bb = float(int64(r64 >> uint64(11))) * (2.0 / 9007199254740992.0) - 1.0
+        ct2 = 1.0 - bb * bb
+        ct = np.sqrt(ct2)
+        jx, jy, jz, gn2 = ct2 * gx - ct * bb * gy, ct2 * gy + ct * bb * gx, 0.0, ct2 * g2
+    return jx, jy, jz, gn2, s0, s1, s2, s3
 
 
 @njit(inline="always", cache=True)
@@ -223,26 +225,30 @@ def _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax, s0, s
     vel[a, 0] = vax
     vel[a, 1] = vay
     vel[a, 2] = vaz
+    va2 = vax * vax + vay * vay + vaz * vaz
+    vb2 = 0.0
+    loss = 0.0
+    if not passive[i]:
+        fb = ptab[P_KB, p]  # mu_ab (1 + alpha_ab)
+        vbx = vel[b, 0] + fb * jx
+        vby = vel[b, 1] + fb * jy
+        vbz = vel[b, 2] + fb * jz
+        vel[b, 0] = vbx
+        vel[b, 1] = vby
+        vel[b, 2] = vbz
+        vb2 = vbx * vbx + vby * vby + vbz * vbz
+        loss = ptab[P_LOSS, p] * gn2  # (1 - alpha^2) m_a m_b/(2(m_a + m_b)) (sigma.g)^2
     changed = False
-    if vax * vax + vay * vay + vaz * vaz > vmax[i] * vmax[i]:
-        vmax[i] = np.sqrt(vax * vax + vay * vay + vaz * vaz)
+    if va2 > vmax[i] * vmax[i]:
+        vmax[i] = np.sqrt(va2)
         changed = True
-    if passive[i]:
-        return 0.0, changed, s0, s1, s2, s3
-    fb = ptab[P_KB, p]  # mu_ab (1 + alpha_ab)
-    vbx = vel[b, 0] + fb * jx
-    vby = vel[b, 1] + fb * jy
-    vbz = vel[b, 2] + fb * jz
-    vel[b, 0] = vbx
-    vel[b, 1] = vby
-    vel[b, 2] = vbz
-    if vbx * vbx + vby * vby + vbz * vbz > vmax[j] * vmax[j]:
-        vmax[j] = np.sqrt(vbx * vbx + vby * vby + vbz * vbz)
+    if vb2 > vmax[j] * vmax[j]:
+        vmax[j] = np.sqrt(vb2)
         changed = True
-    return ptab[P_LOSS, p] * gn2, changed, s0, s1, s2, s3
+    return loss, changed, s0, s1, s2, s3
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, stamp, dim, gauss, track, phase,
                  rng, sc, pcoll, t_end, max_collisions):
     """The one collision loop: candidates of one cell (or of the whole homogeneous gas) up to t_end.
@@ -280,6 +286,8 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, 
     e_vmax = sc[E_VMAX]
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
     rate = majorant_table(pa, pb, ptab, vmax, bound)
+    cum, clo, ipref = ptab[P_CUM], ptab[P_CLO], ptab[P_IPREF]  # contiguous rows for the candidate draw
+    t_oa, t_ob, t_na, t_nb, t_same = itab[I_OA], itab[I_OB], itab[I_NA], itab[I_NB], itab[I_SAME]
     ncoll = 0
     ncand = 0
     status = STOP_END
@@ -331,7 +339,8 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, 
             nacc += cthr[0] < gx * gx + gy * gy + gz * gz  # its test at its own turn (after the last batch)
             carry = False
         while nb < BATCH:
-            p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, ptab, itab, npt)
+            p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, cum, clo, ipref, t_oa, t_ob, t_na, t_nb,
+                                                     t_same, npt)
             if stamp[a] == bid or stamp[b] == bid:  # shares a particle: it opens the next batch
                 carry_p, carry_a, carry_b, carry_thr = p, a, b, thr2
                 carry_flag = True
@@ -383,18 +392,17 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, 
                                                      gx * gx + gy * gy + gz * gz, dim, ptab, passive, vmax,
                                                      s0, s1, s2, s3)
             if gauss:
-                if loss > 0.0:
-                    de += loss * (eref / eu)  # s^2 = E_ref/E_u before the loss
-                    eu -= loss
-                    if eu > 0.0:
-                        # s = sqrt(E_ref/E_u) is only needed where it is used (s_stale); the candidate
-                        # spacing 1/(s R) = sqrt(E_u/E_ref)/R costs one square root
-                        dt = dtc * np.sqrt(eu)
-                        tn = t + dt
-                        if track:
-                            s = np.sqrt(eref / eu)
-                        else:
-                            s_stale = True
+                de += loss * (eref / eu)  # s^2 = E_ref/E_u before the loss
+                eu -= loss
+                if eu > 0.0:
+                    # s = sqrt(E_ref/E_u) is only needed where it is used (s_stale); the candidate
+                    # spacing 1/(s R) = sqrt(E_u/E_ref)/R costs one square root
+                    dt = dtc * np.sqrt(eu)
+                    tn = t + dt
+                    if track:
+                        s = np.sqrt(eref / eu)
+                    else:
+                        s_stale = True
             else:
                 eu -= loss
                 de += loss * s * s
@@ -576,6 +584,8 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
     bound = sc[BOUND]
     wst = sc[W_ACC]
     rate = majorant_table(pa, pb, ptab, vmax, bound)
+    cum, clo, ipref = ptab[P_CUM], ptab[P_CLO], ptab[P_IPREF]
+    t_oa, t_ob, t_na, t_nb, t_same = itab[I_OA], itab[I_OB], itab[I_NA], itab[I_NB], itab[I_SAME]
     if rate <= 0.0:  # nothing can collide: pure streaming up to t_end
         if t_end < np.inf:
             sc[I_INV] += (t_end - t) / s
@@ -597,7 +607,8 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
         t = tn
         ncand += 1
         tn = t + dt
-        p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, ptab, itab, npt)
+        p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, cum, clo, ipref, t_oa, t_ob, t_na, t_nb,
+                                                     t_same, npt)
         i = pa[p]
         j = pb[p]
         changed = False

@@ -71,18 +71,8 @@ def xoshiro(s0, s1, s2, s3):
 
 @njit(inline="always", cache=True)
 def next_u64(st):
-    s0, s1, s2, s3 = st[0], st[1], st[2], st[3]
-    x = s1 * uint64(5)
-    result = ((x << uint64(7)) | (x >> uint64(57))) * uint64(9)
-    t = s1 << uint64(17)
-    s2 ^= s0
-    s3 ^= s1
-    s1 ^= s2
-    s0 ^= s3
-    s2 ^= t
-    s3 = (s3 << uint64(45)) | (s3 >> uint64(19))
-    st[0], st[1], st[2], st[3] = s0, s1, s2, s3
-    return result
+    r, st[0], st[1], st[2], st[3] = xoshiro(st[0], st[1], st[2], st[3])
+    return r
 
 
 @njit(inline="always", cache=True)

@@ -125,16 +125,24 @@ def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
 
 
 @njit(cache=True, nogil=True)
-def _wall_emit(vel, q, k, end, bc, sdev, rng, dim):
-    """Wall rule for particle q of species k hitting end 0 (low) or 1 (high); velocity in u units."""
+def _wall_hit(vel, q, k, end, vhit, mass, bc, sdev, rng, dim, scale, cnt, wacc):
+    """Particle q of species k hits end 0 (low) or 1 (high) with normal velocity vhit (u units): the wall
+    rule, then the books wacc[end] (hits, energy into the gas and momentum to the wall, true units)."""
+    m = mass[k]
+    e_in = 0.5 * m * (vhit * vhit + vel[q, 1] ** 2 + vel[q, 2] ** 2)
     if bc[end] == BC_SPECULAR:
-        vel[q, 0] = -vel[q, 0]
+        vel[q, 0] = -vhit
     else:  # diffuse: flux-weighted Maxwellian normal component, Maxwellian tangential ones
         sd = sdev[end, k]
         vn = sd * np.sqrt(-2.0 * np.log(1.0 - uniform(rng)))
         vel[q, 0] = vn if end == 0 else -vn
         vel[q, 1] = sd * normal(rng)
         vel[q, 2] = sd * normal(rng) if dim == 3 else 0.0
+    e_out = 0.5 * m * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2)
+    wacc[end, W_HITS] += 1.0
+    wacc[end, W_ENERGY] += (e_out - e_in) * scale * scale
+    wacc[end, W_MOMENTUM] += m * abs(vhit - vel[q, 0]) * scale
+    cnt[WALL_HITS] += 1
 
 
 @njit(cache=True, nogil=True)
@@ -211,15 +219,7 @@ def _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dt
                 z = 0.0
                 vz = vhit
                 continue
-            m = mass[k]
-            e_in = 0.5 * m * (vhit * vhit + vel[q, 1] ** 2 + vel[q, 2] ** 2)
-            vel[q, 0] = vhit
-            _wall_emit(vel, q, k, 1, bc, sdev, rng, dim)
-            e_out = 0.5 * m * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2)
-            wacc[1, W_HITS] += 1.0
-            wacc[1, W_ENERGY] += (e_out - e_in) * scale * scale
-            wacc[1, W_MOMENTUM] += m * (vhit - vel[q, 0]) * scale
-            cnt[WALL_HITS] += 1
+            _wall_hit(vel, q, k, 1, vhit, mass, bc, sdev, rng, dim, scale, cnt, wacc)
             z = length
             vz = vel[q, 0]
             continue
@@ -241,15 +241,7 @@ def _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dt
                 if z >= length:  # keep pos in [0, L)
                     z = np.nextafter(length, 0.0)
                 continue
-            m = mass[k]
-            e_in = 0.5 * m * (vhit * vhit + vel[q, 1] ** 2 + vel[q, 2] ** 2)
-            vel[q, 0] = vhit
-            _wall_emit(vel, q, k, 0, bc, sdev, rng, dim)
-            e_out = 0.5 * m * (vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2)
-            wacc[0, W_HITS] += 1.0
-            wacc[0, W_ENERGY] += (e_out - e_in) * scale * scale
-            wacc[0, W_MOMENTUM] += m * (vel[q, 0] - vhit) * scale
-            cnt[WALL_HITS] += 1
+            _wall_hit(vel, q, k, 0, vhit, mass, bc, sdev, rng, dim, scale, cnt, wacc)
             z = 0.0
             vz = vel[q, 0]
             continue
