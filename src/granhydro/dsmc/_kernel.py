@@ -486,28 +486,14 @@ def _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc):
             jlast[q] = js
     # the gas momentum (zero up to round-off) is removed first: a thermostat acting on
     # lab-frame velocities would amplify it exponentially (Eq. 3.5 acts on peculiar velocities)
-    px = 0.0
-    py = 0.0
-    pz = 0.0
-    mt = 0.0
-    for k in range(off.size - 1):
-        if not passive[k]:
-            for q in range(off[k], off[k + 1]):
-                px += mass[k] * vel[q, 0]
-                py += mass[k] * vel[q, 1]
-                pz += mass[k] * vel[q, 2]
-            mt += mass[k] * (off[k + 1] - off[k])
-    px /= mt
-    py /= mt
-    pz /= mt
+    remove_drift(vel, off, mass, passive)
     eu = 0.0  # recomputed exactly: a tracked sum would carry its round-off through every rescale
     for k in range(off.size - 1):
         vm = 0.0
-        cx, cy, cz = (0.0, 0.0, 0.0) if passive[k] else (px, py, pz)
         for q in range(off[k], off[k + 1]):
-            vel[q, 0] = (vel[q, 0] - cx) * fsc
-            vel[q, 1] = (vel[q, 1] - cy) * fsc
-            vel[q, 2] = (vel[q, 2] - cz) * fsc
+            vel[q, 0] *= fsc
+            vel[q, 1] *= fsc
+            vel[q, 2] *= fsc
             v2 = vel[q, 0] ** 2 + vel[q, 1] ** 2 + vel[q, 2] ** 2
             if v2 > vm:
                 vm = v2
@@ -708,9 +694,11 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
 def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim, stream, track, rng, sc):
     """Bring every particle to the current time (lazy streaming and positions); same code as in advance.
 
-    Written twice on purpose: the same block as an ``inline="always"`` helper gave bit-identical
-    results but ran 1.2x (free cooling) to 2.3x (stochastic thermostat) slower in advance (measured).
-    A change to the streaming must be made in both places."""
+    Written twice on purpose (here and in :func:`_advance_streaming`): the same block as an
+    ``inline="always"`` helper gave bit-identical results but ran 1.2x (free cooling) to 2.3x (stochastic
+    thermostat) slower in advance (measured when it was written; measured again for the one-loop change:
+    0.58x the issue-9 kernel with the helper in both places, 0.87x with it in sync_all only, 1.03x
+    without, d = 3 stochastic thermostat).  A change to the streaming must be made in both places."""
     t, iinv, js, s, shear = sc[T_NOW], sc[I_INV], sc[J_S], sc[SCALE], sc[SHEAR]
     shear_phys = sc[SHEAR_PHYS] != 0.0
     de_touch = 0.0

@@ -71,6 +71,8 @@ def xoshiro(s0, s1, s2, s3):
 
 @njit(inline="always", cache=True)
 def next_u64(st):
+    """One xoshiro256** step on the state array (the step of :func:`xoshiro`, written out: loading and storing
+    the four words around a call to it ran slower in the lazy-noise loop, measured)."""
     r, st[0], st[1], st[2], st[3] = xoshiro(st[0], st[1], st[2], st[3])
     return r
 
@@ -98,7 +100,9 @@ def _normal_slow(st, i, x):
 
 @njit(inline="always", cache=True)
 def normal(st):
-    """One standard normal (ziggurat, 256 layers, exact)."""
+    """One standard normal (ziggurat, 256 layers, exact); :func:`normal_registers` is the same draw with the
+    state in registers (this one through it measured 0.83x against 1.06x the issue-9 kernel in the lazy-noise
+    loop, d = 3 stochastic thermostat, at load ~10: within the noise of that machine, so the original is kept)."""
     while True:
         r = next_u64(st)
         i = int64(r & uint64(255))
