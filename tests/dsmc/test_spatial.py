@@ -70,3 +70,24 @@ def test_scaled_frame_follows_haff_law():
     slope = np.polyfit(ts, ys, 1)[0]
     zeta0 = 4 * np.sqrt(np.pi) / 3 * (1 - 0.49) * np.sqrt(T0)
     assert abs(slope / (0.5 * zeta0) - 1.0) < 0.03  # the Sonine correction a2 shifts zeta by < 1 % here
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_cell_collision_rate_is_bird_poisson_form(dim):
+    """An elastic Maxwellian gas (m = 1, T = 1, n = 1, sigma = 1) in a periodic box of 10 particles per cell:
+    collisions per step = sum over cells of <N(N-1)>/2 pref <|g|> dt, with <N(N-1)> = mu^2 (1 - 1/N_total)
+    for the multinomial cell populations and <|g|> = sqrt(2) <|v|> (review Eq. 2.2 with the Maxwellian).
+    The N^2/2 weight of the homogeneous gas would give 10 % more; the exact majorant thinning is checked too."""
+    import math
+
+    n, cells, L = 5000, 500, 10.0
+    sim = SpatialDSMC([1.0], [1.0], [[1.0]], dim, [n], L, cells, L / n, boundaries=("periodic", "periodic"), seed=4)
+    sim.init_profile([0.0, L], [[1.0, 1.0]], [1.0])
+    dt, steps = 0.02, 100
+    sim.run(steps, dt)
+    mu = n / cells
+    bd = math.pi ** ((dim - 1) / 2) / math.gamma((dim + 1) / 2)
+    mean_v = math.sqrt(math.pi / 2) if dim == 2 else math.sqrt(8 / math.pi)  # <|v|> of a unit Maxwellian
+    want = cells * 0.5 * mu * mu * (1 - 1 / n) * (L / n) * bd / (L / cells) * math.sqrt(2) * mean_v * dt * steps
+    assert abs(sim.collisions - want) < 4 * math.sqrt(want) + 0.01 * want
+    assert 0.15 < sim.collisions / sim.candidates < 0.6

@@ -1,7 +1,13 @@
 """The one DSMC collision loop (numba, ``cache=True``, ``nogil=True``): parameters are data.
 
 One compiled :func:`advance` serves every mixture, dimension, driving and mode: species, pair
-tables and modes are arrays and integers, never compile-time constants.
+tables and modes are arrays and integers, never compile-time constants.  The candidates of one cell
+are run by :func:`collide_cell`, the one collision loop of the package: the homogeneous gas is one
+cell of it (``advance`` without lazy streaming, weights N_i N_j and N_i^2/2 in ``pref``), and every
+cell of the spatial core (:mod:`._spatial_kernel`, Poisson weights N_i (N_i - 1)/2, a random phase
+per step) calls the same compiled function.  The lazy-streaming modes (force, shear, noise) run
+:func:`_advance_streaming`, one candidate at a time, with the same candidate draw (:func:`_candidate`)
+and collision rule (:func:`_collide`).
 
 Particle store (one for every measurement, :class:`granhydro.dsmc.engine.Simulation`):
 ``vel[N, 3]`` holds u = v/s, with v the true velocity and s = ``sc[SCALE]`` a global factor
