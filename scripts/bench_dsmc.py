@@ -124,8 +124,10 @@ def column(seed=0, particles=20_000, cells=300):
 
 
 def box(seed=0, particles=20_000, cells=200):
-    """3D periodic box, one species, alpha = 0.8, free cooling in the scaled frame, 100 mean free paths."""
-    L = 100.0
+    """3D periodic box, one species, alpha = 0.8, free cooling in the scaled frame, 4 mean free paths (below the
+    critical length: the state stays homogeneous, so every stretch measures the same workload; a 100-mfp box
+    clusters into a few cells within tau ~ 50 and its cost per collision then changes with time)."""
+    L = 4.0
     sim = SpatialDSMC([1.0], [1.0], [[0.8]], 3, [particles], L, cells, L / particles, boundaries=("periodic", "periodic"),
                       scaled=True, seed=seed)
     sim.init_profile([0.0, L], [[1.0, 1.0]], [1.0])
@@ -180,24 +182,25 @@ def profile(make, steps, sample_every=4, seed=0) -> dict:
     sim.run(20, dt, sample_every)
     n = sim.n_particles
     pos, vel, spec = sim.pos, sim.vel, sim.spec
-    pos2, vel2, spec2, key, fill, vmax2, closs, buf = SK.step_buffers(n, sim.n_species, sim.n_cells)
+    pos2, vel2, spec2, key, fill, usum, closs, buf = SK.step_buffers(n, sim.n_species, sim.n_cells)
     acc = np.zeros_like(sim.acc)
     t = dict.fromkeys(("stream", "sort", "collide", "drive", "sample"), 0.0)
     s = sim.sc[SK.SCALE]
     rescale = 1.0
+    drift, mom = np.zeros(3), np.zeros(3)  # the profile keeps the drift at 0 (negligible over its steps)
     clock = time.thread_time
     for step in range(steps):
         acc_eff = sim.accel / (s * s)
         t0 = clock()
         sim.cs[:] = 0
         e_u = SK.stream(pos, vel, spec, sim.masses, acc_eff, sim.length, sim.bc, sim.sdev, sim.dim, dt, s, rescale,
-                        sim.rng_state, sim.cnt, sim.wall, sim.n_species, sim.n_cells, key, sim.cs)
+                        drift, sim.rng_state, sim.cnt, sim.wall, sim.n_species, sim.n_cells, key, sim.cs, mom)
         t1 = clock()
-        SK.sort_cells(pos, vel, spec, key, pos2, vel2, spec2, sim.cs, fill, vmax2)
+        SK.sort_cells(pos, vel, spec, key, pos2, vel2, spec2, sim.cs, fill, usum)
         pos, pos2, vel, vel2, spec, spec2 = pos2, pos, vel2, vel, spec2, spec
         t2 = clock()
         loss = SK.collide_cells(vel, sim.cs, sim.n_species, sim.n_cells, sim.pa, sim.pb, sim.pref, sim.alpha_p,
-                                sim.mua, sim.mub, sim.mred, sim.dim, dt, sim.rng_state, vmax2, sim.cnt,
+                                sim.mua, sim.mub, sim.mred, sim.dim, dt, sim.rng_state, usum, sim.cnt,
                                 sim.pair_cnt, closs, sim._work)
         t3 = clock()
         if sim.driving == "stochastic":

@@ -91,3 +91,18 @@ def test_cell_collision_rate_is_bird_poisson_form(dim):
     want = cells * 0.5 * mu * mu * (1 - 1 / n) * (L / n) * bd / (L / cells) * math.sqrt(2) * mean_v * dt * steps
     assert abs(sim.collisions - want) < 4 * math.sqrt(want) + 0.01 * want
     assert 0.15 < sim.collisions / sim.candidates < 0.6
+
+
+def test_scaled_periodic_box_keeps_zero_momentum():
+    """The scaled frame rescales lab-frame u each step; without removing the centre-of-mass velocity its
+    round-off (1e-13) grows as 1/s(t) and holds the whole energy by tau ~ 100 (alpha = 0.8)."""
+    L = 4.0
+    sim = SpatialDSMC([1.0], [1.0], [[0.8]], 3, [2000], L, 20, L / 2000, boundaries=("periodic", "periodic"),
+                      scaled=True, seed=2)
+    sim.init_profile([0.0, L], [[1.0, 1.0]], [1.0])
+    sim.remove_drift()
+    sim.run(2000, 0.05)
+    assert sim.scale < 1e-4  # cooled by many decades: the amplification would have been ~1e13
+    p = np.linalg.norm((sim.vel * sim.masses[sim.spec][:, None]).sum(axis=0))
+    e = 0.5 * np.sum(sim.masses[sim.spec] * np.sum(sim.vel ** 2, axis=1))
+    assert p < 1e-9 * np.sqrt(2.0 * 2000 * e)

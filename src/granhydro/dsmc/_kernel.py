@@ -219,10 +219,11 @@ def _impulse(gx, gy, gz, g2, dim, s0, s1, s2, s3):
 
 
 @njit(inline="always", cache=True)
-def _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax, s0, s1, s2, s3):
+def _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax, cref, s0, s1, s2, s3):
     """The collision rule (Eq. 2.3 inverted) on particles a (species i) and b (species j): draws sigma,
-    updates both velocities (b unchanged if species i is passive), raises vmax.  Returns the energy lost
-    (u units; 0 for a passive pair), whether a vmax grew, and the RNG state."""
+    updates both velocities (b unchanged if species i is passive), raises vmax (speeds relative to the
+    reference velocity ``cref``).  Returns the energy lost (u units; 0 for a passive pair), whether a vmax
+    grew, and the RNG state."""
     jx, jy, jz, gn2, s0, s1, s2, s3 = _impulse(gx, gy, gz, g2, dim, s0, s1, s2, s3)
     fa = ptab[P_KA, p]  # mu_ba (1 + alpha_ab)
     vax = vel[a, 0] - fa * jx
@@ -231,7 +232,8 @@ def _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax, s0, s
     vel[a, 0] = vax
     vel[a, 1] = vay
     vel[a, 2] = vaz
-    va2 = vax * vax + vay * vay + vaz * vaz
+    cx, cy, cz = cref[0], cref[1], cref[2]
+    va2 = (vax - cx) ** 2 + (vay - cy) ** 2 + (vaz - cz) ** 2
     vb2 = 0.0
     loss = 0.0
     if not passive[i]:
@@ -242,7 +244,7 @@ def _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax, s0, s
         vel[b, 0] = vbx
         vel[b, 1] = vby
         vel[b, 2] = vbz
-        vb2 = vbx * vbx + vby * vby + vbz * vbz
+        vb2 = (vbx - cx) ** 2 + (vby - cy) ** 2 + (vbz - cz) ** 2
         loss = ptab[P_LOSS, p] * gn2  # (1 - alpha^2) m_a m_b/(2(m_a + m_b)) (sigma.g)^2
     changed = False
     if va2 > vmax[i] * vmax[i]:
@@ -255,12 +257,14 @@ def _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax, s0, s
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, stamp, dim, gauss, track, phase,
-                 rng, sc, pcoll, t_end, max_collisions):
+def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp, dim, gauss, track,
+                 phase, rng, sc, pcoll, t_end, max_collisions):
     """The one collision loop: candidates of one cell (or of the whole homogeneous gas) up to t_end.
 
     The cell's particles of species k are a block (``pair_tables`` holds the blocks and the weighted
-    prefactors); ``vmax[k]`` must be the exact largest |u| of species k in the cell (kept exact here).
+    prefactors); ``vmax[k]`` must be the exact largest |u - cref| of species k in the cell (kept exact here),
+    for any fixed reference velocity ``cref`` (3,): |g| <= |u_a - cref| + |u_b - cref| is then the majorant.
+    Cells take their mean velocity (a tighter bound where the gas flows); the homogeneous gas takes 0.
     State in ``sc`` (slots T_NOW, T_NEXT, SCALE, E_U, E_REF, I_INV, DE_ACC, J_S, BOUND, E_VMAX as in
     :func:`advance`): candidates are spaced 1/(s R) from T_NEXT (``phase``: from T_NOW plus a uniform
     fraction of a spacing, the random phase of a cell's step); ``gauss``: the Gaussian factor s follows
@@ -396,7 +400,7 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, 
             gz = vel[a, 2] - vel[b, 2]
             loss, changed, s0, s1, s2, s3 = _collide(vel, a, b, p, pa[p], pb[p], gx, gy, gz,
                                                      gx * gx + gy * gy + gz * gz, dim, ptab, passive, vmax,
-                                                     s0, s1, s2, s3)
+                                                     cref, s0, s1, s2, s3)
             if gauss:
                 de += loss * (eref / eu)  # s^2 = E_ref/E_u before the loss
                 eu -= loss
@@ -528,6 +532,7 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
     itab = np.empty((N_ITAB, npt), dtype=np.int64)
     pair_tables(off, pa, pb, pref, alpha, mua, mub, mred, False, ptab, itab)
     pcoll = np.zeros(npt, dtype=np.int64)
+    cref = np.zeros(3)  # speeds are bounded about 0 (the gas drift is removed)
     gauss = mode == MODE_GAUSSIAN
     ncoll = 0
     ncand = 0
@@ -537,8 +542,8 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
         cthr = np.empty(BATCH)
         stamp = np.zeros(n + 1, dtype=np.uint16)
         while True:
-            nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cbi, cthr, stamp, dim,
-                                          gauss, track, False, rng, sc, pcoll, t_end, max_collisions - ncoll)
+            nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp,
+                                          dim, gauss, track, False, rng, sc, pcoll, t_end, max_collisions - ncoll)
             ncoll += nc
             ncand += nd
             if status != STOP_RESCALE:
@@ -546,7 +551,7 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
             _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc)
     else:
         ncoll, ncand, nexc = _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, passive,
-                                                vmax, accel, xi2, dim, gauss, track, rng, sc, pcoll, t_end,
+                                                vmax, cref, accel, xi2, dim, gauss, track, rng, sc, pcoll, t_end,
                                                 max_collisions)
     cnt[CANDIDATES] += ncand
     cnt[COLLISIONS] += ncoll
@@ -557,8 +562,8 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
 
 
 @njit(cache=True, nogil=True)
-def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, passive, vmax, accel, xi2, dim,
-                       gauss, track, rng, sc, pcoll, t_end, max_collisions):
+def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, passive, vmax, cref, accel, xi2,
+                       dim, gauss, track, rng, sc, pcoll, t_end, max_collisions):
     """The loop with lazy streaming (force, shear, noise): every candidate is visited, its two particles
     streamed up to its time, then tested (capped thinning: a streamed particle may outrun vmax, then it
     collides and the bound grows; counted).  Returns (collisions, candidates, exceedances)."""
@@ -659,7 +664,7 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
             nexc += 1  # a lazily streamed particle outran vmax: the candidate collides (capped thinning)
         if thr2 < g2:
             loss, ch, s0, s1, s2, s3 = _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax,
-                                                s0, s1, s2, s3)
+                                                cref, s0, s1, s2, s3)
             changed = changed or ch
             if gauss:
                 if loss > 0.0:

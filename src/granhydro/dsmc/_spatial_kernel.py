@@ -10,8 +10,7 @@ Layout and units are described in :mod:`granhydro.dsmc.spatial`; in short:
 * A step of length dtau (scaled time; dtau = dt when s = 1): stream every particle (constant
   acceleration along axis 0, exact parabolic flights, exact wall-hit times, wall rules) and, in the same
   pass, the (cell, species) key of every particle and the key counts; sort by key (one counting-sort
-  scatter into ping-pong buffers, which also records the largest |u|^2 per key, so the arrays stay
-  cell-ordered); collide cell by cell (:func:`granhydro.dsmc._kernel.collide_cell`, the one collision
+  scatter into ping-pong buffers, which also sums u per key, so the arrays stay cell-ordered); collide cell by cell (:func:`granhydro.dsmc._kernel.collide_cell`, the one collision
   loop of the package); apply the driving cell by cell; sample.
 
 Collision scheme per cell: the exact-majorant ("null collision") selection of the homogeneous engine
@@ -21,8 +20,8 @@ N_i^2/2) and every cell here, with pair type p = (i, j) of majorant rate R_p = w
 vmax_j), pref_p = F sigma_ij^(d-1) B_d/dz (F = physical particles represented per simulated particle,
 per unit transverse area, in the units of the scene), w_p = N_i N_j (i != j) or N_i (N_i - 1)/2 (i = j:
 Bird's N(N-1) form, unbiased for Poisson cell populations, <N(N-1)> = <N>^2), vmax_k the exact largest
-|u| of species k in the cell (from the sort, raised after every collision), so |g| <= vmax_i + vmax_j
-and the thinning (accept with |g|/(vmax_i + vmax_j)) is exact.  Candidates are spaced 1/R in time from
+|u - ubar| of species k in the cell about the cell's mean velocity ubar (raised after every collision),
+so |g| <= vmax_i + vmax_j and the thinning (accept with |g|/(vmax_i + vmax_j)) is exact.  Candidates are spaced 1/R in time from
 a uniform random phase, so their expected number in a step is R dtau exactly.
 """
 
@@ -146,21 +145,26 @@ def _wall_hit(vel, q, k, end, vhit, mass, bc, sdev, rng, dim, scale, cnt, wacc):
 
 
 @njit(cache=True, nogil=True)
-def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, rescale, rng, cnt, wacc, n_species,
-           n_cells, key, cs):
+def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, rescale, drift, rng, cnt, wacc,
+           n_species, n_cells, key, cs, mom):
     """Move every particle over dtau (u units): exact parabolic flights under accel[k] (along axis 0,
     already divided by s^2), exact wall-hit times, wall rules at each end; velocities are first
-    multiplied by ``rescale`` (the scaled frame).  In the same pass: key[q] = cell * S + species and
-    cs[key + 1] += 1 (cs must be zero on entry).  Returns the kinetic energy after the step (u units)."""
+    replaced by (u - drift) * ``rescale`` (the scaled frame).  In the same pass: key[q] = cell * S +
+    species, cs[key + 1] += 1 (cs must be zero on entry) and mom = sum m u after the step.  Returns the
+    kinetic energy after the step (u units)."""
     n = pos.size
     e_tot = 0.0
     inv = n_cells / length
     h2 = 0.5 * dtau * dtau
+    d0, d1, d2 = drift[0], drift[1], drift[2]
+    px = 0.0
+    py = 0.0
+    pz = 0.0
     for q in range(n):
         k = spec[q]
-        vz = vel[q, 0] * rescale
-        vy = vel[q, 1] * rescale
-        vw = vel[q, 2] * rescale
+        vz = (vel[q, 0] - d0) * rescale
+        vy = (vel[q, 1] - d1) * rescale
+        vw = (vel[q, 2] - d2) * rescale
         vel[q, 1] = vy
         vel[q, 2] = vw
         z = pos[q]
@@ -179,13 +183,20 @@ def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, resc
             vw = vel[q, 2]
         pos[q] = z
         vel[q, 0] = vz
-        e_tot += 0.5 * mass[k] * (vz * vz + vy * vy + vw * vw)
+        m = mass[k]
+        e_tot += 0.5 * m * (vz * vz + vy * vy + vw * vw)
+        px += m * vz
+        py += m * vy
+        pz += m * vw
         c = int(z * inv)
         if c >= n_cells:
             c = n_cells - 1
         kk = c * n_species + k
         key[q] = kk
         cs[kk + 1] += 1
+    mom[0] = px
+    mom[1] = py
+    mom[2] = pz
     return e_tot
 
 
@@ -256,14 +267,16 @@ def _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dt
 
 
 @njit(cache=True, nogil=True)
-def sort_cells(pos, vel, spec, key, pos2, vel2, spec2, cs, fill, vmax2):
+def sort_cells(pos, vel, spec, key, pos2, vel2, spec2, cs, fill, usum):
     """Counting sort by key (from :func:`stream`, with the key counts in cs[key + 1]) into (pos2, vel2,
-    spec2); on return cs[key] holds the start offsets and vmax2[key] the largest |u|^2 of each key."""
+    spec2); on return cs[key] holds the start offsets and usum[key] the sum of u over each key."""
     nk = fill.size
     for i in range(nk):
         cs[i + 1] += cs[i]
         fill[i] = cs[i]
-        vmax2[i] = 0.0
+        usum[i, 0] = 0.0
+        usum[i, 1] = 0.0
+        usum[i, 2] = 0.0
     for q in range(pos.size):
         kk = key[q]
         r = fill[kk]
@@ -276,9 +289,9 @@ def sort_cells(pos, vel, spec, key, pos2, vel2, spec2, cs, fill, vmax2):
         vel2[r, 1] = vy
         vel2[r, 2] = vz
         spec2[r] = spec[q]
-        v2 = vx * vx + vy * vy + vz * vz
-        if v2 > vmax2[kk]:
-            vmax2[kk] = v2
+        usum[kk, 0] += vx
+        usum[kk, 1] += vy
+        usum[kk, 2] += vz
 
 
 @njit(cache=True, nogil=True)
@@ -304,14 +317,17 @@ def sample_cells(pos, vel, cs, n_species, n_cells, f, acc):
 
 
 @njit(cache=True, nogil=True)
-def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, vmax2, cnt,
+def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, usum, cnt,
                   pair_cnt, closs, work):
     """Collide every cell over dtau with the one collision loop (:func:`._kernel.collide_cell`, Poisson
     cell weights, a random phase per cell); closs[c] = energy the cell dissipated (u units).
 
-    The arrays are (cell, species)-sorted, cs the start offsets, vmax2 the largest |u|^2 per (cell,
-    species) from the sort.  ``work`` holds the scratch (:func:`collision_scratch`).  Returns the total."""
-    ptab, itab, cbi, cthr, stamp, csc, vmax, cell_off, passive, dpos, djl = work
+    The arrays are (cell, species)-sorted, cs the start offsets, usum the sum of u per (cell, species) from
+    the sort.  The majorant of a cell is taken about its mean velocity ubar: vmax_k = max |u - ubar| over
+    species k, exact (|g| <= |u_a - ubar| + |u_b - ubar|), and much tighter than max |u| where the gas
+    flows (the clustering HCS box).  ``work`` holds the scratch (:func:`collision_scratch`).  Returns the
+    total dissipated energy."""
+    ptab, itab, cbi, cthr, stamp, csc, vmax, cell_off, passive, dpos, djl, cref = work
     for k in range(csc.size):
         csc[k] = 0.0
     csc[K_SCALE] = 1.0
@@ -323,17 +339,37 @@ def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mr
         base = c * n_species
         for k in range(n_species + 1):
             cell_off[k] = cs[base + k] - cs[base]
-        for k in range(n_species):
-            vmax[k] = np.sqrt(vmax2[base + k])
         lo = cs[base]
+        ncell = cs[base + n_species] - lo
+        cx = 0.0
+        cy = 0.0
+        cz = 0.0
+        for k in range(n_species):
+            cx += usum[base + k, 0]
+            cy += usum[base + k, 1]
+            cz += usum[base + k, 2]
+        if ncell > 0:
+            cx /= ncell
+            cy /= ncell
+            cz /= ncell
+        cref[0] = cx
+        cref[1] = cy
+        cref[2] = cz
+        for k in range(n_species):
+            vm = 0.0
+            for q in range(lo + cell_off[k], lo + cell_off[k + 1]):
+                v2 = (vel[q, 0] - cx) ** 2 + (vel[q, 1] - cy) ** 2 + (vel[q, 2] - cz) ** 2
+                if v2 > vm:
+                    vm = v2
+            vmax[k] = np.sqrt(vm)
         pair_tables(cell_off, pa, pb, pref, alpha, mua, mub, mred, True, ptab, itab)
         for p in range(pa.size):  # particle indices of the cell's blocks
             itab[I_OA, p] += lo
             itab[I_OB, p] += lo
         csc[K_T_NOW] = 0.0
         csc[K_DE_ACC] = 0.0
-        nc, nd, st = collide_cell(vel, dpos, djl, pa, pb, ptab, itab, passive, vmax, cbi, cthr, stamp, dim, False,
-                                  False, True, rng, csc, pair_cnt, dtau, np.iinfo(np.int64).max)
+        nc, nd, st = collide_cell(vel, dpos, djl, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp, dim,
+                                  False, False, True, rng, csc, pair_cnt, dtau, np.iinfo(np.int64).max)
         ncand += nd
         cnt[COLLISIONS] += nc
         loss = csc[K_DE_ACC]
@@ -348,7 +384,7 @@ def collision_scratch(n: int, n_species: int, npt: int):
     return (np.empty((N_PTAB, npt)), np.empty((N_ITAB, npt), dtype=np.int64), np.empty((4, BATCH), dtype=np.int64),
             np.empty(BATCH), np.zeros(n + 1, dtype=np.uint16), np.zeros(K_SCALARS), np.zeros(n_species),
             np.zeros(n_species + 1, dtype=np.int64), np.zeros(n_species, dtype=np.bool_), np.zeros((1, 3)),
-            np.zeros(1))
+            np.zeros(1), np.zeros(3))
 
 
 @njit(cache=True, nogil=True)
@@ -380,11 +416,11 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
     """``n_steps`` steps of length dtau; samples into ``acc`` after every ``sample_every``-th step (0: never).
 
     pos, vel, spec are cell-sorted on return (and ``cs`` holds the (cell, species) start offsets).
-    ``work`` is :func:`collision_scratch`, ``bufs`` = (pos2, vel2, spec2, key, fill, vmax2, closs, kick buffer)
+    ``work`` is :func:`collision_scratch`, ``bufs`` = (pos2, vel2, spec2, key, fill, usum, closs, kick buffer)
     (allocated once per replica).  Mutates every array argument; returns nothing.  See the module docstring.
     """
     n = pos.size
-    pos2, vel2, spec2, key, fill, vmax2, closs, buf = bufs
+    pos2, vel2, spec2, key, fill, usum, closs, buf = bufs
     pa_ = pos
     va_ = vel
     sa_ = spec
@@ -395,21 +431,31 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
     acc_eff = np.empty(n_species)
     s = sc[SCALE]
     rescale = 1.0
+    drift = np.zeros(3)
+    mom = np.zeros(3)
+    mtot = 0.0
+    for q in range(n):
+        mtot += mass[spec[q]]
+    # a periodic gas in the scaled frame: its centre-of-mass velocity (zero up to round-off) is removed at
+    # every rescale, else the rescale, which acts on lab-frame u, amplifies it as 1/s(t) until it holds the
+    # whole energy (measured: from 1e-13 to 95 % of the energy by tau ~ 100 in a 3D box at alpha = 0.8);
+    # Eq. (3.5) acts on peculiar velocities
+    fix_drift = scaled and bc[0] == BC_PERIODIC
     for step in range(n_steps):
         for k in range(n_species):
             acc_eff[k] = accel[k] / (s * s)  # dv = a dt, dt = dtau/s, v = s u  ->  du = (a/s^2) dtau
         cs[:] = 0
-        e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, rng, cnt, wacc, n_species,
-                     n_cells, key, cs)
+        e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, drift, rng, cnt, wacc,
+                     n_species, n_cells, key, cs, mom)
         sc[T_REAL] += dtau / s
         sc[TAU] += dtau
-        sort_cells(pa_, va_, sa_, key, pb_, vb_, sb_, cs, fill, vmax2)
+        sort_cells(pa_, va_, sa_, key, pb_, vb_, sb_, cs, fill, usum)
         pa_, pb_ = pb_, pa_
         va_, vb_ = vb_, va_
         sa_, sb_ = sb_, sa_
         swapped = not swapped
         loss_step = collide_cells(va_, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng,
-                                  vmax2, cnt, pair_cnt, closs, work)
+                                  usum, cnt, pair_cnt, closs, work)
         sc[E_LOST] += loss_step * s * s
         if driving == DRIVE_STOCHASTIC:
             loss_step -= drive_cells(va_, sa_, cs, n_species, n_cells, mass, dim, kicks, rng, closs, buf, sc, cnt)
@@ -417,6 +463,10 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
         if scaled:
             # scaled frame: multiply u by f at the start of the next stream so that the kinetic energy in u
             # units returns to E_REF; the true velocities v = s u are unchanged (s -> s/f)
+            if fix_drift:  # collisions and kicks conserve momentum: mom is the momentum after the step
+                for a in range(3):
+                    drift[a] = mom[a] / mtot
+                e_after -= 0.5 * mtot * (drift[0] ** 2 + drift[1] ** 2 + drift[2] ** 2)
             if e_after > 0.0:
                 rescale = np.sqrt(sc[E_REF] / e_after)
                 s /= rescale
@@ -425,11 +475,11 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
         if sample_every > 0 and (cnt[STEPS] % sample_every) == 0:
             sample_cells(pa_, va_, cs, n_species, n_cells, rescale if scaled else 1.0, acc)
             cnt[SAMPLES] += 1
-    if scaled and rescale != 1.0:  # apply the pending rescale so that stored u match sc[SCALE]
+    if scaled and rescale != 1.0:  # apply the pending rescale (and drift removal) so that stored u match sc[SCALE]
         for q in range(n):
-            va_[q, 0] *= rescale
-            va_[q, 1] *= rescale
-            va_[q, 2] *= rescale
+            va_[q, 0] = (va_[q, 0] - drift[0]) * rescale
+            va_[q, 1] = (va_[q, 1] - drift[1]) * rescale
+            va_[q, 2] = (va_[q, 2] - drift[2]) * rescale
     if swapped:
         for q in range(n):
             pos[q] = pa_[q]
@@ -443,4 +493,4 @@ def step_buffers(n: int, n_species: int, n_cells: int):
     """The per-replica buffers of :func:`run_steps` (allocated once, not per call)."""
     nk = n_cells * n_species
     return (np.empty(n), np.empty((n, 3)), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
-            np.empty(nk, dtype=np.int64), np.empty(nk), np.zeros(n_cells), np.empty((n + 1, 3)))
+            np.empty(nk, dtype=np.int64), np.empty((nk, 3)), np.zeros(n_cells), np.empty((n + 1, 3)))
