@@ -541,9 +541,12 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
         cbi = np.empty((4, BATCH), dtype=np.int64)
         cthr = np.empty(BATCH)
         stamp = np.zeros(n + 1, dtype=np.uint16)
+        # flags are computed, not literal: a literal True/False would compile collide_cell once more for
+        # each caller (measured: 2 specializations, ~10 s of an empty-cache compile)
+        no_phase = n < 0
         while True:
             nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp,
-                                          dim, gauss, track, False, rng, sc, pcoll, t_end, max_collisions - ncoll)
+                                          dim, gauss, track, no_phase, rng, sc, pcoll, t_end, max_collisions - ncoll)
             ncoll += nc
             ncand += nd
             if status != STOP_RESCALE:

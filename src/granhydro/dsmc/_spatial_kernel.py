@@ -335,6 +335,10 @@ def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mr
     csc[E_VMAX] = -np.inf  # never a global rescale inside a cell
     tot = 0.0
     ncand = 0
+    # computed flags (not literals): the same compiled collide_cell as the homogeneous engine
+    off_flag = n_cells < 0
+    on_flag = n_cells > 0
+    no_limit = np.iinfo(np.int64).max
     for c in range(n_cells):
         base = c * n_species
         for k in range(n_species + 1):
@@ -369,7 +373,7 @@ def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mr
         csc[K_T_NOW] = 0.0
         csc[K_DE_ACC] = 0.0
         nc, nd, st = collide_cell(vel, dpos, djl, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp, dim,
-                                  False, False, True, rng, csc, pair_cnt, dtau, np.iinfo(np.int64).max)
+                                  off_flag, off_flag, on_flag, rng, csc, pair_cnt, dtau, no_limit)
         ncand += nd
         cnt[COLLISIONS] += nc
         loss = csc[K_DE_ACC]
