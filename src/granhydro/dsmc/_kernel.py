@@ -256,6 +256,23 @@ def _collide(vel, a, b, p, i, j, gx, gy, gz, g2, dim, ptab, passive, vmax, cref,
     return loss, changed, s0, s1, s2, s3
 
 
+@njit(inline="always", cache=True)
+def _load_clock(sc):
+    """The loop state kept in sc between calls: t, next candidate time, s, E_u, E_ref, I, DE, J."""
+    return sc[T_NOW], sc[T_NEXT], sc[SCALE], sc[E_U], sc[E_REF], sc[I_INV], sc[DE_ACC], sc[J_S]
+
+
+@njit(inline="always", cache=True)
+def _store_clock(sc, t, tn, s, eu, iinv, de, js):
+    sc[T_NOW] = t
+    sc[T_NEXT] = tn
+    sc[SCALE] = s
+    sc[E_U] = eu
+    sc[I_INV] = iinv
+    sc[DE_ACC] = de
+    sc[J_S] = js
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp, dim, gauss, track,
                  phase, rng, sc, pcoll, t_end, max_collisions):
@@ -284,14 +301,7 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
     """
     npt = pa.size
     n = stamp.size - 1
-    t = sc[T_NOW]
-    tn = sc[T_NEXT]
-    s = sc[SCALE]
-    eu = sc[E_U]
-    eref = sc[E_REF]
-    iinv = sc[I_INV]
-    de = sc[DE_ACC]
-    js = sc[J_S]
+    t, tn, s, eu, eref, iinv, de, js = _load_clock(sc)
     bound = sc[BOUND]
     e_vmax = sc[E_VMAX]
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
@@ -469,13 +479,7 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
         tn = -np.inf  # the next call starts a fresh spacing at t (the majorant changes with the rescale)
     rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
     stamp[n] = bid
-    sc[T_NOW] = t
-    sc[T_NEXT] = tn
-    sc[SCALE] = s
-    sc[E_U] = eu
-    sc[I_INV] = iinv
-    sc[DE_ACC] = de
-    sc[J_S] = js
+    _store_clock(sc, t, tn, s, eu, iinv, de, js)
     return ncoll, ncand, status
 
 
@@ -571,14 +575,7 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
     streamed up to its time, then tested (capped thinning: a streamed particle may outrun vmax, then it
     collides and the bound grows; counted).  Returns (collisions, candidates, exceedances)."""
     npt = pa.size
-    t = sc[T_NOW]
-    tn = sc[T_NEXT]
-    s = sc[SCALE]
-    eu = sc[E_U]
-    eref = sc[E_REF]
-    iinv = sc[I_INV]
-    de = sc[DE_ACC]
-    js = sc[J_S]
+    t, tn, s, eu, eref, iinv, de, js = _load_clock(sc)
     shear = sc[SHEAR]
     shear_phys = sc[SHEAR_PHYS] != 0.0
     bound = sc[BOUND]
@@ -693,13 +690,7 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
         js += (t_end - t) * s
         t = t_end
     rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
-    sc[T_NOW] = t
-    sc[T_NEXT] = tn
-    sc[SCALE] = s
-    sc[E_U] = eu
-    sc[I_INV] = iinv
-    sc[DE_ACC] = de
-    sc[J_S] = js
+    _store_clock(sc, t, tn, s, eu, iinv, de, js)
     sc[W_ACC] = wst
     return ncoll, ncand, nexc
 
