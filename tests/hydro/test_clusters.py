@@ -138,3 +138,31 @@ def test_auto_flux_switches_from_central_to_weno5z_cu_at_the_first_supersonic_ch
     assert s2["conservation"]["n1_max_relative_drift"] < 1e-12
     h, h2 = np.array(s["history"]["kinetic_energy"]), np.array(s2["history"]["kinetic_energy"])
     assert not np.allclose(h[2:], h2[2:], rtol=1e-6)  # the flux really changed
+
+
+def test_spectral_tail_is_tiny_for_resolved_fields_and_grows_as_a_peak_narrows(rng):
+    """spectral_tail (ln n's power in the outer fifth of the 2/3 band): < 1e-12 for 1 % band-limited noise,
+    and for a Gaussian density peak (height 10 n_H, 64^2) it rises steeply as sigma narrows: measured 3.0e-10,
+    1.5e-5, 1.3e-3, 0.145 at sigma = 4, 2, 1, 0.5 cells."""
+    from granhydro.hydro.scenes.box2d import spectral_tail
+
+    N = 64
+    m = np.fft.fftfreq(N) * N
+    spec = (rng.standard_normal((N, N)) + 1j * rng.standard_normal((N, N))) * ((m[:, None] ** 2 + m[None, :] ** 2) <= 36)
+    noise = np.real(np.fft.ifft2(spec))
+    assert spectral_tail(1.0 + 0.01 * noise / noise.std()) < 1e-12  # 4.6e-15: harmonics of ln(1 + f)
+    s = np.arange(N) - N / 2 + 0.5
+    r2 = s[:, None] ** 2 + s[None, :] ** 2
+    tails = [spectral_tail(1.0 + 10.0 * np.exp(-r2 / (2.0 * sig**2))) for sig in (4.0, 2.0, 1.0, 0.5)]
+    assert all(a < b for a, b in zip(tails, tails[1:])), tails
+    assert tails[0] < 1e-8 and 1e-4 < tails[2] < 1e-2 and tails[-1] > 0.05, tails
+    assert spectral_tail(np.ones((N, N))) == 0.0
+
+
+def test_spectral_tail_stop_ends_a_fourier_run_cleanly():
+    """scene.max_spectral_tail: status 'unresolved', a message naming the key, the tail recorded."""
+    res = run_box_2d(noise_case(n_cells=64, discretization="spectral", min_cluster_cells=0.0, max_spectral_tail=1e-2,
+                                run={"t_end": 60.0, "n_samples": 60}))
+    s = res.summary
+    assert s["status"] == "unresolved" and "scene.max_spectral_tail = 0.01" in s["message"], s["message"]
+    assert s["history"]["spectral_tail"][-1] > 1e-2 > s["history"]["spectral_tail"][0] and s["t_reached"] > 5.0

@@ -122,7 +122,9 @@ log = logging.getLogger(__name__)
 RK4_RADIUS = 2.78
 FLUX_SWITCH_MACH = 1.0  # scene.flux = "auto": central -> AUTO_UPWIND once the local Mach number exceeds this
 AUTO_UPWIND = "weno5z-cu"  # the cluster-regime flux of scene.flux = "auto" (docs/guide/cluster-regime.md)
-MIN_CLUSTER_CELLS = 1.0  # default scene.min_cluster_cells (the "unresolved" stop), measured with weno5z (module docstring)
+# defaults of the two "unresolved" stops per scene.discretization (module docstring; docs/guide/cluster-regime.md)
+MIN_CLUSTER_CELLS = {"finite_volume": 1.0, "spectral": 1.0}  # scene.min_cluster_cells, measured with weno5z
+MAX_SPECTRAL_TAIL = {"finite_volume": 0.0, "spectral": 0.0}  # scene.max_spectral_tail (0 = off)
 DEFAULT_SOLVER = {"spectral": "granhydro-spectral", "finite_volume": "granhydro-imex"}  # run.solver absent
 SOLVERS_2D = ("granhydro-imex", "granhydro-rk4", "scipy", "granhydro-spectral")  # the registered solvers this scene takes
 SCIPY_DEFAULTS = {"method": "RK45", "rtol": 1e-6, "atol": 1e-9}  # run.solver = "scipy" in this scene
@@ -150,6 +152,31 @@ def cluster_width(n: np.ndarray, dx: float) -> float:
     kappa = -(0.5 * (nxx + nyy) - math.sqrt(0.25 * (nxx - nyy) ** 2 + nxy**2))  # largest of -H's eigenvalues
     excess = float(n[i, j] - n.mean())
     return math.sqrt(excess / kappa) if kappa > 0 and excess > 0 else math.inf
+
+
+def spectral_tail(n: np.ndarray) -> float:
+    """Fraction [-] of the fluctuation power of ln n~ in the outer fifth of the 2/3-rule Fourier band.
+
+    With m the integer wave vector (|m_x|, |m_y| < N/3 kept by the spectral box's dealiasing), the
+    power sum |c_m|^2 of ln n~ over the shell 4N/15 <= max(|m_x|, |m_y|) < N/3, divided by its sum
+    over every kept m != 0.  A resolved field has a spectrum that falls off exponentially, so this
+    is tiny (< 1e-20 for the band-limited initial noise); it grows by orders of magnitude once the
+    collapsing cluster is narrower than the grid can represent.  The resolution stop of the Fourier
+    box (``scene.max_spectral_tail``; the cell-width stop of the finite-volume box has no meaning
+    for a Fourier representation of ln n~, in which the box evolves).
+    """
+    N1, N2 = n.shape
+    c = np.fft.rfft2(np.log(np.maximum(n, 1e-300)))
+    mx = np.abs(np.fft.fftfreq(N1) * N1)[:, None]
+    my = np.abs(np.fft.rfftfreq(N2) * N2)[None, :]
+    m = np.maximum(mx, my * (N2 > 1))
+    keep = (3 * mx < N1) & (3 * my < max(N2, 2))
+    keep[0, 0] = False
+    w = np.where(my == 0, 1.0, 2.0) if N2 % 2 else np.where((my == 0) | (2 * my == N2), 1.0, 2.0)  # rfft halves
+    power = w * np.abs(c) ** 2
+    total = float(np.sum(power[keep]))
+    shell = keep & (15 * m >= 4 * N1)
+    return float(np.sum(power[shell]) / total) if total > 0 else 0.0
 
 
 def species_in_clusters(y: np.ndarray) -> dict:
@@ -194,7 +221,7 @@ def diagnostics_2d(y: np.ndarray, m1: float, m2: float, x_1H: float, dx: float) 
             "mach_max": float(np.max(np.hypot(wx, wy) / np.sqrt(np.maximum(y[4], 1e-300) * 0.5 * m1 * m2 * n / rho))),
             "n_max": float(n.max()), "T_mean": float(y[4].mean()), "w_rms": float(np.sqrt(np.mean(wx**2 + wy**2))),
             "cluster_width_cells": cluster_width(n, dx) / dx, "knudsen_max": float(np.max(gl / n)),
-            **species_in_clusters(y)}
+            "spectral_tail": spectral_tail(n), **species_in_clusters(y)}
 
 
 def check_state(y: np.ndarray, t: float, dx: float) -> None:
@@ -402,7 +429,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
         frame_dt = interval
     hist_path = None if out_dir is None else pathlib.Path(out_dir) / "history.json"
     max_mach = float(case["scene"].get("max_mach", 0.0))
-    min_cells = float(case["scene"].get("min_cluster_cells", MIN_CLUSTER_CELLS))
+    min_cells = float(case["scene"].get("min_cluster_cells", MIN_CLUSTER_CELLS[disc]))
+    max_tail = float(case["scene"].get("max_spectral_tail", MAX_SPECTRAL_TAIL[disc]))
     max_kn = float(case["scene"].get("max_knudsen", 0.0))
     stopped: list = []  # (status, message) of a clean early stop
     last: list = []  # the latest checked state (for the figures after an early stop)
@@ -439,6 +467,12 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
                                           f"n_H) is sigma = {diag['cluster_width_cells']:.3g} cells wide, below "
                                           f"scene.min_cluster_cells = {min_cells:g}: the grid no longer resolves the "
                                           f"collapse (refine scene.n_cells to follow it further)"))
+        elif max_tail > 0 and diag["spectral_tail"] > max_tail:
+            stopped.append(("unresolved", f"stopped at tau = {t:.6g}: the outer fifth of the Fourier band holds "
+                                          f"{diag['spectral_tail']:.3g} of the power of ln n~ (peak n = "
+                                          f"{diag['n_max']:.3g} n_H), above scene.max_spectral_tail = {max_tail:g}: "
+                                          f"the grid no longer resolves the collapse (refine scene.n_cells to "
+                                          f"follow it further)"))
         elif max_kn > 0 and diag["knudsen_max"] > max_kn:
             stopped.append(("knudsen", f"stopped at tau = {t:.6g}: local Knudsen number l |grad ln n| = "
                                        f"{diag['knudsen_max']:.3g} > scene.max_knudsen = {max_kn:g} (l = 1/n~ mean free "
@@ -543,7 +577,7 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
                 "note": "momentum as int g d^2s * exp(-zeta_H tau/2) (Eq. 2.10 scaled), relative to max int |g|"}
     keys = ("kinetic_energy", "kinetic_energy_longitudinal", "kinetic_energy_transverse", "vorticity_rms",
             "vorticity_max", "density_contrast_max", "density_contrast_rms", "x1_rms", "n_min", "T_min", "T_max", "mach_max",
-            "n_max", "T_mean", "w_rms", "cluster_width_cells", "knudsen_max", "x1_mean", "x1_dense", "dense_fraction",
+            "n_max", "T_mean", "w_rms", "cluster_width_cells", "knudsen_max", "spectral_tail", "x1_mean", "x1_dense", "dense_fraction",
             "x1_n_correlation", "stepping_s")
     last = {k: hist[k][-1] for k in ("x1_mean", "x1_dense", "dense_fraction", "x1_n_correlation", "n_max")
             if hist.get(k)}
