@@ -166,3 +166,24 @@ def test_spectral_tail_stop_ends_a_fourier_run_cleanly():
     s = res.summary
     assert s["status"] == "unresolved" and "scene.max_spectral_tail = 0.01" in s["message"], s["message"]
     assert s["history"]["spectral_tail"][-1] > 1e-2 > s["history"]["spectral_tail"][0] and s["t_reached"] > 5.0
+
+
+def test_an_arithmetic_error_in_a_spectral_step_is_a_blow_up_with_its_time(monkeypatch):
+    """The compiled pointwise fluxes raise ZeroDivisionError once n~ or T~ underflow (seen on an early-
+    collapsing noise state at 128^2, tau = 53.4): the run must end as a blow-up that names tau, not as
+    'bad input'."""
+    from granhydro.hydro.spectral.stepping_log import LogSpectralCore
+
+    real, calls = LogSpectralCore.advance, []
+
+    def failing(self, U, dt, steps):
+        calls.append(dt)
+        if len(calls) > 3:
+            raise ZeroDivisionError("division by zero")
+        return real(self, U, dt, steps)
+
+    monkeypatch.setattr(LogSpectralCore, "advance", failing)
+    from granhydro.hydro.runs import BlowUp
+
+    with pytest.raises(BlowUp, match=r"division by zero .*from tau = |from tau = .*division by zero"):
+        run_box_2d(noise_case(discretization="spectral", min_cluster_cells=0.0, run={"t_end": 2.0, "n_samples": 20}))

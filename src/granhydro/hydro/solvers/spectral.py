@@ -96,7 +96,16 @@ class SpectralSolver(RegisteredSolver):
                     core.set_sigma(SIGMA_MARGIN * sig)
             if core._hist is not None and not (0.5 <= dt_now / core._hist[2] <= 2.0):
                 core.reset()
-            U = core.advance(core.hat(y5), dt_now, steps)
+            try:
+                U = core.advance(core.hat(y5), dt_now, steps)
+            except ArithmeticError as exc:  # e.g. ZeroDivisionError in the compiled pointwise fluxes
+                from ..runs import BlowUp
+
+                n5 = y5[0] + y5[1] if y5.shape[0] == 5 else y5[0]
+                raise BlowUp(f"blow-up in the spectral step from tau = {t_start:.6g} (dt = {dt_now:.3g}): {exc} in the "
+                             f"pointwise fluxes (n~ or T~ underflowed; at tau = {t_start:.6g} peak n~ = "
+                             f"{float(np.max(n5)):.3g}, min T~ = {float(np.min(y5[4])):.3g}): the collapse is no "
+                             f"longer resolved at this grid") from exc
             y_new = core.phys(U)
             if self.floor > 0 and np.all(np.isfinite(y_new)):
                 touched = positivity_limit(y_new, self.floor)
