@@ -2,12 +2,12 @@
 
 Reads finished ``granhydro run`` directories (history.json, run.json, summary.json) of the collapse case
 started from one noise state and compares them with a reference history made of pieces, each
-``DIR[:from=TAU]`` (a later piece replaces the earlier ones from its first tau on), e.g. the 256^2
+``DIR`` joined by ``:`` (a later piece replaces the earlier ones from its first tau on), e.g. the 256^2
 finite-volume run up to tau = 40 and, from its tau = 40 frame resampled band-limited through
 ``initial.mode = "file"``, a 384^2 finite-volume run::
 
     nice -n 10 python scripts/cluster_early.py --reference /tmp/cs/fv256:/tmp/cs/fv384_40 \\
-        --run "128^2 FV default=/tmp/cs/fv128m0" --run "128^2 spectral (log)=/tmp/cs/sp128" ... \\
+        --run fv128=/tmp/cs/fv128 --label "fv128=128^2 finite volume, default" --run sp128=/tmp/cs/sp128 ... \\
         --key early_collapse --out benchmarks/cluster_sensitivity.json --figure benchmarks/cluster_early.png
 
 Per run it records: the status, tau reached and the stop message; stepping time and steps; the peak
@@ -35,8 +35,8 @@ WIDTHS = (1.5, 1.0, 0.9, 0.75, 0.5)
 
 def _history(d: str) -> dict:
     h = json.loads((pathlib.Path(d) / "history.json").read_text())
-    return {k: np.asarray(v, dtype=float) for k, v in h.items() if k == "tau" or k in QUANTITIES
-            or k == "cluster_width_cells" or k == "density_contrast_max"}
+    keys = ("tau", *QUANTITIES, "cluster_width_cells", "density_contrast_max")
+    return {k: np.asarray(h[k], dtype=float) for k in keys}
 
 
 def reference_history(spec: str) -> dict:
@@ -60,17 +60,22 @@ def _interp(ref: dict, key: str, t: np.ndarray) -> np.ndarray:
 
 
 def run_row(d: str, ref: dict | None) -> dict:
-    """The record of one run directory (module docstring)."""
-    p = pathlib.Path(d)
-    h = _history(d)
+    """The record of one run ``DIR[:DIR2...]`` (pieces as for the reference; status from the last one)."""
+    pieces = [pathlib.Path(x) for x in d.split(":")]
+    p = pieces[-1]
+    h = reference_history(d)
     run = json.loads((p / "run.json").read_text())
-    summ = json.loads((p / "summary.json").read_text()) if (p / "summary.json").exists() else {}
+    summs = [json.loads((q / "summary.json").read_text()) for q in pieces if (q / "summary.json").exists()]
+    summ = summs[-1] if summs else {}
     tau = h["tau"]
-    row = {"dir": str(p), "overrides": {k: run["case"]["scene"].get(k) for k in
-                                        ("n_cells", "discretization", "variables", "flux", "min_cluster_cells")},
-           "initial": run["case"].get("initial"), "status": run.get("status"), "t_reached": run.get("t_reached"),
-           "message": run.get("message"), "steps": summ.get("run", {}).get("steps"),
-           "stepping_time_s": summ.get("run", {}).get("stepping_time_s"),
+    row = {"dirs": [str(q) for q in pieces], "scene": {k: run["case"]["scene"].get(k) for k in
+                                                      ("n_cells", "discretization", "variables", "flux",
+                                                       "min_cluster_cells")},
+           "run": {k: run["case"]["run"].get(k) for k in ("t_end", "cfl", "n_samples")},
+           "initial": [json.loads((q / "run.json").read_text())["case"].get("initial") for q in pieces],
+           "status": run.get("status"), "t_reached": run.get("t_reached"), "message": run.get("message"),
+           "steps": sum(x.get("run", {}).get("steps") or 0 for x in summs),
+           "stepping_time_s": sum(x.get("stepping_time_s") or 0.0 for x in summs),
            "rejected_steps": summ.get("run", {}).get("rejected_steps")}
     row["n_max_at"] = {f"{t:g}": (float(np.exp(np.interp(t, tau, np.log(h["n_max"])))) if tau[0] <= t <= tau[-1]
                                   else None) for t in TAUS}
@@ -100,8 +105,9 @@ def figure(path: str, ref: dict, rows: dict, ref_label: str) -> None:
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8))
     ax.semilogy(ref["tau"], ref["n_max"], "k-", lw=2.5, alpha=0.4, label=ref_label)
-    for label, (d, _) in rows.items():
-        h = _history(d)
+    for key, (d, row) in rows.items():
+        label = row["label"]
+        h = reference_history(d)
         style = "--" if "spectral" in label else "-"
         ax.semilogy(h["tau"], h["n_max"], style, lw=1.2, label=label)
         sel = h["tau"] >= 44.0
@@ -129,14 +135,16 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--reference", required=True, help="DIR[:DIR2...] (module docstring)")
     ap.add_argument("--reference-label", default="reference")
-    ap.add_argument("--run", action="append", default=[], help="LABEL=DIR")
+    ap.add_argument("--run", action="append", default=[], help="KEY=DIR[:DIR2...] (KEY: a short name, no dots)")
+    ap.add_argument("--label", action="append", default=[], help="KEY=TEXT: the run's description and legend")
     ap.add_argument("--key", default="early_collapse")
     ap.add_argument("--note", default="")
     ap.add_argument("--out", required=True)
     ap.add_argument("--figure")
     a = ap.parse_args()
     ref = reference_history(a.reference)
-    rows = {lab: (d, run_row(d, ref)) for lab, d in (r.split("=", 1) for r in a.run)}
+    labels = dict(x.split("=", 1) for x in a.label)
+    rows = {key: (d, {"label": labels.get(key, key), **run_row(d, ref)}) for key, d in (r.split("=", 1) for r in a.run)}
     out = pathlib.Path(a.out)
     data = json.loads(out.read_text()) if out.exists() else {}
     data[a.key] = {"note": a.note, "reference": {"label": a.reference_label, "pieces": a.reference.split(":"),
@@ -144,7 +152,7 @@ def main() -> None:
                                                  "n_max_at": {f"{t:g}": (float(_interp(ref, "n_max", np.array([t]))[0])
                                                                          if t <= ref["tau"][-1] else None)
                                                               for t in TAUS}},
-                   "runs": {lab: row for lab, (_, row) in rows.items()}}
+                   "runs": {key: row for key, (_, row) in rows.items()}}
     out.write_text(json.dumps(data, indent=1) + "\n")
     if a.figure:
         figure(a.figure, ref, rows, a.reference_label)

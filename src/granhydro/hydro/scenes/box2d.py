@@ -66,6 +66,12 @@ cleanly, before the numerics decide the outcome:
   the spectral box (log rows) takes the same default: its 128^2 peak n stays within 5.5 % of 256^2 over
   tau = 48-52 and it runs away once the cluster is narrower than about one cell
   (benchmarks/spectral_log.json, docs/guide/spectral-box.md);
+* status "unresolved" also, optionally, when the fraction of the power of ln n~ in the outer fifth of
+  the 2/3-rule Fourier band (:func:`spectral_tail`, recorded as ``history.spectral_tail`` for every
+  discretization) exceeds ``scene.max_spectral_tail`` (default MAX_SPECTRAL_TAIL = 0, off for both
+  discretizations: on an early-collapsing state the 256^2 Fourier box's tail exceeds the 128^2 one,
+  aliasing rather than resolution, so a threshold would stop the finer grid first;
+  benchmarks/cluster_sensitivity.json, early_collapse; docs/guide/cluster-regime.md);
 * status "knudsen": the local Knudsen number max_cells l(s) |grad ln n~|, with the local mean
   free path l = 1/n~ (dilute gas, in HCS mean free paths), exceeds ``scene.max_knudsen`` (0 = off);
 * status "stopped": the local Mach number |w|/(Theta T~/X)^(1/2) exceeds ``scene.max_mach``
