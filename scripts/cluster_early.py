@@ -103,7 +103,7 @@ def figure(path: str, ref: dict, rows: dict, ref_label: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 6.2))
     ax.semilogy(ref["tau"], ref["n_max"], "k-", lw=2.5, alpha=0.4, label=ref_label)
     for key, (d, row) in rows.items():
         label = row["label"]
@@ -123,11 +123,11 @@ def figure(path: str, ref: dict, rows: dict, ref_label: str) -> None:
     bx.axhline(10.0, color="0.5", lw=0.8, ls=":")
     bx.axhline(-10.0, color="0.5", lw=0.8, ls=":")
     bx.set_ylim(-40.0, 25.0)
-    ax.legend(fontsize=7, loc="upper left")
-    bx.legend(fontsize=7, loc="lower left")
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7.5, loc="lower center", ncol=3, frameon=False)
     fig.suptitle("Early-collapsing noise realisation (seed 13), Fig. 7 mixture, L = 40: grey band = issue 14's "
                  "10 % window", fontsize=9)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.17, 1, 1))
     fig.savefig(path, dpi=120)
 
 
