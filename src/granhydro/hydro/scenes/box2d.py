@@ -70,7 +70,7 @@ cleanly, before the numerics decide the outcome:
   the 2/3-rule Fourier band (:func:`spectral_tail`, recorded as ``history.spectral_tail`` for every
   discretization) exceeds ``scene.max_spectral_tail`` (default MAX_SPECTRAL_TAIL = 0, off for both
   discretizations: on an early-collapsing state the 256^2 Fourier box's tail exceeds the 128^2 one,
-  aliasing rather than resolution, so a threshold would stop the finer grid first;
+  a growth of its highest modes, not resolution, so a threshold would stop the finer grid first;
   benchmarks/cluster_sensitivity.json, early_collapse; docs/guide/cluster-regime.md);
 * status "knudsen": the local Knudsen number max_cells l(s) |grad ln n~|, with the local mean
   free path l = 1/n~ (dilute gas, in HCS mean free paths), exceeds ``scene.max_knudsen`` (0 = off);
