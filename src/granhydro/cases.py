@@ -35,7 +35,7 @@ SCENES = {
     # fully periodic square 2D box around the HCS (granhydro.hydro.scenes.box2d); length 0 = boxes * 2 pi/min(k_c)
     "hcs_2d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
                "boxes": float, "efolds": float, "max_mach": float, "discretization": str, "dealias": str,
-               "variables": str, "flux": str, "min_cluster_cells": float, "max_knudsen": float,
+               "variables": str, "spectral_filter": str, "flux": str, "min_cluster_cells": float, "max_knudsen": float,
                "max_spectral_tail": float},
     # homogeneous DSMC (granhydro.dsmc.run_homogeneous); defaults in granhydro.dsmc.DEFAULTS
     "dsmc": {"kind": str, "driving": str, "approximation": str, "particles": int, "collisions": float,
@@ -83,6 +83,7 @@ SPECTRAL_SCHEMES, SPECTRAL_DEALIAS = ("etdrk4", "sbdf2"), ("2/3", "3/2", "none")
 # (ln n, x1, w, ln T: n and T positive by construction; carries the 2D cluster collapse, see
 # docs/guide/spectral-box.md and benchmarks/spectral_log.json)
 SPECTRAL_VARIABLES = ("conservative", "log")
+SPECTRAL_FILTERS = ("none", "hou-li", "exp16", "exp36")  # granhydro.hydro.spectral.equations.FILTERS
 DEFAULT_VARIABLES = {"hcs_1d": "conservative", "hcs_2d": "log"}
 
 
@@ -277,7 +278,13 @@ def _validate_hydro(data: dict) -> None:
                  f"scene.dealias must be one of {', '.join(SPECTRAL_DEALIAS)}, got {sc.get('dealias')!r}")
         _require(sc.get("variables", "log") in SPECTRAL_VARIABLES,
                  f"scene.variables must be one of {', '.join(SPECTRAL_VARIABLES)}, got {sc.get('variables')!r}")
+        if "spectral_filter" in sc:
+            _require(sc["spectral_filter"] in SPECTRAL_FILTERS, f"scene.spectral_filter must be one of "
+                     f"{', '.join(SPECTRAL_FILTERS)}, got {sc['spectral_filter']!r}")
+            _require(sc["spectral_filter"] == "none" or variables_of(data) == "log",
+                     "scene.spectral_filter is for scene.variables = 'log' only")
     else:
+        _require("spectral_filter" not in sc, "scene.spectral_filter is for scene.discretization = 'spectral' only")
         _require("dealias" not in sc, "scene.dealias is for scene.discretization = 'spectral' only")
         _require("variables" not in sc, "scene.variables is for scene.discretization = 'spectral' only")
         _require("scheme" not in run, "run.scheme is for scene.discretization = 'spectral' only")

@@ -116,7 +116,7 @@ SUMMARY_KEYS = {'column': ('bvp', 'bvp.diagnostics', 'bvp.diagnostics.bvp_residu
             'mixture', 'mixture.alpha_11', 'mixture.alpha_12', 'mixture.alpha_22', 'mixture.dim',
             'mixture.mass_ratio', 'mixture.size_ratio', 'mixture.x_1', 'peak_density', 'resumed_from_tau',
             'run', 'run.dealias', 'run.discretization', 'run.sample_interval', 'run.dt', 'run.dt_adaptive',
-            'run.kappa', 'run.kappa.*', 'run.rejected_steps', 'run.scheme', 'run.sigma', 'run.solver',
+            'run.kappa', 'run.kappa.*', 'run.rejected_steps', 'run.scheme', 'run.sigma', 'run.solver', 'run.spectral_filter',
             'run.steps', 'run.t_end', 'run.variables', 'scene', 'species_in_clusters', 'species_in_clusters.dense_fraction',
             'species_in_clusters.n_max', 'species_in_clusters.note', 'species_in_clusters.x1_dense',
             'species_in_clusters.x1_mean', 'species_in_clusters.x1_n_correlation', 'status',

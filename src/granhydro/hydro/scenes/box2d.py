@@ -131,6 +131,7 @@ AUTO_UPWIND = "weno5z-cu"  # the cluster-regime flux of scene.flux = "auto" (doc
 # defaults of the two "unresolved" stops per scene.discretization (module docstring; docs/guide/cluster-regime.md)
 MIN_CLUSTER_CELLS = {"finite_volume": 1.0, "spectral": 1.0}  # scene.min_cluster_cells, measured with weno5z
 MAX_SPECTRAL_TAIL = {"finite_volume": 0.0, "spectral": 0.0}  # scene.max_spectral_tail (0 = off)
+DEFAULT_SPECTRAL_FILTER = "none"  # scene.spectral_filter absent (log rows; docs/guide/spectral-box.md)
 DEFAULT_SOLVER = {"spectral": "granhydro-spectral", "finite_volume": "granhydro-imex"}  # run.solver absent
 SOLVERS_2D = ("granhydro-imex", "granhydro-rk4", "scipy", "granhydro-spectral")  # the registered solvers this scene takes
 SCIPY_DEFAULTS = {"method": "RK45", "rtol": 1e-6, "atol": 1e-9}  # run.solver = "scipy" in this scene
@@ -562,9 +563,18 @@ def _equation(disc: str, bp, N: int, case: dict):
     from ..spectral import SpectralBox
     from ..spectral.stepping_log import LogSpectralBox
 
-    cls = LogSpectralBox if variables_of(case) == "log" else SpectralBox
-    return cls(bp, (N, N), scheme=str(case.get("run", {}).get("scheme", "sbdf2")),
-               dealias=str(case["scene"].get("dealias", "2/3")))
+    scheme = str(case.get("run", {}).get("scheme", "sbdf2"))
+    if variables_of(case) != "log":
+        return SpectralBox(bp, (N, N), scheme=scheme, dealias=str(case["scene"].get("dealias", "2/3")))
+    filt = spectral_filter_of(case)
+    # the Hou-Li filter replaces the 2/3 truncation (full band); the exponential ones sit on top of it
+    dealias = str(case["scene"].get("dealias", "none" if filt == "hou-li" else "2/3"))
+    return LogSpectralBox(bp, (N, N), scheme=scheme, dealias=dealias, spectral_filter=filt)
+
+
+def spectral_filter_of(case: dict) -> str:
+    """scene.spectral_filter of a log-variable spectral case (absent: DEFAULT_SPECTRAL_FILTER)."""
+    return str(case["scene"].get("spectral_filter", DEFAULT_SPECTRAL_FILTER))
 
 
 def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compile_s, stepping_s, hist, zH,
@@ -596,7 +606,7 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
                 "sample_interval": sample_interval,
                 "dt_adaptive": bool(sinfo.get("dt_adaptive", False)), "kappa": sinfo.get("kappa"),
                 "discretization": discretization_of(case), "rejected_steps": int(sinfo.get("rejected_steps", 0)),
-                **({k: sinfo[k] for k in ("scheme", "dealias", "sigma") if k in sinfo} if "dealias" in sinfo else {}),
+                **({k: sinfo[k] for k in ("scheme", "dealias", "spectral_filter", "sigma") if k in sinfo} if "dealias" in sinfo else {}),
                 **({"variables": variables_of(case)} if discretization_of(case) == "spectral" else {})},
         "compile_time_s": compile_s, "stepping_time_s": stepping_s,
         "stepping_time_per_cell_step_s": stepping_s / max(steps * N * N, 1),

@@ -68,7 +68,8 @@ class SpectralSolver(RegisteredSolver):
         eq = self.pde
         core = eq.core
         self.info.update(dt=float(dt), steps=0, dt_adaptive=self.cfl > 0, stochastic=False, scheme=core.scheme,
-                         dealias=core.dealias, rate_evaluations=0)
+                         dealias=core.dealias, rate_evaluations=0,
+                         **({"spectral_filter": core.spectral_filter} if hasattr(core, "spectral_filter") else {}))
         h = min(eq.spacing) if not eq.one_d else eq.spacing[0]
         current = {"dt": float(dt)}
         hcs_bound = None

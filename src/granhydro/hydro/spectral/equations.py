@@ -33,10 +33,12 @@ import numpy as np
 from ..boxes import Box2DParameters, BoxParameters
 from ..tables import evaluate_table
 
-__all__ = ["DEALIAS", "wavenumbers", "dealias_mask", "padded_shape", "rhs_numpy", "hcs_linear_coefficients",
+__all__ = ["DEALIAS", "FILTERS", "wavenumbers", "dealias_mask", "filter_transfer", "padded_shape", "rhs_numpy", "hcs_linear_coefficients",
            "linear_operator"]
 
 DEALIAS = ("2/3", "3/2", "none")
+FILTERS = ("none", "hou-li", "exp16", "exp36")
+FILTER_STRENGTH = 36.0  # alpha of exp(-alpha eta^p): exp(-36) ~ 2e-16, round-off at the band edge (Hou & Li 2007)
 
 
 def wavenumbers(n: int, h: float, real: bool = False) -> np.ndarray:
@@ -63,6 +65,33 @@ def dealias_mask(shape: tuple[int, int], dealias: str) -> np.ndarray:
     elif dealias not in ("3/2", "none"):
         raise ValueError(f"dealias must be one of {', '.join(DEALIAS)}, got {dealias!r}")
     return keep.astype(float)
+
+
+def filter_transfer(shape: tuple[int, int], spectral_filter: str) -> np.ndarray:
+    r"""(Nx, Ny//2 + 1) transfer function sigma(m) of the spectral filter applied to the state after
+    every step (``scene.spectral_filter``); a product over the axes of length > 1 of
+    sigma(eta) = exp(-36 eta^p), eta = |m_a|/m_edge:
+
+    * "hou-li": p = 36, m_edge = N_a/2 (the full band; Hou & Li, J. Comput. Phys. 226 (2007) 379,
+      meant with ``dealias = "none"``): sigma >= 0.99 for |m_a| <= 0.8 N_a/2, e^-36 at the edge.
+    * "exp16", "exp36": p = 16, 36, m_edge = N_a/3 (the 2/3-rule cut-off; meant on top of it).
+    * "none": 1 everywhere.
+    """
+    Nx, Ny = shape
+    out = np.ones((Nx, Ny // 2 + 1))
+    if spectral_filter == "none":
+        return out
+    if spectral_filter not in FILTERS:
+        raise ValueError(f"spectral_filter must be one of {', '.join(FILTERS)}, got {spectral_filter!r}")
+    p, frac = {"hou-li": (36, 0.5), "exp16": (16, 1.0 / 3.0), "exp36": (36, 1.0 / 3.0)}[spectral_filter]
+    mx = np.abs(np.fft.fftfreq(Nx) * Nx)[:, None]
+    my = np.abs(np.fft.rfftfreq(Ny) * Ny)[None, :]
+    expo = np.zeros_like(out)
+    if Nx > 1:
+        expo = expo + (mx / (frac * Nx)) ** p
+    if Ny > 1:
+        expo = expo + (my / (frac * Ny)) ** p
+    return np.exp(-FILTER_STRENGTH * np.minimum(expo, 1e3))
 
 
 def padded_shape(shape: tuple[int, int], dealias: str) -> tuple[int, int]:

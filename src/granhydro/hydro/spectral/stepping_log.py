@@ -31,7 +31,7 @@ import numpy as np
 from ..boxes import Box2DParameters, field_names
 from . import _kernels as K
 from . import _kernels_log as KL
-from .equations import linear_operator, wavenumbers
+from .equations import filter_transfer, linear_operator, wavenumbers
 from .equations_log import from_log, hcs_linear_coefficients_log, to_log
 from .stepping import SCHEMES, SpectralBox, SpectralCore
 
@@ -60,8 +60,10 @@ class LogSpectralCore(SpectralCore):
     variables = "log"
 
     def __init__(self, bp: Box2DParameters, shape: tuple[int, int], *, scheme: str = "etdrk4",
-                 dealias: str = "2/3", linear: bool = True):
+                 dealias: str = "2/3", linear: bool = True, spectral_filter: str = "none"):
         super().__init__(bp, shape, scheme=scheme, dealias=dealias, linear=False)
+        self.spectral_filter = spectral_filter
+        self.filt = np.ascontiguousarray(filter_transfer((self.Nx, self.Ny), spectral_filter))
         self.m1, self.m2 = float(self.params[2]), float(self.params[3])
         if linear:
             self.coeffs = hcs_linear_coefficients_log(bp, rate=_compiled_rate_log_1d)
@@ -97,7 +99,7 @@ class LogSpectralCore(SpectralCore):
     def warm_up(self) -> None:
         """Call every compiled entry point once on a tiny grid (compilation outside timed stepping)."""
         tiny = LogSpectralCore(self.bp, (4, 4 if self.Ny > 1 else 1), scheme=self.scheme, dealias=self.dealias,
-                               linear=False)
+                               linear=False, spectral_filter=self.spectral_filter)
         y = np.zeros((5, tiny.Nx, tiny.Ny))
         y[0], y[1], y[4] = self.bp.x_1H, 1.0 - self.bp.x_1H, 1.0
         U = tiny.hat(y)
@@ -119,7 +121,7 @@ class LogSpectralCore(SpectralCore):
             self.n_rate += 4 * steps
             Unew = KL.etdrk4_steps_log(U, self._etd_ops(dt), self.Lop, self.kx, self.ky, self.kxf, self.kyf,
                                        self.mask, self.params, self.coefs, self.Nx, self.Ny, self.Mx, self.My,
-                                       int(steps))
+                                       int(steps), self.filt)
         else:
             Unew = self._sbdf2(U, dt, steps)
         rows = np.ascontiguousarray(np.stack([U[0], U[4], Unew[0], Unew[4]]))
@@ -139,6 +141,7 @@ class LogSpectralCore(SpectralCore):
             Ns = self.rate(Us) - K._mv(self.Lop, Us)
             self.n_rate += 1
             Unew = K._mv(self._bdf_inv(1.0, 0.5 * dt), U + 0.5 * dt * (Nu + Ns) + 0.5 * dt * K._mv(self.Lop, U))
+            Unew = Unew * self.filt[None]
             self._hist = (U, Nu, dt)
             U, steps = Unew, steps - 1
             if steps == 0:
@@ -149,11 +152,12 @@ class LogSpectralCore(SpectralCore):
                 self.Mx, self.My)
         if abs(w - 1.0) > 1e-12:
             a0, a1, a2 = (1 + 2 * w) / (1 + w), 1 + w, w * w / (1 + w)
-            U, Up, Np = KL.sbdf2_steps_log(U, Up, Np, self._bdf_inv(a0, dt), self.Lop, a1, a2, w, dt, *args, 1)
+            U, Up, Np = KL.sbdf2_steps_log(U, Up, Np, self._bdf_inv(a0, dt), self.Lop, a1, a2, w, dt, *args, 1,
+                                           self.filt)
             steps -= 1
         if steps > 0:
             U, Up, Np = KL.sbdf2_steps_log(U, Up, Np, self._bdf_inv(1.5, dt), self.Lop, 2.0, 0.5, 1.0, dt, *args,
-                                           int(steps))
+                                           int(steps), self.filt)
         self._hist = (Up, Np, dt)
         return U
 
@@ -165,7 +169,7 @@ class LogSpectralBox(SpectralBox):
     variables = "log"
 
     def __init__(self, bp: Box2DParameters, shape: tuple[int, int], transverse: bool = True, *,
-                 scheme: str = "etdrk4", dealias: str = "2/3"):
+                 scheme: str = "etdrk4", dealias: str = "2/3", spectral_filter: str = "none"):
         super(SpectralBox, self).__init__()
         self.box = bp
         self.one_d = int(shape[1]) == 1
@@ -174,7 +178,7 @@ class LogSpectralBox(SpectralBox):
         self.params = np.ascontiguousarray(bp.params, dtype=float)
         self.coefs = np.ascontiguousarray(bp.table.coefficients, dtype=float)
         self.spacing = (float(self.params[0]), float(self.params[6]))
-        self.core = LogSpectralCore(bp, shape, scheme=scheme, dealias=dealias)
+        self.core = LogSpectralCore(bp, shape, scheme=scheme, dealias=dealias, spectral_filter=spectral_filter)
         self.diagnostics: dict = {}
 
     def max_signal_speed(self, y5: np.ndarray) -> float:

@@ -1,0 +1,79 @@
+"""The spectral filter of the log-row Fourier box (``scene.spectral_filter``; issue 14 section 2)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pde")
+pytest.importorskip("numba")
+from granhydro.hydro.scenes.box2d import run_box_2d  # noqa: E402
+from granhydro.hydro.spectral.equations import FILTERS, filter_transfer  # noqa: E402
+from granhydro.kinetic import Mixture, transport_coefficients  # noqa: E402
+
+FIG7 = {"dim": 3, "mass_ratio": 4.0, "size_ratio": 1.0, "alpha": 0.9, "x1": 0.2}
+
+
+def test_filter_transfer_functions():
+    """sigma = exp(-36 eta^p) per axis: 1 at m = 0, e^-36 at the edge (N/2 for Hou-Li, N/3 for the
+    exponential filters on top of the 2/3 rule), flat below 0.8 of the edge, monotone in |m_x|."""
+    N = 48
+    mx = np.abs(np.fft.fftfreq(N) * N)
+    assert np.all(filter_transfer((N, N), "none") == 1.0)
+    for name, edge, p in (("hou-li", N / 2, 36), ("exp16", N / 3, 16), ("exp36", N / 3, 36)):
+        s = filter_transfer((N, N), name)
+        assert s.shape == (N, N // 2 + 1) and s[0, 0] == 1.0
+        col = s[:, 0]
+        want = np.exp(-36.0 * (mx / edge) ** p)
+        assert np.allclose(col, want, rtol=1e-12, atol=0.0)
+        i = int(edge)
+        assert col[i] == pytest.approx(math.exp(-36.0 * (i / edge) ** p), rel=1e-12)
+        order = np.argsort(mx[: N // 2 + 1])
+        assert np.all(np.diff(col[: N // 2 + 1][order]) <= 0.0)
+        assert np.all(col[mx <= 0.8 * edge] > 0.99 if p == 36 else col[mx <= 0.5 * edge] > 0.99)
+        assert np.allclose(s, np.outer(col, col[: N // 2 + 1]), rtol=1e-12, atol=0.0)  # product of the axes
+    assert np.all(filter_transfer((N, 1), "hou-li")[:, 0] == filter_transfer((N, N), "hou-li")[:, 0])
+    with pytest.raises(ValueError, match="spectral_filter"):
+        filter_transfer((N, N), "boyd")
+    assert "none" in FILTERS and "hou-li" in FILTERS
+
+
+@pytest.mark.parametrize("scene, word", [
+    ({"discretization": "spectral", "spectral_filter": "boyd"}, "scene.spectral_filter"),
+    ({"discretization": "spectral", "spectral_filter": 36}, "scene.spectral_filter"),
+    ({"discretization": "spectral", "variables": "conservative", "spectral_filter": "hou-li"},
+     "scene.spectral_filter"),
+    ({"discretization": "finite_volume", "spectral_filter": "hou-li"}, "scene.spectral_filter"),
+])
+def test_spectral_filter_key_is_validated(scene, word):
+    from granhydro.cases import CaseError, validate
+
+    data = {"mixture": dict(FIG7), "scene": {"kind": "hcs_2d", "driving": "free", **scene},
+            "initial": {"mode": "noise"}, "run": {}}
+    with pytest.raises(CaseError, match=word):
+        validate(data)
+
+
+@pytest.mark.parametrize("filt", ["hou-li", "exp16"])
+def test_filter_keeps_the_shear_mode_growth(filt):
+    """The filter leaves a resolved mode alone: shear mode w_y = 1e-4 cos(2 pi s_x/L) in the 32^2 log
+    box grows at s_perp(k) of Eq. (8.20) as without a filter (test_spectral_log), to 2e-3."""
+    mix = Mixture.create(dim=3, mass_ratio=4.0, size_ratio=1.0, alpha=0.9, x_1=0.2)
+    tc = transport_coefficients(mix, "free", "maxwellian")
+    L = 40.0
+    k = 2 * math.pi / L
+    want = 0.5 * tc.state.zeta_star - tc.eta_star * k * k
+    case = {"mixture": dict(FIG7), "scene": {"kind": "hcs_2d", "n_cells": 32, "length": L,
+                                             "discretization": "spectral", "variables": "log",
+                                             "spectral_filter": filt},
+            "initial": {"mode": "transverse", "amplitude": 1e-4}, "run": {"t_end": 10.0, "n_samples": 20},
+            "output": {"figures": False}}
+    s = run_box_2d(case).summary
+    assert s["run"]["spectral_filter"] == filt
+    assert s["run"]["dealias"] == ("none" if filt == "hou-li" else "2/3")
+    h = s["history"]
+    t, e = np.array(h["tau"]), np.array(h["kinetic_energy_transverse"])
+    got = np.polyfit(t[5:], 0.5 * np.log(e[5:]), 1)[0]
+    assert abs(got - want) < 2e-3 * abs(want), (got, want)
