@@ -19,6 +19,13 @@ Through the smooth phase r is small and the CFL rule decides; in the collapse ln
 changes faster than sound crosses a cell and the rate rule takes over (measured in
 benchmarks/spectral_log.json).
 
+Filter (``spectral_filter``, ``scene.spectral_filter``; :func:`.equations.filter_transfer`): the
+state spectrum is multiplied by sigma(m) after every step (inside the compiled steppers, and after
+the SBDF2 start step), "none" by default.  Measured on the early-collapsing seed-13 state (issue 14
+section 2, benchmarks/cluster_sensitivity.json keys ``spectral_filter``, ``spectral_filter_smooth``):
+"exp16" on top of the 2/3 rule stops the 256^2 runaway but leaves the peak density 13 % off over
+tau = 48-52; "hou-li" on the full band helps 128^2 and not 256^2 (docs/guide/spectral-box.md).
+
 What changes: n~ and T~ are e^{z}, positive by construction; int n~_i and int g are conserved only
 to the truncation error (the log rows are not densities); the exact propagation of the k = 0 mode
 of g (conservative core) has no counterpart, the mean of w is not the total momentum.
