@@ -545,12 +545,24 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
         cbi = np.empty((4, BATCH), dtype=np.int64)
         cthr = np.empty(BATCH)
         stamp = np.zeros(n + 1, dtype=np.uint16)
-        # flags are computed, not literal: a literal True/False would compile collide_cell once more for
-        # each caller (measured: 2 specializations, ~10 s of an empty-cache compile)
         no_phase = n < 0
         while True:
-            nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp,
-                                          dim, gauss, track, no_phase, rng, sc, pcoll, t_end, max_collisions - ncoll)
+            # loop versioning: without positions (track False, every homogeneous run but free flights) the
+            # call passes literal flags, so that LLVM folds the clock and position branches out of the hot
+            # loop of this call site (measured: the runtime track flag cost 3-8 % per collision against the
+            # former loop, benchmarks/dsmc_kernel_check.json ab_former_loop); the Markov chain is the same
+            if track:
+                nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
+                                              stamp, dim, gauss, track, no_phase, rng, sc, pcoll, t_end,
+                                              max_collisions - ncoll)
+            elif gauss:
+                nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
+                                              stamp, dim, True, False, False, rng, sc, pcoll, t_end,
+                                              max_collisions - ncoll)
+            else:
+                nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
+                                              stamp, dim, False, False, False, rng, sc, pcoll, t_end,
+                                              max_collisions - ncoll)
             ncoll += nc
             ncand += nd
             if status != STOP_RESCALE:
