@@ -10,7 +10,7 @@ import pytest
 pytest.importorskip("pde")
 pytest.importorskip("numba")
 from granhydro.hydro.scenes.box2d import run_box_2d  # noqa: E402
-from granhydro.hydro.spectral.equations import FILTERS, filter_transfer  # noqa: E402
+from granhydro.hydro.spectral.equations import FILTERS, HYPER_DT_REF, damping_rate, filter_transfer  # noqa: E402
 from granhydro.kinetic import Mixture, transport_coefficients  # noqa: E402
 
 FIG7 = {"dim": 3, "mass_ratio": 4.0, "size_ratio": 1.0, "alpha": 0.9, "x1": 0.2}
@@ -40,6 +40,30 @@ def test_filter_transfer_functions():
     assert "none" in FILTERS and "hou-li" in FILTERS
 
 
+def test_hyperviscous_damping_rate():
+    """nu(m) = (36/dtau_ref) sum_a (|m_a|/(N_a/3))^p for hyper16/hyper36: 0 at m = 0 (means kept), 36/dtau_ref
+    at the 2/3 edge of one axis, exp(-nu dtau_ref) = the exp16/exp36 transfer function; zero for the
+    per-step filters, whose transfer function is in turn 1 for the hyper ones."""
+    N = 48
+    mx = np.abs(np.fft.fftfreq(N) * N)
+    assert HYPER_DT_REF == pytest.approx(9.0 / 763.0, rel=1e-12)
+    for name, per_step in (("hyper16", "exp16"), ("hyper36", "exp36")):
+        nu = damping_rate((N, N), name)
+        assert nu.shape == (N, N // 2 + 1) and nu[0, 0] == 0.0 and np.all(nu >= 0.0)
+        p = int(name[5:])
+        assert np.allclose(nu[:, 0], 36.0 / HYPER_DT_REF * np.minimum((mx / (N / 3)) ** p, 1e3), rtol=1e-12, atol=0.0)
+        assert nu[N // 3, 0] == pytest.approx(36.0 / HYPER_DT_REF, rel=1e-12)
+        assert nu[1, 0] * HYPER_DT_REF < 1e-15  # the box mode: untouched
+        assert np.allclose(np.exp(-nu * HYPER_DT_REF), filter_transfer((N, N), per_step), rtol=1e-9, atol=1e-300)
+        assert np.all(filter_transfer((N, N), name) == 1.0)
+        e = N // 3 + 1  # below the clip of the sum at 1e3 (36e3 / dtau_ref beyond)
+        assert np.allclose(nu[:e, :e], nu[:e, :1] + nu[:1, :e], rtol=1e-12, atol=0.0)  # sum over the axes
+    for name in ("none", "hou-li", "exp16", "exp36"):
+        assert np.all(damping_rate((N, N), name) == 0.0)
+    with pytest.raises(ValueError, match="spectral_filter"):
+        damping_rate((N, N), "hyper8")
+
+
 @pytest.mark.parametrize("scene, word", [
     ({"discretization": "spectral", "spectral_filter": "boyd"}, "scene.spectral_filter"),
     ({"discretization": "spectral", "spectral_filter": 36}, "scene.spectral_filter"),
@@ -56,7 +80,7 @@ def test_spectral_filter_key_is_validated(scene, word):
         validate(data)
 
 
-@pytest.mark.parametrize("filt", ["hou-li", "exp16"])
+@pytest.mark.parametrize("filt", ["hou-li", "exp16", "hyper16"])
 def test_filter_keeps_the_shear_mode_growth(filt):
     """The filter leaves a resolved mode alone: shear mode w_y = 1e-4 cos(2 pi s_x/L) in the 32^2 log
     box grows at s_perp(k) of Eq. (8.20) as without a filter (test_spectral_log), to 2e-3."""

@@ -119,29 +119,31 @@ def rate_hat_log(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My):
     return R
 
 
-def etdrk4_steps_log(U, ops, Lop, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My, steps, filt):
+def etdrk4_steps_log(U, ops, Lop, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My, steps, filt, nu):
     """ETDRK4 steps of the log rows (as :func:`._kernels.etdrk4_steps`), the state multiplied by the
-    filter's transfer function ``filt`` after each step (:func:`.equations.filter_transfer`)."""
+    filter's transfer function ``filt`` after each step (:func:`.equations.filter_transfer`).  ``Lop``
+    (in ``ops``) holds the hyperviscous damping -nu (:func:`.equations.damping_rate`), which the rate
+    does not: the nonlinear part is rate - (Lop + nu) U."""
     E, E2, Qm, f1, f2, f3 = ops[0], ops[1], ops[2], ops[3], ops[4], ops[5]
     for _ in range(steps):
-        Nu = rate_hat_log(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, U)
+        Nu = rate_hat_log(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, U) - nu[None] * U
         a = _mv(E2, U) + _mv(Qm, Nu)
-        Na = rate_hat_log(a, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, a)
+        Na = rate_hat_log(a, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, a) - nu[None] * a
         b = _mv(E2, U) + _mv(Qm, Na)
-        Nb = rate_hat_log(b, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, b)
+        Nb = rate_hat_log(b, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, b) - nu[None] * b
         cc = _mv(E2, a) + _mv(Qm, 2.0 * Nb - Nu)
-        Nc = rate_hat_log(cc, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, cc)
+        Nc = rate_hat_log(cc, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, cc) - nu[None] * cc
         U = _mv(E, U) + _mv(f1, Nu) + 2.0 * _mv(f2, Na + Nb) + _mv(f3, Nc)
         U *= filt[None]
     return U
 
 
 def sbdf2_steps_log(U, Up, Np, Binv, Lop, a1, a2, w, dt, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My,
-                    steps, filt):
+                    steps, filt, nu):
     """SBDF2 steps of the log rows (as :func:`._kernels.sbdf2_steps`), filtered as
     :func:`etdrk4_steps_log`: returns (U, U_prev, N_prev)."""
     for _ in range(steps):
-        Nu = rate_hat_log(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, U)
+        Nu = rate_hat_log(U, kx, ky, kxf, kyf, mask, params, coefs, Nx, Ny, Mx, My) - _mv(Lop, U) - nu[None] * U
         rhs = a1 * U - a2 * Up + dt * ((1.0 + w) * Nu - w * Np)
         Unew = _mv(Binv, rhs)
         Unew *= filt[None]

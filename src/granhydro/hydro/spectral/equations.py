@@ -33,11 +33,12 @@ import numpy as np
 from ..boxes import Box2DParameters, BoxParameters
 from ..tables import evaluate_table
 
-__all__ = ["DEALIAS", "FILTERS", "wavenumbers", "dealias_mask", "filter_transfer", "padded_shape", "rhs_numpy", "hcs_linear_coefficients",
+__all__ = ["DEALIAS", "FILTERS", "wavenumbers", "dealias_mask", "filter_transfer", "damping_rate", "padded_shape", "rhs_numpy", "hcs_linear_coefficients",
            "linear_operator"]
 
 DEALIAS = ("2/3", "3/2", "none")
-FILTERS = ("none", "hou-li", "exp16", "exp36")
+FILTERS = ("none", "hou-li", "exp16", "exp36", "hyper16", "hyper36")
+HYPER_DT_REF = 9.0 / 763.0  # mean step of 256², cfl 0.5, exp16, tau 44 -> 53 (seed 13; /tmp/sf/sp256_44_exp16: 763 steps)
 FILTER_STRENGTH = 36.0  # alpha of exp(-alpha eta^p): exp(-36) ~ 2e-16, round-off at the band edge (Hou & Li 2007)
 
 
@@ -75,11 +76,12 @@ def filter_transfer(shape: tuple[int, int], spectral_filter: str) -> np.ndarray:
     * "hou-li": p = 36, m_edge = N_a/2 (the full band; Hou & Li, J. Comput. Phys. 226 (2007) 379,
       meant with ``dealias = "none"``): sigma >= 0.99 for |m_a| <= 0.8 N_a/2, e^-36 at the edge.
     * "exp16", "exp36": p = 16, 36, m_edge = N_a/3 (the 2/3-rule cut-off; meant on top of it).
-    * "none": 1 everywhere.
+    * "none", "hyper16", "hyper36": 1 everywhere (the hyper ones damp through the linear
+      operator instead, :func:`damping_rate`).
     """
     Nx, Ny = shape
     out = np.ones((Nx, Ny // 2 + 1))
-    if spectral_filter == "none":
+    if spectral_filter == "none" or spectral_filter.startswith("hyper"):
         return out
     if spectral_filter not in FILTERS:
         raise ValueError(f"spectral_filter must be one of {', '.join(FILTERS)}, got {spectral_filter!r}")
@@ -92,6 +94,36 @@ def filter_transfer(shape: tuple[int, int], spectral_filter: str) -> np.ndarray:
     if Ny > 1:
         expo = expo + (my / (frac * Ny)) ** p
     return np.exp(-FILTER_STRENGTH * np.minimum(expo, 1e3))
+
+
+def damping_rate(shape: tuple[int, int], spectral_filter: str) -> np.ndarray:
+    r"""(Nx, Ny//2 + 1) hyperviscous damping rate nu(m) >= 0 of ``spectral_filter = "hyper16"/"hyper36"``,
+    added as -nu(m) to the diagonal of the linear operator of every row (so ETDRK4 integrates it
+    exactly and SBDF2 implicitly: the damping per unit time does not depend on the step):
+
+        nu(m) = (36 / dtau_ref) * sum_a eta_a^p,   eta_a = |m_a| / (N_a/3),   p = 16 or 36,
+
+    the rate whose exponential over one step dtau_ref is the "exp16"/"exp36" transfer function
+    exp(-36 sum_a eta_a^p) (:func:`filter_transfer`); dtau_ref = HYPER_DT_REF = 9/763, the mean step
+    of the 256² cfl-0.5 exp16 run from tau = 44 to 53 (benchmarks/cluster_sensitivity.json key
+    ``spectral_damping``).  Zero for every other filter.  nu(0) = 0: the mean of each row is untouched.
+    """
+    Nx, Ny = shape
+    out = np.zeros((Nx, Ny // 2 + 1))
+    if not spectral_filter.startswith("hyper"):
+        if spectral_filter not in FILTERS:
+            raise ValueError(f"spectral_filter must be one of {', '.join(FILTERS)}, got {spectral_filter!r}")
+        return out
+    if spectral_filter not in FILTERS:
+        raise ValueError(f"spectral_filter must be one of {', '.join(FILTERS)}, got {spectral_filter!r}")
+    p = {"hyper16": 16, "hyper36": 36}[spectral_filter]
+    mx = np.abs(np.fft.fftfreq(Nx) * Nx)[:, None]
+    my = np.abs(np.fft.rfftfreq(Ny) * Ny)[None, :]
+    if Nx > 1:
+        out = out + (mx / (Nx / 3.0)) ** p
+    if Ny > 1:
+        out = out + (my / (Ny / 3.0)) ** p
+    return FILTER_STRENGTH / HYPER_DT_REF * np.minimum(out, 1e3)
 
 
 def padded_shape(shape: tuple[int, int], dealias: str) -> tuple[int, int]:

@@ -38,7 +38,7 @@ import numpy as np
 from ..boxes import Box2DParameters, field_names
 from . import _kernels as K
 from . import _kernels_log as KL
-from .equations import filter_transfer, linear_operator, wavenumbers
+from .equations import damping_rate, filter_transfer, linear_operator, wavenumbers
 from .equations_log import from_log, hcs_linear_coefficients_log, to_log
 from .stepping import SCHEMES, SpectralBox, SpectralCore
 
@@ -75,6 +75,15 @@ class LogSpectralCore(SpectralCore):
         if linear:
             self.coeffs = hcs_linear_coefficients_log(bp, rate=_compiled_rate_log_1d)
             self.LH = np.ascontiguousarray(linear_operator(self.coeffs, self.kx, self.ky))
+            self.Lop = self.LH
+        # hyperviscous damping ("hyper16"/"hyper36"): -nu on the diagonal of the linear operator,
+        # integrated by the scheme (the kernels take nu to keep it out of the explicit part)
+        self.nu = np.ascontiguousarray(damping_rate((self.Nx, self.Ny), spectral_filter))
+        if np.any(self.nu):
+            LH = np.array(self.LH, copy=True)
+            idx = np.arange(5)
+            LH[..., idx, idx] -= self.nu[..., None]
+            self.LH = np.ascontiguousarray(LH)
             self.Lop = self.LH
         self._last = None  # (conservative rows returned by phys, the spectrum they came from)
         self.change_rate = 0.0  # max |d ln n/d tau|, |d ln T/d tau| over the cells in the last advance
@@ -128,7 +137,7 @@ class LogSpectralCore(SpectralCore):
             self.n_rate += 4 * steps
             Unew = KL.etdrk4_steps_log(U, self._etd_ops(dt), self.Lop, self.kx, self.ky, self.kxf, self.kyf,
                                        self.mask, self.params, self.coefs, self.Nx, self.Ny, self.Mx, self.My,
-                                       int(steps), self.filt)
+                                       int(steps), self.filt, self.nu)
         else:
             Unew = self._sbdf2(U, dt, steps)
         rows = np.ascontiguousarray(np.stack([U[0], U[4], Unew[0], Unew[4]]))
@@ -143,9 +152,9 @@ class LogSpectralCore(SpectralCore):
             self._hist, self._inv_cache, self._ops_key = None, {}, ("bdf-L",)
         self.n_rate += steps
         if self._hist is None:  # IMEX Crank-Nicolson/Heun start, as the conservative core
-            Nu = self.rate(U) - K._mv(self.Lop, U)
+            Nu = self.rate(U) - K._mv(self.Lop, U) - self.nu[None] * U
             Us = K._mv(self._bdf_inv(1.0, dt), U + dt * Nu)
-            Ns = self.rate(Us) - K._mv(self.Lop, Us)
+            Ns = self.rate(Us) - K._mv(self.Lop, Us) - self.nu[None] * Us
             self.n_rate += 1
             Unew = K._mv(self._bdf_inv(1.0, 0.5 * dt), U + 0.5 * dt * (Nu + Ns) + 0.5 * dt * K._mv(self.Lop, U))
             Unew = Unew * self.filt[None]
@@ -160,11 +169,11 @@ class LogSpectralCore(SpectralCore):
         if abs(w - 1.0) > 1e-12:
             a0, a1, a2 = (1 + 2 * w) / (1 + w), 1 + w, w * w / (1 + w)
             U, Up, Np = KL.sbdf2_steps_log(U, Up, Np, self._bdf_inv(a0, dt), self.Lop, a1, a2, w, dt, *args, 1,
-                                           self.filt)
+                                           self.filt, self.nu)
             steps -= 1
         if steps > 0:
             U, Up, Np = KL.sbdf2_steps_log(U, Up, Np, self._bdf_inv(1.5, dt), self.Lop, 2.0, 0.5, 1.0, dt, *args,
-                                           int(steps), self.filt)
+                                           int(steps), self.filt, self.nu)
         self._hist = (Up, Np, dt)
         return U
 
