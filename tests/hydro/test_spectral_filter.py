@@ -70,6 +70,9 @@ def test_hyperviscous_damping_rate():
     ({"discretization": "spectral", "variables": "conservative", "spectral_filter": "hou-li"},
      "scene.spectral_filter"),
     ({"discretization": "finite_volume", "spectral_filter": "hou-li"}, "scene.spectral_filter"),
+    ({"discretization": "spectral", "variables": "conservative", "spectral_filter": "hyper16"},
+     "scene.spectral_filter"),
+    ({"discretization": "spectral", "spectral_filter": "hyper8"}, "scene.spectral_filter"),
 ])
 def test_spectral_filter_key_is_validated(scene, word):
     from granhydro.cases import CaseError, validate

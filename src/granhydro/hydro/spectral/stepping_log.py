@@ -25,6 +25,10 @@ the SBDF2 start step), "none" by default.  Measured on the early-collapsing seed
 section 2, benchmarks/cluster_sensitivity.json keys ``spectral_filter``, ``spectral_filter_smooth``):
 "exp16" on top of the 2/3 rule stops the 256^2 runaway but leaves the peak density 13 % off over
 tau = 48-52; "hou-li" on the full band helps 128^2 and not 256^2 (docs/guide/spectral-box.md).
+"hyper16"/"hyper36" are no per-step filter: a damping rate -nu(m) (:func:`.equations.damping_rate`)
+on the diagonal of the linear operator, integrated by the scheme, so the damping per unit time does
+not depend on the step (benchmarks/cluster_sensitivity.json key ``spectral_damping``: 256^2 hyper16
+at cfl 0.25 and 0.125 agree to 2 % in peak n over tau = 48-51, 4 % over 48-52).
 
 What changes: n~ and T~ are e^{z}, positive by construction; int n~_i and int g are conserved only
 to the truncation error (the log rows are not densities); the exact propagation of the k = 0 mode
