@@ -25,6 +25,10 @@ the SBDF2 start step), "none" by default.  Measured on the early-collapsing seed
 section 2, benchmarks/cluster_sensitivity.json keys ``spectral_filter``, ``spectral_filter_smooth``):
 "exp16" on top of the 2/3 rule stops the 256^2 runaway but leaves the peak density 13 % off over
 tau = 48-52; "hou-li" on the full band helps 128^2 and not 256^2 (docs/guide/spectral-box.md).
+"hyper16"/"hyper36" are no per-step filter: a damping rate -nu(m) (:func:`.equations.damping_rate`)
+on the diagonal of the linear operator, integrated by the scheme, so the damping per unit time does
+not depend on the step (benchmarks/cluster_sensitivity.json key ``spectral_damping``: 256^2 hyper16
+at cfl 0.25 and 0.125 agree to 2 % in peak n over tau = 48-51, 4 % over 48-52).
 
 What changes: n~ and T~ are e^{z}, positive by construction; int n~_i and int g are conserved only
 to the truncation error (the log rows are not densities); the exact propagation of the k = 0 mode
@@ -38,7 +42,7 @@ import numpy as np
 from ..boxes import Box2DParameters, field_names
 from . import _kernels as K
 from . import _kernels_log as KL
-from .equations import filter_transfer, linear_operator, wavenumbers
+from .equations import damping_rate, filter_transfer, linear_operator, wavenumbers
 from .equations_log import from_log, hcs_linear_coefficients_log, to_log
 from .stepping import SCHEMES, SpectralBox, SpectralCore
 
@@ -75,6 +79,15 @@ class LogSpectralCore(SpectralCore):
         if linear:
             self.coeffs = hcs_linear_coefficients_log(bp, rate=_compiled_rate_log_1d)
             self.LH = np.ascontiguousarray(linear_operator(self.coeffs, self.kx, self.ky))
+            self.Lop = self.LH
+        # hyperviscous damping ("hyper16"/"hyper36"): -nu on the diagonal of the linear operator,
+        # integrated by the scheme (the kernels take nu to keep it out of the explicit part)
+        self.nu = np.ascontiguousarray(damping_rate((self.Nx, self.Ny), spectral_filter))
+        if np.any(self.nu):
+            LH = np.array(self.LH, copy=True)
+            idx = np.arange(5)
+            LH[..., idx, idx] -= self.nu[..., None]
+            self.LH = np.ascontiguousarray(LH)
             self.Lop = self.LH
         self._last = None  # (conservative rows returned by phys, the spectrum they came from)
         self.change_rate = 0.0  # max |d ln n/d tau|, |d ln T/d tau| over the cells in the last advance
@@ -128,7 +141,7 @@ class LogSpectralCore(SpectralCore):
             self.n_rate += 4 * steps
             Unew = KL.etdrk4_steps_log(U, self._etd_ops(dt), self.Lop, self.kx, self.ky, self.kxf, self.kyf,
                                        self.mask, self.params, self.coefs, self.Nx, self.Ny, self.Mx, self.My,
-                                       int(steps), self.filt)
+                                       int(steps), self.filt, self.nu)
         else:
             Unew = self._sbdf2(U, dt, steps)
         rows = np.ascontiguousarray(np.stack([U[0], U[4], Unew[0], Unew[4]]))
@@ -143,9 +156,9 @@ class LogSpectralCore(SpectralCore):
             self._hist, self._inv_cache, self._ops_key = None, {}, ("bdf-L",)
         self.n_rate += steps
         if self._hist is None:  # IMEX Crank-Nicolson/Heun start, as the conservative core
-            Nu = self.rate(U) - K._mv(self.Lop, U)
+            Nu = self.rate(U) - K._mv(self.Lop, U) - self.nu[None] * U
             Us = K._mv(self._bdf_inv(1.0, dt), U + dt * Nu)
-            Ns = self.rate(Us) - K._mv(self.Lop, Us)
+            Ns = self.rate(Us) - K._mv(self.Lop, Us) - self.nu[None] * Us
             self.n_rate += 1
             Unew = K._mv(self._bdf_inv(1.0, 0.5 * dt), U + 0.5 * dt * (Nu + Ns) + 0.5 * dt * K._mv(self.Lop, U))
             Unew = Unew * self.filt[None]
@@ -160,11 +173,11 @@ class LogSpectralCore(SpectralCore):
         if abs(w - 1.0) > 1e-12:
             a0, a1, a2 = (1 + 2 * w) / (1 + w), 1 + w, w * w / (1 + w)
             U, Up, Np = KL.sbdf2_steps_log(U, Up, Np, self._bdf_inv(a0, dt), self.Lop, a1, a2, w, dt, *args, 1,
-                                           self.filt)
+                                           self.filt, self.nu)
             steps -= 1
         if steps > 0:
             U, Up, Np = KL.sbdf2_steps_log(U, Up, Np, self._bdf_inv(1.5, dt), self.Lop, 2.0, 0.5, 1.0, dt, *args,
-                                           int(steps), self.filt)
+                                           int(steps), self.filt, self.nu)
         self._hist = (Up, Np, dt)
         return U
 
