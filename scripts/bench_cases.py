@@ -30,20 +30,11 @@ import time
 
 import numpy as np
 
+from _bench import reference_sort_matmul as numpy_reference  # noqa: E402  (scripts/ is on sys.path when run)
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def numpy_reference(repeats: int = 5) -> float:
-    """Median seconds of a fixed numpy workload (sort 2^21 doubles, one 400 x 400 matmul)."""
-    rng = np.random.default_rng(0)
-    x, a = rng.random(1 << 21), rng.random((400, 400))
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        np.sort(x)
-        a @ a
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def _cli(args: list[str], cache_dir: str | None = None) -> tuple[float, int, str]:

@@ -46,22 +46,12 @@ from granhydro.dsmc.spatial import KICKS as KICKS_ID
 from granhydro.dsmc.spatial import SpatialDSMC, compile_spatial_kernels
 from granhydro.kinetic import Mixture
 
+from _bench import reference_sort_matmul as numpy_reference  # noqa: E402  (scripts/ is on sys.path when run)
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # the frozen reference kernel
 
 
-def numpy_reference(repeats: int = 5) -> float:
-    """Median seconds of a fixed numpy workload (sort 2^21 doubles, one 400 x 400 matmul)."""
-    rng = np.random.default_rng(0)
-    x = rng.random(1 << 21)
-    a = rng.random((400, 400))
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        np.sort(x)
-        a @ a
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def _reference_chunk(sim: Simulation, particles: int) -> None:

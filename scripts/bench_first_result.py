@@ -45,6 +45,8 @@ import time
 
 import numpy as np
 
+from _bench import reference_solve_fft as numpy_reference  # noqa: E402  (scripts/ is on sys.path when run)
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PLOTTED = ("before", "after")  # labels drawn in the figure (others stay in the JSON)
 
@@ -73,20 +75,6 @@ for ts, e in rec.buffer:
 json.dump({"numba_compile_s": total, "exit_code": code, "process_cpu_s": time.process_time()},
           open(sys.argv[3], "w"))
 """
-
-
-def numpy_reference(repeats: int = 5) -> float:
-    """Median seconds of a fixed numpy workload (machine speed reference)."""
-    rng = np.random.default_rng(0)
-    a, f = rng.standard_normal((300, 300)), rng.standard_normal((256, 256))
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(10):
-            np.linalg.solve(a, a)
-            np.fft.fft2(f)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def _result_file(out: pathlib.Path, provisional: bool = False):

@@ -39,6 +39,8 @@ from granhydro.analysis.growth import _theory, theory_grid_curve
 from granhydro.cases import load_case
 from granhydro.hydro.scenes.box1d import _setup, run_box_1d
 
+from _bench import reference_solve_fft as numpy_reference  # noqa: E402  (scripts/ is on sys.path when run)
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TARGETS = (1e-3, 1e-4, 1e-5)
 SPECTRAL_TARGETS = (1e-6, 1e-8)
@@ -60,18 +62,6 @@ def predicted_error(case: dict, N: int) -> float:
     return abs(float(theory_grid_curve(tc, branch, np.array([k]), dx)[0]) - exact) / abs(exact)
 
 
-def numpy_reference(repeats: int = 5) -> float:
-    """Median seconds of a fixed numpy workload (machine speed reference)."""
-    rng = np.random.default_rng(0)
-    a, f = rng.standard_normal((300, 300)), rng.standard_normal((256, 256))
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(10):
-            np.linalg.solve(a, a)
-            np.fft.fft2(f)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def spectral_case(case: dict, N: int, n_samples: int) -> dict:
