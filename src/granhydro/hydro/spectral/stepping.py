@@ -104,16 +104,16 @@ def phi_functions(A: np.ndarray, p: int = 3) -> list[np.ndarray]:
     return [np.ascontiguousarray(o.reshape(shape)) for o in out]
 
 
-def _compiled_rate_1d(y: np.ndarray, bp1) -> np.ndarray:
-    """The compiled rate (no dealiasing) of a 1D state (5, N) in physical space (for the linearisation)."""
+def _compiled_rate_1d(y: np.ndarray, bp1, rhs_hat=K.rhs_hat) -> np.ndarray:
+    """The compiled rate (no dealiasing) of a 1D state (5, N) in physical space (for the linearisation);
+    ``rhs_hat`` is the rate of the rows (``_kernels.rhs_hat``, or ``_kernels_log.rhs_hat_log`` for log rows)."""
     N = y.shape[1]
     dx = float(bp1.params[0])
     kx, ky = wavenumbers(N, dx), wavenumbers(1, dx, real=True)
     params = np.ascontiguousarray(np.append(bp1.params[:6], dx))
     coefs = np.ascontiguousarray(bp1.table.coefficients)
     U = K.to_hat(np.ascontiguousarray(y[:, :, None]))
-    R = K.rhs_hat(U, kx, ky, params, coefs, N, 1)
-    return K.to_phys(R, N, 1)[:, :, 0]
+    return K.to_phys(rhs_hat(U, kx, ky, params, coefs, N, 1), N, 1)[:, :, 0]
 
 
 class SpectralCore:

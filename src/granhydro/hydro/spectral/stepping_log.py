@@ -42,9 +42,9 @@ import numpy as np
 from ..boxes import Box2DParameters, field_names
 from . import _kernels as K
 from . import _kernels_log as KL
-from .equations import damping_rate, filter_transfer, linear_operator, wavenumbers
+from .equations import damping_rate, filter_transfer, linear_operator
 from .equations_log import from_log, hcs_linear_coefficients_log, to_log
-from .stepping import SCHEMES, SpectralBox, SpectralCore
+from .stepping import SCHEMES, SpectralBox, SpectralCore, _compiled_rate_1d
 
 __all__ = ["LogSpectralCore", "LogSpectralBox"]
 
@@ -54,13 +54,7 @@ RATE_LIMIT = 0.1  # dt <= cfl RATE_LIMIT / max|d ln n, ln T / d tau|: at cfl = 0
 
 def _compiled_rate_log_1d(z: np.ndarray, bp1) -> np.ndarray:
     """The compiled log rate (no dealiasing) of 1D log rows (5, N) in physical space (for the linearisation)."""
-    N = z.shape[1]
-    dx = float(bp1.params[0])
-    kx, ky = wavenumbers(N, dx), wavenumbers(1, dx, real=True)
-    params = np.ascontiguousarray(np.append(bp1.params[:6], dx))
-    coefs = np.ascontiguousarray(bp1.table.coefficients)
-    U = K.to_hat(np.ascontiguousarray(z[:, :, None]))
-    return K.to_phys(KL.rhs_hat_log(U, kx, ky, params, coefs, N, 1), N, 1)[:, :, 0]
+    return _compiled_rate_1d(z, bp1, rhs_hat=KL.rhs_hat_log)
 
 
 class LogSpectralCore(SpectralCore):
