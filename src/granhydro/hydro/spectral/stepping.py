@@ -280,9 +280,10 @@ class SpectralBox(compat.KernelPDE):
     solver is "granhydro-spectral".  ``evolution_rate`` is the numpy reference (:func:`rhs_numpy`)."""
 
     check_implementation = False
+    core_class = SpectralCore  # the rows' compiled core (the log box sets LogSpectralCore)
 
     def __init__(self, bp: Box2DParameters, shape: tuple[int, int], transverse: bool = True, *,
-                 scheme: str = "etdrk4", dealias: str = "2/3"):
+                 scheme: str = "etdrk4", dealias: str = "2/3", **core_options):
         super().__init__()
         self.box = bp
         self.one_d = int(shape[1]) == 1
@@ -291,7 +292,7 @@ class SpectralBox(compat.KernelPDE):
         self.params = np.ascontiguousarray(bp.params, dtype=float)
         self.coefs = np.ascontiguousarray(bp.table.coefficients, dtype=float)
         self.spacing = (float(self.params[0]), float(self.params[6]))
-        self.core = SpectralCore(bp, shape, scheme=scheme, dealias=dealias)
+        self.core = self.core_class(bp, shape, scheme=scheme, dealias=dealias, **core_options)
         self.diagnostics: dict = {}
 
     def evolution_rate(self, state, t: float = 0.0):

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..boxes import Box2DParameters, field_names
+from ..boxes import Box2DParameters
 from . import _kernels as K
 from . import _kernels_log as KL
 from .equations import damping_rate, filter_transfer, linear_operator
@@ -181,19 +181,11 @@ class LogSpectralBox(SpectralBox):
     box's; ``evolution_rate`` stays the conservative numpy reference, the same physics)."""
 
     variables = "log"
+    core_class = LogSpectralCore
 
     def __init__(self, bp: Box2DParameters, shape: tuple[int, int], transverse: bool = True, *,
                  scheme: str = "etdrk4", dealias: str = "2/3", spectral_filter: str = "none"):
-        super(SpectralBox, self).__init__()
-        self.box = bp
-        self.one_d = int(shape[1]) == 1
-        self.transverse = bool(transverse) or not self.one_d
-        self.labels = field_names(self.transverse)
-        self.params = np.ascontiguousarray(bp.params, dtype=float)
-        self.coefs = np.ascontiguousarray(bp.table.coefficients, dtype=float)
-        self.spacing = (float(self.params[0]), float(self.params[6]))
-        self.core = LogSpectralCore(bp, shape, scheme=scheme, dealias=dealias, spectral_filter=spectral_filter)
-        self.diagnostics: dict = {}
+        super().__init__(bp, shape, transverse, scheme=scheme, dealias=dealias, spectral_filter=spectral_filter)
 
     def max_signal_speed(self, y5: np.ndarray) -> float:
         """The speed of the CFL rule dt = cfl h/speed: max(|w| + c_s) as the conservative box's, raised
