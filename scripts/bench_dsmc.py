@@ -46,7 +46,8 @@ from granhydro.dsmc.spatial import KICKS as KICKS_ID
 from granhydro.dsmc.spatial import SpatialDSMC, compile_spatial_kernels
 from granhydro.kinetic import Mixture
 
-from _bench import reference_sort_matmul as numpy_reference  # noqa: E402  (scripts/ is on sys.path when run)
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # scripts/_bench.py, also when a test imports this file
+from _bench import reference_sort_matmul as numpy_reference  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # the frozen reference kernel

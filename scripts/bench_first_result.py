@@ -45,7 +45,8 @@ import time
 
 import numpy as np
 
-from _bench import reference_solve_fft as numpy_reference  # noqa: E402  (scripts/ is on sys.path when run)
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # scripts/_bench.py, also when a test imports this file
+from _bench import reference_solve_fft as numpy_reference  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PLOTTED = ("before", "after")  # labels drawn in the figure (others stay in the JSON)

@@ -39,7 +39,10 @@ from granhydro.analysis.growth import _theory, theory_grid_curve
 from granhydro.cases import load_case
 from granhydro.hydro.scenes.box1d import _setup, run_box_1d
 
-from _bench import reference_solve_fft as numpy_reference  # noqa: E402  (scripts/ is on sys.path when run)
+import sys  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))  # scripts/_bench.py, also when a test imports this file
+from _bench import reference_solve_fft as numpy_reference  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TARGETS = (1e-3, 1e-4, 1e-5)
