@@ -152,6 +152,10 @@ def _matrix_at(tc, k):
 
 
 MIN_PROVISIONAL_REPLICAS = 4  # a jackknife SE over fewer replicas is itself too uncertain to show
+# ... and at least a quarter of the run's replicas: on the bundled transverse case (32 replicas) the
+# first 4 gave 0.0901 +- 0.0006 where the 32-replica scatter implies an SE of 0.0027 for 4 (a 3-dof SE
+# is small by chance too often), printed as -7.3 SE against a final +0.01 SE
+PROVISIONAL_FRACTION = 4
 PROVISIONAL = "provisional.json"
 
 
@@ -193,8 +197,8 @@ def _provisional(out_dir, report, series, ctx, spec, replicas, wall, shown: list
 def run_dsmc_box(case: dict, out_dir=None, progress: bool = False, report=None):
     """Run the DSMC box; returns (summary, estimate, series); writes the outputs when out_dir is given.
 
-    From ``MIN_PROVISIONAL_REPLICAS`` finished replicas on, the growth rate and SE of the replicas done
-    so far go to ``out_dir/provisional.json`` after each further replica (the first also to ``report``,
+    From ``max(MIN_PROVISIONAL_REPLICAS, replicas // PROVISIONAL_FRACTION)`` finished replicas on, the growth
+    rate and SE of the replicas done so far go to ``out_dir/provisional.json`` after each further replica (the first also to ``report``,
     one line; ``granhydro run`` prints it), while the others run: a first result long before the end."""
     from ..dsmc.box import run_replica
     from ..dsmc.box_growth import common_grid, replica_growth
@@ -224,7 +228,7 @@ def run_dsmc_box(case: dict, out_dir=None, progress: bool = False, report=None):
             done.append(futs[f])
             if bar is not None:
                 bar.update(1)
-            if MIN_PROVISIONAL_REPLICAS <= len(done) < R:  # in seed order: the same replicas whatever finished first
+            if max(MIN_PROVISIONAL_REPLICAS, R // PROVISIONAL_FRACTION) <= len(done) < R:  # in seed order: the same replicas whatever finished first
                 _provisional(out_dir, report, [series[i] for i in sorted(done)], ctx, spec, R,
                              time.perf_counter() - t1, shown)
     if bar is not None:
