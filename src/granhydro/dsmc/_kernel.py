@@ -48,6 +48,13 @@ drops the rest of the batch (a drop decided by the past: the chain is that of a 
 loop).  With lazy streaming every candidate is visited and streamed first; free-flight positions
 alone are settled only for the two particles of a collision (their velocities change only there).
 
+No reference counting in the loops (``_nrt=False`` on every kernel that allocates nothing, and no row
+views of the pair tables): numba puts an NRT incref/decref pair (an atomic each) on an array handed to a
+helper or sliced into a view inside a loop -- per cell and step in the spatial core, per normal draw in
+the kicks.  Without them, same chain bit for bit, the 3D and 2D HCS ran 1.16x and 1.15x, the 3D
+stochastic thermostat 1.13x, the column 1.22x and the box 1.25x faster than 59571e1 (A/B in one process,
+scripts/ab_dsmc_speed.py; benchmarks/dsmc_speed.json holds the final A/B).
+
 Collision rule (Eq. 2.3 inverted): sigma is drawn with weight Theta(sigma.g)(sigma.g), and
 v_a' = v_a - mu_ba (1 + alpha_ab)(sigma.g) sigma,  v_b' = v_b + mu_ab (1 + alpha_ab)(sigma.g) sigma,
 mu_ab = m_a/(m_a + m_b); the energy lost is (1 - alpha_ab^2) m_a m_b/(2(m_a + m_b)) (sigma.g)^2.
@@ -84,7 +91,7 @@ BATCH = 64  # candidates drawn ahead (see advance)
 MODE_NONE, MODE_GAUSSIAN, MODE_STOCHASTIC = 0, 1, 2
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def majorant(pa, pb, pref, vmax, bound, cum):
     """Cumulative majorant rates of the pair types (u units); returns the total."""
     tot = 0.0
@@ -103,7 +110,7 @@ N_ITAB = 5
 STOP_END, STOP_MAX, STOP_RESCALE = 0, 1, 2
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def pair_tables(off, pa, pb, pref, alpha, mua, mub, mred, cell_weights, ptab, itab):
     """Fill the pair tables of :func:`collide_cell` for the species blocks ``off`` (species k is off[k]:off[k+1]).
 
@@ -134,7 +141,7 @@ def pair_tables(off, pa, pb, pref, alpha, mua, mub, mred, cell_weights, ptab, it
         itab[I_NB, p] = off[j + 1] - off[j] - same
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def majorant_table(pa, pb, ptab, vmax, bound):
     """Cumulative majorant rates into ptab[P_CUM] (and cum_(p-1) into ptab[P_CLO]); returns the total."""
     tot = 0.0
@@ -146,7 +153,7 @@ def majorant_table(pa, pb, ptab, vmax, bound):
 
 
 @njit(inline="always", cache=True)
-def _candidate(s0, s1, s2, s3, rate, cum, clo, ipref, t_oa, t_ob, t_na, t_nb, t_same, npt):
+def _candidate(s0, s1, s2, s3, rate, ptab, itab, npt):
     """Draw one candidate with two xoshiro draws: its pair type p, particles a, b and squared thinning variate.
 
     (1) One 53-bit uniform r on [0, R): the pair type p (probability R_p/R, a branch-free count of
@@ -155,14 +162,16 @@ def _candidate(s0, s1, s2, s3, rate, cum, clo, ipref, t_oa, t_ob, t_na, t_nb, t_
     Variate Generation, Sec. II.2), so thr = (r - cum_(p-1))/pref_p is uniform on [0, bound (vmax_i +
     vmax_j)) and the candidate collides when thr < |g|.  (2) One 64-bit draw: the two particles, 32 bits
     each, by Lemire's multiply-shift with its exact rejection (D. Lemire, ACM Trans. Model. Comput. Simul.
-    29(1), 2019; a redraw has probability < n/2^32); for i = j, b is uniform over the other N_i - 1."""
+    29(1), 2019; a redraw has probability < n/2^32); for i = j, b is uniform over the other N_i - 1.
+    The tables are indexed in place (ptab[P_CUM, q], ...): row views cost an NRT incref/decref pair each
+    per call of the loop, i.e. per cell and step in the spatial core (module docstring)."""
     r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
     r = float(int64(r64 >> uint64(11))) * (rate / 9007199254740992.0)
     p = 0
     for q in range(npt - 1):
-        p += r >= cum[q]
-    ni = t_na[p]
-    nj = t_nb[p]
+        p += r >= ptab[P_CUM, q]
+    ni = itab[I_NA, p]
+    nj = itab[I_NB, p]
     mask32 = uint64(0xFFFFFFFF)
     while True:
         r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
@@ -175,10 +184,10 @@ def _candidate(s0, s1, s2, s3, rate, cum, clo, ipref, t_oa, t_ob, t_na, t_nb, t_
         if la >= (uint64(4294967296) - uint64(ni)) % uint64(ni) and \
                 lb >= (uint64(4294967296) - uint64(nj)) % uint64(nj):
             break
-    a = t_oa[p] + int64(ma >> uint64(32))
-    b = t_ob[p] + int64(mb >> uint64(32))
-    b += t_same[p] & (b >= a)
-    thr = (r - clo[p]) * ipref[p]
+    a = itab[I_OA, p] + int64(ma >> uint64(32))
+    b = itab[I_OB, p] + int64(mb >> uint64(32))
+    b += itab[I_SAME, p] & (b >= a)
+    thr = (r - ptab[P_CLO, p]) * ptab[P_IPREF, p]
     return p, a, b, thr * thr, s0, s1, s2, s3
 
 
@@ -189,7 +198,8 @@ def _impulse(gx, gy, gz, g2, dim, s0, s1, s2, s3):
     d = 3: u uniform on the unit sphere (Marsaglia 1972, two 32-bit halves of one draw, rejection from the
     square: 21 % redraws); sigma = (g_hat + u)/|g_hat + u| is then cosine-weighted on the hemisphere about
     g_hat (the sphere g_hat + u passes through the origin, so the polar angle of sigma is half that of u:
-    cos^2 theta is uniform), and J = (w.g) w/|w|^2 with w = g + |g| u needs no orthonormal frame.
+    cos^2 theta is uniform), and J = (w.g) w/|w|^2 with w = g + |g| u needs no orthonormal frame; since
+    |w|^2 = 2 w.g for |u| = 1, J = w/2 and (sigma.g)^2 = J.g (no division).
     d = 2: b = sin(theta) uniform on [-1, 1): J = cos(theta) [cos(theta) g + b g_perp]."""
     r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
     if dim == 3:
@@ -202,14 +212,15 @@ def _impulse(gx, gy, gz, g2, dim, s0, s1, s2, s3):
                 break
             r64, s0, s1, s2, s3 = _xoshiro(s0, s1, s2, s3)
         gm = np.sqrt(g2)
-        h = 2.0 * np.sqrt(1.0 - q2) * gm
-        wx = gx + h * ux
-        wy = gy + h * uy
-        wz = gz + gm * (1.0 - 2.0 * q2)
-        ww = wx * wx + wy * wy + wz * wz
-        wg = wx * gx + wy * gy + wz * gz
-        c = wg / ww
-        jx, jy, jz, gn2 = c * wx, c * wy, c * wz, wg * c
+        h = np.sqrt(1.0 - q2) * gm
+        wz = 0.5 * gm * (1.0 - 2.0 * q2)
+        # J = (w.g) w/|w|^2 = w/2 exactly (|w|^2 = 2 |g|^2 (1 + n.g_hat) = 2 w.g, n = w/|g| - g_hat), and
+        # (sigma.g)^2 = w.g/2 = J.g: no division (the same draws as the former c = w.g/|w|^2 form, which
+        # differs only in the last bits: 3D HCS 1.08x faster, scripts/ab_dsmc_speed.py)
+        jx = 0.5 * gx + h * ux
+        jy = 0.5 * gy + h * uy
+        jz = 0.5 * gz + wz
+        gn2 = jx * gx + jy * gy + jz * gz
     else:
         bb = float(int64(r64 >> uint64(11))) * (2.0 / 9007199254740992.0) - 1.0
         ct2 = 1.0 - bb * bb
@@ -273,7 +284,7 @@ def _store_clock(sc, t, tn, s, eu, iinv, de, js):
     sc[J_S] = js
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
 def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp, dim, gauss, track,
                  phase, rng, sc, pcoll, t_end, max_collisions):
     """The one collision loop: candidates of one cell (or of the whole homogeneous gas) up to t_end.
@@ -306,8 +317,6 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
     e_vmax = sc[E_VMAX]
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
     rate = majorant_table(pa, pb, ptab, vmax, bound)
-    cum, clo, ipref = ptab[P_CUM], ptab[P_CLO], ptab[P_IPREF]  # contiguous rows for the candidate draw
-    t_oa, t_ob, t_na, t_nb, t_same = itab[I_OA], itab[I_OB], itab[I_NA], itab[I_NB], itab[I_SAME]
     ncoll = 0
     ncand = 0
     status = STOP_END
@@ -329,10 +338,7 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
         tn = t + float(int64(r64 >> uint64(11))) * (dt / 9007199254740992.0)
     elif tn < t:
         tn = t + dt
-    c_p = cbi[0]
-    c_a = cbi[1]
-    c_b = cbi[2]
-    c_acc = cbi[3]
+    # cbi rows: 0 pair type, 1 and 2 the particles, 3 the accepted candidates (indexed in place, no row views)
     bid = int64(stamp[n])
     carry = False  # c_*[0] holds the candidate that ended the previous batch
     carry_p, carry_a, carry_b, carry_thr = 0, 0, 0, 0.0
@@ -347,41 +353,40 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
         nacc = 0
         carry_flag = False
         if carry:
-            stamp[c_a[0]] = bid
-            stamp[c_b[0]] = bid
-            c_acc[0] = 0
+            a = cbi[1, 0]
+            b = cbi[2, 0]
+            stamp[a] = bid
+            stamp[b] = bid
+            cbi[3, 0] = 0
             nb = 1
-            a = c_a[0]
-            b = c_b[0]
             gx = vel[a, 0] - vel[b, 0]
             gy = vel[a, 1] - vel[b, 1]
             gz = vel[a, 2] - vel[b, 2]
             nacc += cthr[0] < gx * gx + gy * gy + gz * gz  # its test at its own turn (after the last batch)
             carry = False
         while nb < BATCH:
-            p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, cum, clo, ipref, t_oa, t_ob, t_na, t_nb,
-                                                     t_same, npt)
+            p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, ptab, itab, npt)
             if stamp[a] == bid or stamp[b] == bid:  # shares a particle: it opens the next batch
                 carry_p, carry_a, carry_b, carry_thr = p, a, b, thr2
                 carry_flag = True
                 break
             stamp[a] = bid
             stamp[b] = bid
-            c_p[nb] = p
-            c_a[nb] = a
-            c_b[nb] = b
+            cbi[0, nb] = p
+            cbi[1, nb] = a
+            cbi[2, nb] = b
             cthr[nb] = thr2
             gx = vel[a, 0] - vel[b, 0]
             gy = vel[a, 1] - vel[b, 1]
             gz = vel[a, 2] - vel[b, 2]
-            c_acc[nacc] = nb
+            cbi[3, nacc] = nb
             nacc += thr2 < gx * gx + gy * gy + gz * gz  # branch-free compaction
             nb += 1
         # -- the sequential pass: candidate k of the batch happens at tn + (k - knext) dt --
         knext = 0
         drop = False
         for m in range(nacc):
-            k = c_acc[m]
+            k = cbi[3, m]
             tk = tn + (k - knext) * dt
             if tk > t_end:
                 done = True
@@ -393,9 +398,9 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
             ncand += k - knext + 1
             knext = k + 1
             tn = t + dt
-            p = c_p[k]
-            a = c_a[k]
-            b = c_b[k]
+            p = cbi[0, k]
+            a = cbi[1, k]
+            b = cbi[2, k]
             if track:
                 # velocities change only here, so a and b fly freely since their last collision (or chunk
                 # boundary) and are settled now
@@ -462,7 +467,7 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
         if drop:
             carry = False
         elif carry_flag:
-            c_p[0], c_a[0], c_b[0], cthr[0] = carry_p, carry_a, carry_b, carry_thr
+            cbi[0, 0], cbi[1, 0], cbi[2, 0], cthr[0] = carry_p, carry_a, carry_b, carry_thr
             carry = True
     if status == STOP_END and t_end < np.inf:
         # stopped by t_end: count the candidates with times in (t, t_end] and set the first one after it
@@ -483,7 +488,7 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
     return ncoll, ncand, status
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc):
     """The gas cooled in u units: rescale u (Gaussian thermostat; O(N), exact in c = v/v0) and recompute the
     exact per-species vmax so that the acceptance stays high (also without the thermostat, factor 1)."""
@@ -580,7 +585,7 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
     return ncoll
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, passive, vmax, cref, accel, xi2,
                        dim, gauss, track, rng, sc, pcoll, t_end, max_collisions):
     """The loop with lazy streaming (force, shear, noise): every candidate is visited, its two particles
@@ -593,8 +598,6 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
     bound = sc[BOUND]
     wst = sc[W_ACC]
     rate = majorant_table(pa, pb, ptab, vmax, bound)
-    cum, clo, ipref = ptab[P_CUM], ptab[P_CLO], ptab[P_IPREF]
-    t_oa, t_ob, t_na, t_nb, t_same = itab[I_OA], itab[I_OB], itab[I_NA], itab[I_NB], itab[I_SAME]
     if rate <= 0.0:  # nothing can collide: pure streaming up to t_end
         if t_end < np.inf:
             sc[I_INV] += (t_end - t) / s
@@ -616,8 +619,7 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
         t = tn
         ncand += 1
         tn = t + dt
-        p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, cum, clo, ipref, t_oa, t_ob, t_na, t_nb,
-                                                     t_same, npt)
+        p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, ptab, itab, npt)
         i = pa[p]
         j = pb[p]
         changed = False
@@ -707,7 +709,7 @@ def _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, 
     return ncoll, ncand, nexc
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim, stream, track, rng, sc):
     """Bring every particle to the current time (lazy streaming and positions); same code as in advance.
 
@@ -754,7 +756,7 @@ def sync_all(vel, pos, tlast, ilast, jlast, spec, mass, passive, accel, xi2, dim
     sc[W_ACC] += de_touch * s * s
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def remove_drift(vel, off, mass, passive):
     """Subtract the gas centre-of-mass velocity from every gas particle (passive tracers keep theirs).
 
@@ -785,7 +787,7 @@ def remove_drift(vel, off, mass, passive):
                 vel[q, 2] -= pz
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def species_moments(vel, off, dim, out):
     """Per species k: out[k] = (sum u^2, sum u^4, sum u_x, sum u_y, sum u_z, max |u|^2) in u units."""
     for k in range(off.size - 1):

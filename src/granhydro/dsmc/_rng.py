@@ -83,7 +83,7 @@ def uniform(st):
     return float(int64(next_u64(st) >> uint64(11))) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _normal_slow(st, i, x):
     """The rare ziggurat branches (~1.2 % of draws): tail (layer 0) or wedge test; nan = reject."""
     if i == 0:  # tail x > R (Marsaglia 1964): a = -ln(U1)/R, accept if -2 ln(U2) > a^2

@@ -56,7 +56,7 @@ N_FIELDS = 9
 W_HITS, W_ENERGY, W_MOMENTUM = range(3)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
     """Return ``energy`` (u units) to particles lo:hi as white-noise kicks of one common variance
     for every species (the same acceleration variance, Eq. 3.6), the cell momentum unchanged.
@@ -123,7 +123,7 @@ def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
     return a * a * A + a * B
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _wall_hit(vel, q, k, end, vhit, mass, bc, sdev, rng, dim, scale, cnt, wacc):
     """Particle q of species k hits end 0 (low) or 1 (high) with normal velocity vhit (u units): the wall
     rule, then the books wacc[end] (hits, energy into the gas and momentum to the wall, true units)."""
@@ -144,7 +144,7 @@ def _wall_hit(vel, q, k, end, vhit, mass, bc, sdev, rng, dim, scale, cnt, wacc):
     cnt[WALL_HITS] += 1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, rescale, drift, rng, cnt, wacc,
            n_species, n_cells, key, cs, mom):
     """Move every particle over dtau (u units): exact parabolic flights under accel[k] (along axis 0,
@@ -200,7 +200,7 @@ def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, resc
     return e_tot
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dtau, scale, rng, cnt, wacc):
     """The flight of particle q over dtau when it may meet a wall: exact parabolic pieces between exact
     hit times, the wall rule at each hit.  Returns the final (z, vz); vel[q, 1:] hold the tangential ones."""
@@ -266,7 +266,7 @@ def _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dt
     return z, vz
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def sort_cells(pos, vel, spec, key, pos2, vel2, spec2, cs, fill, usum):
     """Counting sort by key (from :func:`stream`, with the key counts in cs[key + 1]) into (pos2, vel2,
     spec2); on return cs[key] holds the start offsets and usum[key] the sum of u over each key."""
@@ -294,7 +294,7 @@ def sort_cells(pos, vel, spec, key, pos2, vel2, spec2, cs, fill, usum):
         usum[kk, 2] += vz
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def sample_cells(pos, vel, cs, n_species, n_cells, f, acc):
     """Add every particle to acc[cell, species, field] (fields F_*: count, sums of u, u^2, u_0 u_1, pos);
     velocities are multiplied by f first (the pending rescale of the scaled frame, else 1)."""
@@ -391,7 +391,7 @@ def collision_scratch(n: int, n_species: int, npt: int):
             np.zeros(1), np.zeros(3))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def drive_cells(vel, spec, cs, n_species, n_cells, mass, dim, kicks, rng, closs, buf, sc, cnt):
     """The locally balanced stochastic driving: return closs[c] to cell c as kicks (:func:`kick_cell`).
 

@@ -1,0 +1,172 @@
+"""A/B timing of the DSMC kernels of this tree against a reference commit, in one process (issue 16 part 5).
+
+The reference commit's ``_kernel.py``, ``_rng.py`` and ``_spatial_kernel.py`` are taken from git into a
+temporary package, so both run in one process on twin stores with the same seed, alternating chunk by chunk
+(the same machine load for both; thread CPU time).  Workloads are those of scripts/bench_dsmc.py:
+
+* homogeneous: the 3D and 2D HCS (Gaussian factor, N = 10^4) and the 3D stochastic thermostat;
+* spatial: the 3D column (stochastic driving, two diffuse walls) and the 3D periodic HCS box (scaled frame),
+  N = 2 x 10^4, stepped by the reference ``run_steps`` and by this tree's ``run_steps``.
+
+For each it prints and stores the time ratio new/reference (< 1: faster) and whether both produced the same
+chain (``same_chain``: identical collision and candidate counts and velocities, i.e. bit-identical).
+
+    PYTHONPATH=src python scripts/ab_dsmc_speed.py [--ref COMMIT] [--rounds R] [--out FILE] [--only NAME ...]
+
+Writes the record under key ``--key`` (default ``ab``) of benchmarks/dsmc_speed.json (other keys kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from granhydro.dsmc import Simulation
+from granhydro.dsmc import _kernel as NK
+from granhydro.dsmc import _spatial_kernel as NSK
+from granhydro.dsmc.spatial import DRIVINGS, KICKS
+from granhydro.kinetic import Mixture
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import bench_dsmc as B  # noqa: E402
+
+REF = "59571e1"  # main when the dsmc-speed branch started
+
+
+def reference_package(folder: pathlib.Path, commit: str):
+    pkg = folder / "ref_dsmc"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    for name in ("_kernel.py", "_rng.py", "_spatial_kernel.py"):
+        if pathlib.Path(commit).is_dir():  # a source tree (its src/granhydro/dsmc) instead of a commit
+            src = (pathlib.Path(commit) / "src" / "granhydro" / "dsmc" / name).read_text()
+        else:
+            src = subprocess.run(["git", "-C", str(ROOT), "show", f"{commit}:src/granhydro/dsmc/{name}"],
+                                 capture_output=True, text=True, check=True).stdout
+        (pkg / name).write_text(src)
+    sys.path.insert(0, str(folder))
+    return importlib.import_module("ref_dsmc._kernel"), importlib.import_module("ref_dsmc._spatial_kernel")
+
+
+def _chunk(K, sim: Simulation, m: int) -> None:
+    sp = sim._sp
+    K.advance(sim.vel, sim.pos, sim.tlast, sim.ilast, sim.jlast, sim.spec, sim.off, sp.mass, sp.passive, sim.pa,
+              sim.pb, sim.pref, sim.alpha, sim.mua, sim.mub, sim.mred, sim.vmax, sim.accel, sim.xi2, sim.dim,
+              sim.mode, sim.stream, sim.track, sim.rng_state, sim.sc, sim.cnt, np.inf, np.int64(m))
+    if sim.mode != 0:
+        sim.sync()
+        sim._remove_drift()
+    sim.refresh()
+
+
+def homogeneous_ab(K_ref, dim: int, thermostat: str, chunks: int, per_chunk: int = 20_000) -> dict:
+    mix = Mixture.create(dim=dim, mass_ratio=2.0, size_ratio=1.2, alpha=0.85, x_1=0.4)
+    sims = [Simulation(mix, 10_000, thermostat=thermostat, seed=1) for _ in range(2)]
+    for K, s in zip((K_ref, NK), sims):
+        for _ in range(3):
+            _chunk(K, s, 10_000)
+    t = [0.0, 0.0]
+    pairs = []
+    for _ in range(chunks):
+        dt = []
+        for idx, (K, s) in enumerate(zip((K_ref, NK), sims)):
+            t0 = time.thread_time()
+            _chunk(K, s, per_chunk)
+            dt.append(time.thread_time() - t0)
+            t[idx] += dt[-1]
+        pairs.append(dt[1] / dt[0])
+    same = (sims[0].collisions == sims[1].collisions and sims[0].candidates == sims[1].candidates
+            and np.array_equal(sims[0].vel, sims[1].vel))
+    coll = chunks * per_chunk
+    return {"workload": f"d={dim} {thermostat}", "ref_s": t[0], "new_s": t[1], "new_over_ref": t[1] / t[0],
+            "median_chunk_ratio": float(np.median(pairs)), "ref_collisions_per_second": coll / t[0],
+            "new_collisions_per_second": coll / t[1], "same_chain": bool(same),
+            "acceptance_ref": sims[0].collisions / sims[0].candidates,
+            "acceptance_new": sims[1].collisions / sims[1].candidates, "collisions_each": coll}
+
+
+def _run_steps(SK, sim, n_steps: int, dt: float, sample_every: int) -> None:
+    SK.run_steps(sim.pos, sim.vel, sim.spec, sim.masses, sim.n_species, sim.pa, sim.pb, sim.pref, sim.alpha_p,
+                 sim.mua, sim.mub, sim.mred, sim.dim, sim.length, sim.n_cells, sim.accel, sim.bc, sim.sdev,
+                 DRIVINGS[sim.driving], KICKS[sim.kicks], sim.scaled, float(dt), int(n_steps), int(sample_every),
+                 sim.acc, sim.rng_state, sim.sc, sim.cnt, sim.pair_cnt, sim.wall, sim.cs, sim._work, sim._bufs)
+
+
+def spatial_ab(SK_ref, name: str, make, chunks: int, steps: int = 50) -> dict:
+    sims = [make(0) for _ in range(2)]
+    for SK, (s, dt) in zip((SK_ref, NSK), sims):
+        _run_steps(SK, s, 20, dt, 4)
+    t = [0.0, 0.0]
+    c = [0, 0]
+    pairs = []
+    for _ in range(chunks):
+        d = []
+        for idx, (SK, (s, dt)) in enumerate(zip((SK_ref, NSK), sims)):
+            c0 = s.collisions
+            t0 = time.thread_time()
+            _run_steps(SK, s, steps, dt, 4)
+            d.append(time.thread_time() - t0)
+            t[idx] += d[-1]
+            c[idx] += s.collisions - c0
+        pairs.append(d[1] / d[0])
+    (a, _), (b, _) = sims
+    same = a.collisions == b.collisions and np.array_equal(a.vel, b.vel) and np.array_equal(a.pos, b.pos)
+    n = a.n_particles
+    return {"workload": name, "ref_s": t[0], "new_s": t[1], "new_over_ref": t[1] / t[0],
+            "median_chunk_ratio": float(np.median(pairs)), "ref_collisions_per_second": c[0] / t[0],
+            "new_collisions_per_second": c[1] / t[1], "same_chain": bool(same),
+            "ref_ns_per_particle_step": 1e9 * t[0] / (chunks * steps * n),
+            "new_ns_per_particle_step": 1e9 * t[1] / (chunks * steps * n),
+            "collisions_per_particle_step_new": c[1] / (chunks * steps * n)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ref", default=REF, help="a commit, or a folder holding a source tree (src/granhydro/dsmc)")
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--chunks", type=int, default=30)
+    ap.add_argument("--only", nargs="*", default=None)
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "dsmc_speed.json"))
+    ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--key", default="ab", help="key of the record in the output JSON")
+    a = ap.parse_args()
+    load0 = list(os.getloadavg())
+    rows = []
+    with tempfile.TemporaryDirectory() as d:
+        K_ref, SK_ref = reference_package(pathlib.Path(d), a.ref)
+        work = [("hcs3", lambda: homogeneous_ab(K_ref, 3, "gaussian", a.chunks)),
+                ("hcs2", lambda: homogeneous_ab(K_ref, 2, "gaussian", a.chunks)),
+                ("stoch3", lambda: homogeneous_ab(K_ref, 3, "stochastic", a.chunks // 3)),
+                ("column", lambda: spatial_ab(SK_ref, "column_3d_stochastic", B.column, a.chunks)),
+                ("box", lambda: spatial_ab(SK_ref, "box_3d_hcs_scaled", B.box, a.chunks))]
+        for _ in range(a.rounds):
+            for key, fn in work:
+                if a.only is not None and key not in a.only:
+                    continue
+                r = fn()
+                rows.append(r)
+                print(f"{r['workload']:<24} new/ref {r['new_over_ref']:.3f} (median chunk {r['median_chunk_ratio']:.3f}); "
+                      f"{r['new_collisions_per_second']:.3g} vs {r['ref_collisions_per_second']:.3g} collisions/s; "
+                      f"same chain {r['same_chain']}", flush=True)
+    rec = {"what": "time ratio new/ref of this tree's kernels against the reference commit's, twin stores, same seed, "
+                   "chunks alternated in one process, thread CPU time", "ref": a.ref, "rows": rows,
+           "load_average_start": load0, "load_average_end": list(os.getloadavg())}
+    if not a.no_write:
+        path = pathlib.Path(a.out)
+        data = json.loads(path.read_text()) if path.exists() else {}
+        data[a.key] = rec
+        path.write_text(json.dumps(data, indent=2))
+
+
+if __name__ == "__main__":
+    main()
