@@ -37,6 +37,14 @@ from ._kernel import SCALE as K_SCALE
 from ._kernel import T_NOW as K_T_NOW
 from ._rng import normal, normal_registers, uniform
 
+# The one collision loop, collide_cell, compiled into the cell loop of collide_cells (the same Python function,
+# inlined): no call per cell (~100 arguments once the arrays are unpacked) and literal flags (no Gaussian
+# factor, no positions, a random phase) whose branches LLVM folds.  Same chain bit for bit; measured
+# (scripts/ab_dsmc_speed.py): the 2D column shaped like cases/column_dsmc.toml (30 particles a cell) 0.943 of
+# the time, the 3D column 0.982, the box 0.995; the spatial kernels' cold compile unchanged (16.7 s against
+# 17.7 s of CPU time, load ~3)
+_collide_cell_inline = njit(inline="always", cache=True, nogil=True, error_model="numpy")(collide_cell.py_func)
+
 # boundary rules at each end of the axis
 BC_DIFFUSE, BC_SPECULAR, BC_PERIODIC = 0, 1, 2
 # bulk drivings
@@ -57,25 +65,36 @@ W_HITS, W_ENERGY, W_MOMENTUM = range(3)
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
-    """Return ``energy`` (u units) to particles lo:hi as white-noise kicks of one common variance
+def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
+    """Return ``energy`` (u units) to the particles of one cell as white-noise kicks of one common variance
     for every species (the same acceleration variance, Eq. 3.6), the cell momentum unchanged.
 
+    The cell's species blocks are cs[base + k]:cs[base + k + 1] (k < n_species; the (cell, species) sort).
     Kicks a eta_q - a sum_r m_r eta_r/M (eta standard normal per component): the mass-weighted mean
     is removed, so the cell momentum is unchanged and every particle still gets the same kick
     variance (up to the O(1/N_cell) projection common to all).  ``kicks`` = KICKS_EXPECTED: a^2 =
     2 E/(d (M - sum m^2/M)), so the *expected* energy input equals E (white noise of Eq. 3.6 with
     xi^2 dt = a^2 set by the cell's dissipation); KICKS_EXACT: a solves a^2 A + a B = E with the
     drawn kicks (A = sum m |eta - eta_bar|^2/2, B = sum m u.(eta - eta_bar)), so the input is E
-    exactly.  Returns the energy actually injected (u units); cells with < 2 particles get nothing.
-    Two passes: the normals (state in registers) and the sums A, B from the raw moments; then the kicks.
+    exactly.  Returns the energy actually injected, a^2 A + a B (u units); cells with < 2 particles get
+    nothing.  Two passes: the normals (state in registers) with the sums A, B from the raw moments, taken
+    per species block (one mass: no per-particle mass load, the masses applied once per block); then the
+    mean removal.  KICKS_EXPECTED knows a before the draws, so the first pass adds a eta to u at once and
+    the second subtracts the common a eta_bar (no buffer); KICKS_EXACT keeps eta in ``buf`` until a is known.
     """
-    n = hi - lo
-    if n < 2 or energy <= 0.0:
+    lo = cs[base]
+    hi = cs[base + n_species]
+    if hi - lo < 2 or energy <= 0.0:
         return 0.0
     mt = 0.0
     m2 = 0.0
-    px = 0.0
+    for k in range(n_species):
+        nk = cs[base + k + 1] - cs[base + k]
+        mt += nk * mass[k]
+        m2 += nk * mass[k] * mass[k]
+    expected = kicks != KICKS_EXACT
+    a = np.sqrt(2.0 * energy / (dim * (mt - m2 / mt))) if expected else 0.0
+    px = 0.0  # sum m eta
     py = 0.0
     pz = 0.0
     e2 = 0.0  # sum m |eta|^2
@@ -84,42 +103,71 @@ def kick_cell(vel, lo, hi, spec, mass, dim, energy, kicks, rng, buf):
     qy = 0.0
     qz = 0.0
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
-    for q in range(lo, hi):
-        m = mass[spec[q]]
-        ex, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
-        ey, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
-        ez = 0.0
-        if dim == 3:
-            ez, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
-        buf[q - lo, 0] = ex
-        buf[q - lo, 1] = ey
-        buf[q - lo, 2] = ez
-        mt += m
-        m2 += m * m
-        px += m * ex
-        py += m * ey
-        pz += m * ez
-        e2 += m * (ex * ex + ey * ey + ez * ez)
-        ue += m * (vel[q, 0] * ex + vel[q, 1] * ey + vel[q, 2] * ez)
-        qx += m * vel[q, 0]
-        qy += m * vel[q, 1]
-        qz += m * vel[q, 2]
+    for k in range(n_species):
+        bx = 0.0
+        by = 0.0
+        bz = 0.0
+        be = 0.0
+        bu = 0.0
+        bqx = 0.0
+        bqy = 0.0
+        bqz = 0.0
+        for q in range(cs[base + k], cs[base + k + 1]):
+            ex, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+            ey, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+            ez = 0.0
+            if dim == 3:
+                ez, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+            vx = vel[q, 0]
+            vy = vel[q, 1]
+            vz = vel[q, 2]
+            if expected:
+                vel[q, 0] = vx + a * ex
+                vel[q, 1] = vy + a * ey
+                vel[q, 2] = vz + a * ez
+            else:
+                buf[q - lo, 0] = ex
+                buf[q - lo, 1] = ey
+                buf[q - lo, 2] = ez
+            bx += ex
+            by += ey
+            bz += ez
+            be += ex * ex + ey * ey + ez * ez
+            bu += vx * ex + vy * ey + vz * ez
+            bqx += vx
+            bqy += vy
+            bqz += vz
+        m = mass[k]
+        px += m * bx
+        py += m * by
+        pz += m * bz
+        e2 += m * be
+        ue += m * bu
+        qx += m * bqx
+        qy += m * bqy
+        qz += m * bqz
     rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
     px /= mt
     py /= mt
     pz /= mt
     A = 0.5 * (e2 - mt * (px * px + py * py + pz * pz))  # sum m |eta - eta_bar|^2 / 2
     B = ue - (qx * px + qy * py + qz * pz)  # sum m u.(eta - eta_bar)
-    if kicks == KICKS_EXACT:
+    if expected:
+        dx = a * px
+        dy = a * py
+        dz = a * pz
+        for q in range(lo, hi):
+            vel[q, 0] -= dx
+            vel[q, 1] -= dy
+            vel[q, 2] -= dz
+    else:
         if A <= 0.0:
             return 0.0
         a = 2.0 * energy / (B + np.sqrt(B * B + 4.0 * A * energy))  # positive root of A a^2 + B a - E = 0
-    else:
-        a = np.sqrt(2.0 * energy / (dim * (mt - m2 / mt)))
-    for q in range(lo, hi):
-        vel[q, 0] += a * (buf[q - lo, 0] - px)
-        vel[q, 1] += a * (buf[q - lo, 1] - py)
-        vel[q, 2] += a * (buf[q - lo, 2] - pz)
+        for q in range(lo, hi):
+            vel[q, 0] += a * (buf[q - lo, 0] - px)
+            vel[q, 1] += a * (buf[q - lo, 1] - py)
+            vel[q, 2] += a * (buf[q - lo, 2] - pz)
     return a * a * A + a * B
 
 
@@ -316,7 +364,7 @@ def sample_cells(pos, vel, cs, n_species, n_cells, f, acc):
 
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng, usum, cnt,
                   pair_cnt, closs, work):
     """Collide every cell over dtau with the one collision loop (:func:`._kernel.collide_cell`, Poisson
@@ -335,9 +383,6 @@ def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mr
     csc[E_VMAX] = -np.inf  # never a global rescale inside a cell
     tot = 0.0
     ncand = 0
-    # computed flags (not literals): the same compiled collide_cell as the homogeneous engine
-    off_flag = n_cells < 0
-    on_flag = n_cells > 0
     no_limit = np.iinfo(np.int64).max
     for c in range(n_cells):
         base = c * n_species
@@ -360,20 +405,30 @@ def collide_cells(vel, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mr
         cref[1] = cy
         cref[2] = cz
         for k in range(n_species):
+            # two interleaved maxima (even and odd particles): two independent compare chains instead of
+            # one; a maximum does not depend on the order, so vmax is the same number
             vm = 0.0
-            for q in range(lo + cell_off[k], lo + cell_off[k + 1]):
+            vm1 = 0.0
+            q = lo + cell_off[k]
+            qe = lo + cell_off[k + 1]
+            while q + 1 < qe:
                 v2 = (vel[q, 0] - cx) ** 2 + (vel[q, 1] - cy) ** 2 + (vel[q, 2] - cz) ** 2
-                if v2 > vm:
-                    vm = v2
-            vmax[k] = np.sqrt(vm)
+                w2 = (vel[q + 1, 0] - cx) ** 2 + (vel[q + 1, 1] - cy) ** 2 + (vel[q + 1, 2] - cz) ** 2
+                vm = v2 if v2 > vm else vm
+                vm1 = w2 if w2 > vm1 else vm1
+                q += 2
+            if q < qe:
+                v2 = (vel[q, 0] - cx) ** 2 + (vel[q, 1] - cy) ** 2 + (vel[q, 2] - cz) ** 2
+                vm = v2 if v2 > vm else vm
+            vmax[k] = np.sqrt(vm1 if vm1 > vm else vm)
         pair_tables(cell_off, pa, pb, pref, alpha, mua, mub, mred, True, ptab, itab)
         for p in range(pa.size):  # particle indices of the cell's blocks
             itab[I_OA, p] += lo
             itab[I_OB, p] += lo
         csc[K_T_NOW] = 0.0
         csc[K_DE_ACC] = 0.0
-        nc, nd, st = collide_cell(vel, dpos, djl, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp, dim,
-                                  off_flag, off_flag, on_flag, rng, csc, pair_cnt, dtau, no_limit)
+        nc, nd, st = _collide_cell_inline(vel, dpos, djl, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr, stamp,
+                                          dim, False, False, True, rng, csc, pair_cnt, dtau, no_limit)
         ncand += nd
         cnt[COLLISIONS] += nc
         loss = csc[K_DE_ACC]
@@ -407,7 +462,7 @@ def drive_cells(vel, spec, cs, n_species, n_cells, mass, dim, kicks, rng, closs,
                 sc[E_UNRETURNED] += loss * s2
                 cnt[LONE_CELLS] += 1
             else:
-                gained = kick_cell(vel, lo, hi, spec, mass, dim, loss, kicks, rng, buf)
+                gained = kick_cell(vel, cs, c * n_species, n_species, mass, dim, loss, kicks, rng, buf)
                 sc[E_INJECTED] += gained * s2
                 tot += gained
     return tot
