@@ -10,7 +10,9 @@ temporary package, so both run in one process on twin stores with the same seed,
   shaped like the bundled cases/column_dsmc.toml (6600 particles, 220 cells, 30 a cell, dt = 0.00204).
 
 For each it prints and stores the time ratio new/reference (< 1: faster) and whether both produced the same
-chain (``same_chain``: identical collision and candidate counts and velocities, i.e. bit-identical).
+chain (``same_chain``: identical collision and candidate counts and velocities, i.e. bit-identical;
+``same_counts`` and ``max_abs_velocity_difference``: the same counts with velocities that differ only by
+round-off, when the arithmetic but not the random draws changed).
 
     PYTHONPATH=src python scripts/ab_dsmc_speed.py [--ref COMMIT] [--rounds R] [--out FILE] [--only NAME ...]
 
@@ -92,6 +94,8 @@ def homogeneous_ab(K_ref, dim: int, thermostat: str, chunks: int, per_chunk: int
     return {"workload": f"d={dim} {thermostat}", "ref_s": t[0], "new_s": t[1], "new_over_ref": t[1] / t[0],
             "median_chunk_ratio": float(np.median(pairs)), "ref_collisions_per_second": coll / t[0],
             "new_collisions_per_second": coll / t[1], "same_chain": bool(same),
+            "same_counts": bool(sims[0].candidates == sims[1].candidates),
+            "max_abs_velocity_difference": float(np.max(np.abs(sims[0].vel - sims[1].vel))),
             "acceptance_ref": sims[0].collisions / sims[0].candidates,
             "acceptance_new": sims[1].collisions / sims[1].candidates, "collisions_each": coll}
 
@@ -135,12 +139,31 @@ def spatial_ab(SK_ref, name: str, make, chunks: int, steps: int = 50) -> dict:
     (a, _), (b, _) = sims
     same = a.collisions == b.collisions and np.array_equal(a.vel, b.vel) and np.array_equal(a.pos, b.pos)
     n = a.n_particles
+    close = a.collisions == b.collisions and a.candidates == b.candidates
     return {"workload": name, "ref_s": t[0], "new_s": t[1], "new_over_ref": t[1] / t[0],
             "median_chunk_ratio": float(np.median(pairs)), "ref_collisions_per_second": c[0] / t[0],
-            "new_collisions_per_second": c[1] / t[1], "same_chain": bool(same),
+            "new_collisions_per_second": c[1] / t[1], "same_chain": bool(same), "same_counts": bool(close),
+            "max_abs_velocity_difference": float(np.max(np.abs(a.vel - b.vel))),
             "ref_ns_per_particle_step": 1e9 * t[0] / (chunks * steps * n),
             "new_ns_per_particle_step": 1e9 * t[1] / (chunks * steps * n),
             "collisions_per_particle_step_new": c[1] / (chunks * steps * n)}
+
+
+def summarize(rows: list) -> dict:
+    """Per workload over the rounds: the median time ratio new/ref, its range, and whether every round ran the
+    same chain (bit for bit) or at least the same counts."""
+    out = {}
+    for name in dict.fromkeys(r["workload"] for r in rows):
+        rr = [r for r in rows if r["workload"] == name]
+        ratios = [r["new_over_ref"] for r in rr]
+        key = name.replace("=", "").replace(" ", "_")  # a key the bench markers can name
+        out[key] = {"new_over_ref": float(np.median(ratios)), "speedup": float(1.0 / np.median(ratios)),
+                    "range": [min(ratios), max(ratios)], "rounds": len(rr),
+                    "new_collisions_per_second": float(np.median([r["new_collisions_per_second"] for r in rr])),
+                    "ref_collisions_per_second": float(np.median([r["ref_collisions_per_second"] for r in rr])),
+                    "same_chain": all(r["same_chain"] for r in rr),
+                    "same_counts": all(r.get("same_counts", r["same_chain"]) for r in rr)}
+    return out
 
 
 def main() -> None:
@@ -171,9 +194,11 @@ def main() -> None:
                 rows.append(r)
                 print(f"{r['workload']:<24} new/ref {r['new_over_ref']:.3f} (median chunk {r['median_chunk_ratio']:.3f}); "
                       f"{r['new_collisions_per_second']:.3g} vs {r['ref_collisions_per_second']:.3g} collisions/s; "
-                      f"same chain {r['same_chain']}", flush=True)
+                      f"same chain {r['same_chain']} (same counts {r['same_counts']}, max |dv| {r['max_abs_velocity_difference']:.1e})",
+                      flush=True)
     rec = {"what": "time ratio new/ref of this tree's kernels against the reference commit's, twin stores, same seed, "
                    "chunks alternated in one process, thread CPU time", "ref": a.ref, "rows": rows,
+           "by_workload": summarize(rows),
            "load_average_start": load0, "load_average_end": list(os.getloadavg())}
     if not a.no_write:
         path = pathlib.Path(a.out)

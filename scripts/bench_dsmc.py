@@ -318,8 +318,9 @@ def main(argv=None) -> None:
            "machine": platform.platform(), "python": platform.python_version(),
            "load_average_start": load0,
            "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
-    if "previous_record" in prev:
-        rec["previous_record"] = prev["previous_record"]
+    for key in ("previous_record", "session_runs"):  # hand-kept records of earlier runs (the docs cite them)
+        if key in prev:
+            rec[key] = prev[key]
     (out / "dsmc.json").write_text(json.dumps(rec, indent=2))
     plot(rec, out / "dsmc.png")
     for c in cases:
