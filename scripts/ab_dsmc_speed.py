@@ -33,11 +33,17 @@ import time
 
 import numpy as np
 
-from granhydro.dsmc import Simulation
-from granhydro.dsmc import _kernel as NK
-from granhydro.dsmc import _spatial_kernel as NSK
-from granhydro.dsmc.spatial import DRIVINGS, KICKS
-from granhydro.kinetic import Mixture
+# A fresh numba cache unless told otherwise (AB_KEEP_NUMBA_CACHE=1): numba keys a cached kernel on its own
+# file only, so a cached spatial kernel keeps the collide_cell of an earlier _kernel.py (measured: a
+# stale cache ran the former batch loop in the spatial core after _kernel.py had changed)
+if not os.environ.get("AB_KEEP_NUMBA_CACHE"):
+    os.environ.setdefault("NUMBA_CACHE_DIR", tempfile.mkdtemp(prefix="ab_dsmc_numba_"))
+
+from granhydro.dsmc import Simulation  # noqa: E402
+from granhydro.dsmc import _kernel as NK  # noqa: E402
+from granhydro.dsmc import _spatial_kernel as NSK  # noqa: E402
+from granhydro.dsmc.spatial import DRIVINGS, KICKS  # noqa: E402
+from granhydro.kinetic import Mixture  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))

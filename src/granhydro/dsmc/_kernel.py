@@ -51,9 +51,9 @@ alone are settled only for the two particles of a collision (their velocities ch
 No reference counting in the loops (``_nrt=False`` on every kernel that allocates nothing, and no row
 views of the pair tables): numba puts an NRT incref/decref pair (an atomic each) on an array handed to a
 helper or sliced into a view inside a loop -- per cell and step in the spatial core, per normal draw in
-the kicks.  Without them, same chain bit for bit, the 3D and 2D HCS ran 1.16x and 1.15x, the 3D
-stochastic thermostat 1.13x, the column 1.22x and the box 1.25x faster than 59571e1 (A/B in one process,
-scripts/ab_dsmc_speed.py; benchmarks/dsmc_speed.json holds the final A/B).
+the kicks.  Without them, same chain bit for bit, the 3D and 2D HCS ran 1.16x and 1.15x and the 3D
+stochastic thermostat 1.13x faster than 59571e1 (A/B in one process, scripts/ab_dsmc_speed.py); the
+spatial core's share is in the final A/B of benchmarks/dsmc_speed.json.
 
 Collision rule (Eq. 2.3 inverted): sigma is drawn with weight Theta(sigma.g)(sigma.g), and
 v_a' = v_a - mu_ba (1 + alpha_ab)(sigma.g) sigma,  v_b' = v_b + mu_ab (1 + alpha_ab)(sigma.g) sigma,
