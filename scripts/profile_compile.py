@@ -11,8 +11,8 @@ setup done in numba stand out.
     python scripts/profile_compile.py hcs_1d_longitudinal.toml --set scene.discretization=spectral
     python scripts/profile_compile.py hcs_2d_clusters.toml --json /tmp/clusters_compile.json
 
-``--stop-after S`` ends the run S seconds after its first stepping compile has finished (long runs:
-DSMC). ``--warm`` reuses a persistent cache folder instead (second run: what still compiles).
+``--stop-after S`` ends the run once S seconds have passed without a numba compilation (after the
+first one; long runs such as DSMC: what compiles is then known). ``--warm`` reuses a persistent cache folder instead (second run: what still compiles).
 Not a timed test; a run takes as long as the case's compile plus its stepping.
 """
 
@@ -47,12 +47,14 @@ class L(ev.Listener):
             name = f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(disp))}" if f else repr(disp)
         args = d.get("args")
         self.stack.append((name, str(tuple(args)) if args is not None else "", time.perf_counter()))
+        if out_path:
+            json.dump({"events": events, "compiling": True}, open(out_path + ".part", "w"))
     def on_end(self, e):
         name, args, t0 = self.stack.pop()
         events.append({"function": name, "args": args, "start_s": t0 - t_start,
                        "seconds": time.perf_counter() - t0, "depth": len(self.stack)})
         if out_path:
-            json.dump({"events": events}, open(out_path + ".part", "w"))
+            json.dump({"events": events, "compiling": bool(self.stack)}, open(out_path + ".part", "w"))
 out_path = sys.argv[3]
 ev.register("numba:compile", L())
 from granhydro.cli import main
@@ -66,7 +68,34 @@ json.dump({"events": events, "exit_code": code, "process_cpu_s": time.process_ti
 """
 
 
-def profile(case: str, overrides=(), warm_cache: str | None = None, timeout: float = 1800.0) -> dict:
+def _run(cmd, env, stats: pathlib.Path, timeout: float, stop_after: float):
+    """Run the wrapper; with ``stop_after`` >= 0 kill it once no compilation is running and that many seconds
+    passed since the last one began or ended (the wrapper rewrites ``stats``.part at each). Returns its output."""
+    proc = subprocess.Popen(cmd, env=env, cwd=str(ROOT), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if stop_after < 0:
+        out, _ = proc.communicate(timeout=timeout)
+        return out
+    part = stats.with_suffix(".json.part")
+    t0 = time.perf_counter()
+    while proc.poll() is None:
+        now = time.perf_counter()
+        last = part.stat().st_mtime if part.is_file() else None
+        idle = last is not None and time.time() - last > stop_after
+        if idle:
+            try:
+                idle = not json.loads(part.read_text()).get("compiling", False)
+            except ValueError:  # being rewritten
+                idle = False
+        if now - t0 > timeout or idle:
+            proc.kill()
+            break
+        time.sleep(0.1)
+    out, _ = proc.communicate()
+    return out
+
+
+def profile(case: str, overrides=(), warm_cache: str | None = None, timeout: float = 1800.0,
+            stop_after: float = -1.0) -> dict:
     with tempfile.TemporaryDirectory(prefix="profile_compile_") as tmp:
         tmp = pathlib.Path(tmp)
         cache = warm_cache or str(tmp / "numba_cache")
@@ -76,7 +105,7 @@ def profile(case: str, overrides=(), warm_cache: str | None = None, timeout: flo
         sets = [arg for o in overrides for arg in ("--set", o)]
         cmd = [sys.executable, "-c", WRAPPER, str(ROOT / "cases" / case), str(tmp / "out"), str(stats), *sets]
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, env=env, cwd=str(ROOT), capture_output=True, text=True, timeout=timeout)
+        log = _run(cmd, env, stats, timeout, stop_after)
         wall = time.perf_counter() - t0
         if stats.is_file():
             data = json.loads(stats.read_text())
@@ -84,7 +113,7 @@ def profile(case: str, overrides=(), warm_cache: str | None = None, timeout: flo
             part = stats.with_suffix(".json.part")
             data = json.loads(part.read_text()) if part.is_file() else {"events": []}
         data["subprocess_wall_s"] = wall
-        data["log_tail"] = (proc.stdout + proc.stderr).strip().splitlines()[-6:]
+        data["log_tail"] = (log or "").strip().splitlines()[-6:]
         summary = tmp / "out" / "summary.json"
         if summary.is_file():
             s = json.loads(summary.read_text())
@@ -146,11 +175,13 @@ def main(argv=None) -> int:
     p.add_argument("--json", type=pathlib.Path, help="write the events here")
     p.add_argument("--warm", help="use (and keep) this numba cache folder instead of an empty one")
     p.add_argument("--timeout", type=float, default=1800.0)
+    p.add_argument("--stop-after", type=float, default=-1.0, help="end the run once this many seconds passed "
+                   "without a compilation (< 0: let it finish)")
     p.add_argument("--save", type=pathlib.Path, help="merge the per-function summary into this JSON (e.g. "
                    "benchmarks/compile_profile.json) under --label")
     p.add_argument("--label", default="after")
     a = p.parse_args(argv)
-    data = profile(a.case, a.set, a.warm, a.timeout)
+    data = profile(a.case, a.set, a.warm, a.timeout, a.stop_after)
     data["case"] = a.case + "".join(f" {o}" for o in a.set)
     data["loadavg"] = os.getloadavg()
     print(table(data))

@@ -111,3 +111,64 @@ def test_ziggurat_normals_are_standard_normal():
     e = np.diff(stats.norm.cdf(edges)) * n
     chi2 = np.sum((h - e) ** 2 / e)
     assert stats.chi2.sf(chi2, 200) > 1e-4
+
+
+# ---- the loop versions (one compiled driver each) keep the chain of the single entry point ---------------
+# Fingerprints of a short run per loop version, computed with git 59571e1 (``_kernel.advance`` one compiled
+# function holding every version): sum of v, sum of v^2, collisions, candidates, time, T_1, T_2.  The
+# drivers of ``_kernel.advance`` are those branches verbatim, so the numbers agree to the last bit (the
+# tolerance only forgives another libm); a changed Markov chain moves them at O(1).
+_CHAIN = {
+    "free3": (3, "none", False, {}, (6.947066376198119, 145.21626549161113, 1500, 5324, 2.712743679981621,
+                                     0.041866849506138386, 0.04221611338112836)),
+    "gauss2": (2, "gaussian", False, {}, (-1.1925160334831006, 242.13718991781582, 1500, 5760, 4.108838459833057,
+                                          0.12079879000515578, 0.10283101861024674)),
+    "tracked3": (3, "gaussian", True, {}, (11.064966777835398, 368.3940402467798, 1500, 5324, 2.1270202247901095,
+                                           0.10621053908634777, 0.10709657433580297)),
+    "stoch3": (3, "stochastic", False, {}, (4.554598688867978, 340.172656554607, 1500, 5644, 2.211690460202026,
+                                            0.12361473515996464, 0.09451388776666154)),
+    "shear2": (2, "gaussian", False, {"shear_rate": 0.3}, (6.27131277463454, 237.1564359797193, 1500, 7873,
+                                                           4.180771509106268, 0.13068123829502987,
+                                                           0.09859568362887207)),
+}
+
+
+@pytest.mark.parametrize("name", list(_CHAIN))
+def test_each_loop_version_runs_the_reference_chain(name):
+    dim, th, track, extra, ref = _CHAIN[name]
+    mix = Mixture.create(dim=dim, alpha=0.8, mass_ratio=2.5, size_ratio=1.3, x_1=0.3)
+    sim = Simulation(mix, 400, thermostat=th, seed=7, track_positions=track, **extra)
+    sim.run_chunks(3, collisions=500)
+    v = sim.velocities()
+    got = (float(v.sum()), float((v * v).sum()), sim.collisions, sim.candidates, float(sim.time),
+           *map(float, sim.temperatures()))
+    assert got[2:4] == ref[2:4]  # the same candidates and collisions, exactly
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=0)
+
+
+_ONLY_ITS_LOOP = r"""
+import json
+from granhydro.dsmc import _kernel as K
+from granhydro.dsmc.engine import compile_kernels
+compile_kernels("gaussian")
+print(json.dumps({name: len(getattr(K, name).signatures) for name in
+                  ("_advance_free", "_advance_gauss", "_advance_tracked", "_advance_lazy", "_advance_streaming",
+                   "collide_cell", "sync_all")}))
+"""
+
+
+@pytest.mark.slow
+def test_a_run_compiles_only_its_loop_version(tmp_path):
+    """The warm-up of a Gaussian-factor run (driving = "free", cases/dsmc_hcs.toml) on an empty numba cache
+    compiles one collide_cell specialisation and no other loop version (the first result on a fresh clone)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("NUMBA_DISABLE_JIT", None)
+    out = subprocess.run([sys.executable, "-c", _ONLY_ITS_LOOP], env=env, capture_output=True, text=True, check=True)
+    sigs = json.loads(out.stdout.strip().splitlines()[-1])
+    assert sigs == {"_advance_free": 0, "_advance_gauss": 1, "_advance_tracked": 0, "_advance_lazy": 0,
+                    "_advance_streaming": 0, "collide_cell": 1, "sync_all": 0}

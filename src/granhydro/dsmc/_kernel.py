@@ -519,7 +519,6 @@ def _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc):
     sc[E_VMAX] = eu
 
 
-@njit(cache=True, nogil=True)
 def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pref, alpha, mua, mub, mred, vmax,
             accel, xi2, dim, mode, stream, track, rng, sc, cnt, t_end, max_collisions):
     """Run candidates until the time t_end or max_collisions collisions (whichever first).
@@ -529,55 +528,135 @@ def advance(vel, pos, tlast, ilast, jlast, spec, off, mass, passive, pa, pb, pre
     docstring).  Without lazy streaming the homogeneous gas is one cell of :func:`collide_cell`
     (weights N_i N_j and N_i^2/2 in ``pref``); with it (force, shear, noise) every candidate is
     streamed before its test, one at a time, with the same candidate draw and collision rule.
-    """
+
+    A Python-level choice among four compiled drivers, one per loop version (:func:`_advance_free`,
+    :func:`_advance_gauss`, :func:`_advance_tracked`, :func:`_advance_lazy`): each compiles only its own
+    collide_cell specialisation (or the streaming loop), so that a run compiles the loop it uses and
+    nothing else (the homogeneous cooling state on a fresh clone: one of the four, 2/3 of the former
+    compile of the one entry point that held all of them; ``scripts/profile_compile.py``).  The drivers
+    are the former branches of this function, verbatim: the same Markov chain bit for bit."""
+    if stream:
+        return _advance_lazy(vel, pos, tlast, ilast, jlast, off, pa, pb, pref, alpha, mua, mub, mred, mass, passive,
+                             vmax, accel, xi2, dim, mode == MODE_GAUSSIAN, track, rng, sc, cnt, t_end, max_collisions)
+    if track:
+        drive = _advance_tracked
+    elif mode == MODE_GAUSSIAN:
+        drive = _advance_gauss
+    else:
+        drive = _advance_free
+    return drive(vel, pos, jlast, off, pa, pb, pref, alpha, mua, mub, mred, mass, passive, vmax, dim,
+                 mode == MODE_GAUSSIAN, track, rng, sc, cnt, t_end, max_collisions)
+
+
+@njit(cache=True, nogil=True)
+def _tables(off, pa, pb, pref, alpha, mua, mub, mred):
+    """The pair tables of the homogeneous gas (one cell: weights in ``pref``) and the per-pair collision
+    counts of one :func:`advance` call."""
     npt = pa.size
-    n = vel.shape[0]
     ptab = np.empty((N_PTAB, npt))
     itab = np.empty((N_ITAB, npt), dtype=np.int64)
     pair_tables(off, pa, pb, pref, alpha, mua, mub, mred, False, ptab, itab)
-    pcoll = np.zeros(npt, dtype=np.int64)
-    cref = np.zeros(3)  # speeds are bounded about 0 (the gas drift is removed)
-    gauss = mode == MODE_GAUSSIAN
-    ncoll = 0
-    ncand = 0
-    nexc = 0
-    if not stream:
-        cbi = np.empty((4, BATCH), dtype=np.int64)
-        cthr = np.empty(BATCH)
-        stamp = np.zeros(n + 1, dtype=np.uint16)
-        no_phase = n < 0
-        while True:
-            # loop versioning: without positions (track False, every homogeneous run but free flights) the
-            # call passes literal flags, so that LLVM folds the clock and position branches out of the hot
-            # loop of this call site (measured: the runtime track flag cost 3-8 % per collision against the
-            # former loop, benchmarks/dsmc_kernel_check.json ab_former_loop); the Markov chain is the same
-            if track:
-                nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
-                                              stamp, dim, gauss, track, no_phase, rng, sc, pcoll, t_end,
-                                              max_collisions - ncoll)
-            elif gauss:
-                nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
-                                              stamp, dim, True, False, False, rng, sc, pcoll, t_end,
-                                              max_collisions - ncoll)
-            else:
-                nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
-                                              stamp, dim, False, False, False, rng, sc, pcoll, t_end,
-                                              max_collisions - ncoll)
-            ncoll += nc
-            ncand += nd
-            if status != STOP_RESCALE:
-                break
-            _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc)
-    else:
-        ncoll, ncand, nexc = _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, passive,
-                                                vmax, cref, accel, xi2, dim, gauss, track, rng, sc, pcoll, t_end,
-                                                max_collisions)
+    return ptab, itab, np.zeros(npt, dtype=np.int64)
+
+
+@njit(cache=True, nogil=True)
+def _count(cnt, ncoll, ncand, nexc, pcoll):
     cnt[CANDIDATES] += ncand
     cnt[COLLISIONS] += ncoll
     cnt[EXCEED] += nexc
-    for p in range(npt):
+    for p in range(pcoll.size):
         cnt[PAIR0 + p] += pcoll[p]
     return ncoll
+
+
+# The three drivers of collide_cell differ only in its flags (loop versioning by call site: without
+# positions, track False in every homogeneous run but free flights, the literal flags let LLVM fold the
+# clock and position branches out of the hot loop; measured: the runtime track flag cost 3-8 % per
+# collision against the former loop, benchmarks/dsmc_kernel_check.json ab_former_loop).  The tracked
+# driver passes runtime flags: the specialisation the spatial core (._spatial_kernel.collide_cells) shares.
+@njit(cache=True, nogil=True)
+def _advance_free(vel, pos, jlast, off, pa, pb, pref, alpha, mua, mub, mred, mass, passive, vmax, dim, gauss, track,
+                  rng, sc, cnt, t_end, max_collisions):
+    """:func:`advance` of a gas without thermostat and positions (literal flags False, False, False)."""
+    ptab, itab, pcoll = _tables(off, pa, pb, pref, alpha, mua, mub, mred)
+    n = vel.shape[0]
+    cref = np.zeros(3)  # speeds are bounded about 0 (the gas drift is removed)
+    cbi = np.empty((4, BATCH), dtype=np.int64)
+    cthr = np.empty(BATCH)
+    stamp = np.zeros(n + 1, dtype=np.uint16)
+    ncoll = 0
+    ncand = 0
+    while True:
+        nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
+                                      stamp, dim, False, False, False, rng, sc, pcoll, t_end,
+                                      max_collisions - ncoll)
+        ncoll += nc
+        ncand += nd
+        if status != STOP_RESCALE:
+            break
+        _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc)
+    return _count(cnt, ncoll, ncand, 0, pcoll)
+
+
+@njit(cache=True, nogil=True)
+def _advance_gauss(vel, pos, jlast, off, pa, pb, pref, alpha, mua, mub, mred, mass, passive, vmax, dim, gauss, track,
+                   rng, sc, cnt, t_end, max_collisions):
+    """:func:`advance` under the Gaussian thermostat without positions (literal flags True, False, False)."""
+    ptab, itab, pcoll = _tables(off, pa, pb, pref, alpha, mua, mub, mred)
+    n = vel.shape[0]
+    cref = np.zeros(3)
+    cbi = np.empty((4, BATCH), dtype=np.int64)
+    cthr = np.empty(BATCH)
+    stamp = np.zeros(n + 1, dtype=np.uint16)
+    ncoll = 0
+    ncand = 0
+    while True:
+        nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
+                                      stamp, dim, True, False, False, rng, sc, pcoll, t_end,
+                                      max_collisions - ncoll)
+        ncoll += nc
+        ncand += nd
+        if status != STOP_RESCALE:
+            break
+        _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc)
+    return _count(cnt, ncoll, ncand, 0, pcoll)
+
+
+@njit(cache=True, nogil=True)
+def _advance_tracked(vel, pos, jlast, off, pa, pb, pref, alpha, mua, mub, mred, mass, passive, vmax, dim, gauss, track,
+                     rng, sc, cnt, t_end, max_collisions):
+    """:func:`advance` with free-flight positions (runtime flags; any thermostat without lazy streaming)."""
+    ptab, itab, pcoll = _tables(off, pa, pb, pref, alpha, mua, mub, mred)
+    n = vel.shape[0]
+    cref = np.zeros(3)
+    cbi = np.empty((4, BATCH), dtype=np.int64)
+    cthr = np.empty(BATCH)
+    stamp = np.zeros(n + 1, dtype=np.uint16)
+    no_phase = n < 0
+    ncoll = 0
+    ncand = 0
+    while True:
+        nc, nd, status = collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, cthr,
+                                      stamp, dim, gauss, track, no_phase, rng, sc, pcoll, t_end,
+                                      max_collisions - ncoll)
+        ncoll += nc
+        ncand += nd
+        if status != STOP_RESCALE:
+            break
+        _rescale(vel, pos, jlast, off, mass, passive, vmax, gauss, track, sc)
+    return _count(cnt, ncoll, ncand, 0, pcoll)
+
+
+@njit(cache=True, nogil=True)
+def _advance_lazy(vel, pos, tlast, ilast, jlast, off, pa, pb, pref, alpha, mua, mub, mred, mass, passive, vmax,
+                  accel, xi2, dim, gauss, track, rng, sc, cnt, t_end, max_collisions):
+    """:func:`advance` with lazy streaming (force, shear, noise): :func:`_advance_streaming`."""
+    ptab, itab, pcoll = _tables(off, pa, pb, pref, alpha, mua, mub, mred)
+    cref = np.zeros(3)
+    ncoll, ncand, nexc = _advance_streaming(vel, pos, tlast, ilast, jlast, pa, pb, ptab, itab, mass, passive,
+                                            vmax, cref, accel, xi2, dim, gauss, track, rng, sc, pcoll, t_end,
+                                            max_collisions)
+    return _count(cnt, ncoll, ncand, nexc, pcoll)
 
 
 @njit(cache=True, nogil=True)

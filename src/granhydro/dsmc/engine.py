@@ -408,13 +408,25 @@ class Simulation:
         return float(self.sc[K.DE_ACC])
 
 
-def compile_kernels() -> float:
-    """Compile (or load from cache) every kernel on a tiny system; returns the seconds spent."""
+def compile_kernels(thermostat: str | None = None, track_positions: bool = False) -> float:
+    """Compile (or load from the disk cache) the kernels a run needs, on a tiny system; returns the seconds spent.
+
+    ``thermostat`` (one of :data:`THERMOSTATS`) and ``track_positions``: warm up only the loop version of
+    that run (:func:`._kernel.advance` has one compiled driver per version, and a fresh clone compiles only
+    what it calls: the homogeneous cooling state of ``cases/dsmc_hcs.toml`` compiles the free loop alone).
+    ``None``: every version (the 2D Gaussian loop, the 3D stochastic loop with positions), as before."""
     t0 = time.perf_counter()
-    for d, th in ((2, "gaussian"), (3, "stochastic")):
-        sim = Simulation(Mixture.create(dim=d, alpha=0.9), 64, thermostat=th, seed=1, track_positions=(d == 3))
+    if thermostat is None:
+        configs = ((2, "gaussian", False), (3, "stochastic", True), (3, "none", False), (3, "gaussian", True))
+    else:
+        if thermostat not in THERMOSTATS:
+            raise ParameterError(f"thermostat must be one of {', '.join(THERMOSTATS)}, got {thermostat!r}")
+        configs = ((3, thermostat, bool(track_positions)),)
+    for d, th, track in configs:
+        sim = Simulation(Mixture.create(dim=d, alpha=0.9), 64, thermostat=th, seed=1, track_positions=track)
         sim.run_chunks(2, collisions=32)
         sim.temperatures()
+        sim.moments()
         hs, hc = np.zeros((2, 4)), np.zeros((2, 4))
         K.accumulate_histograms(sim.vel, sim.off, np.ones(2), 1.0, hs, hc)
     return time.perf_counter() - t0

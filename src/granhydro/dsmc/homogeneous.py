@@ -197,7 +197,7 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
         raise ParameterError(f"x_1 must lie in (0, 1) for a binary DSMC, got {x1:g} (tracers: Simulation(tracer_particles=...))")
     if min(round(x1 * particles), particles - round(x1 * particles)) < 8:
         raise ParameterError(f"particles = {particles} gives fewer than 8 particles of one species at x_1 = {x1:g}")
-    compile_time = compile_kernels()
+    compile_time = compile_kernels(thermostat_for(driving))  # only the loop this run uses
     theory = homogeneous_state(mixture, driving, "sonine")
     maxw = homogeneous_state(mixture, driving, "maxwellian")
     t_ref = float(mixture.mu_12 * mixture.mu_21) / 2.0
