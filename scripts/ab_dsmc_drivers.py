@@ -7,7 +7,10 @@ stepping is not slower.  The former ``_kernel.py`` and ``_rng.py`` are taken fro
 package; twin stores with the same seed alternate chunk by chunk (the same machine load for both),
 thread CPU time.  Both must run the same chain: the acceptances must agree to every digit.  Loop
 versions: Gaussian factor (what ``driving = "free"`` runs) in 3D and 2D, the stochastic thermostat
-(lazy streaming) in 3D, positions tracked in 3D.  Writes benchmarks/dsmc_drivers_ab.json.
+(lazy streaming) in 3D, positions tracked in 3D.  ``--spatial``: also the column and box workloads of the
+spatial core (scripts/ab_dsmc_former_loop.py spatial_ab: child processes alternating between the source
+tree of ``--before`` and this one; the wall-hit rule is compiled once for both ends).  Writes
+benchmarks/dsmc_drivers_ab.json.
 
     PYTHONPATH=src python scripts/ab_dsmc_drivers.py
 """
@@ -83,6 +86,7 @@ def main(argv=None) -> int:
     p.add_argument("--before", default="59571e1", help="git commit of the single-entry-point kernel")
     p.add_argument("--chunks", type=int, default=40)
     p.add_argument("--per-chunk", type=int, default=20_000)
+    p.add_argument("--spatial", action="store_true", help="also A/B the spatial core (column, box)")
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "benchmarks" / "dsmc_drivers_ab.json")
     a = p.parse_args(argv)
     load0 = list(os.getloadavg())
@@ -97,9 +101,18 @@ def main(argv=None) -> int:
                 print(f"{name:10s} d={dim}: after/before = {r['after_over_before']:.3f} (median chunk "
                       f"{r['median_chunk_ratio']:.3f}), {r['collisions_per_s_after']:.3g}/s; same chain {r['same_chain']}",
                       flush=True)
+        spatial = None
+        if a.spatial:
+            sys.path.insert(0, str(ROOT / "scripts"))
+            import ab_dsmc_former_loop as F
+
+            F.FORMER = a.before
+            spatial = F.spatial_ab(pathlib.Path(d))
+            for r in spatial["rows"]:
+                print(r, flush=True)
     rec = {"what": __doc__.split("\n\n")[0].replace("\n", " "), "before": f"git {a.before}:src/granhydro/dsmc/_kernel.py",
            "method": "twin stores N = 10^4, same seed, chunks alternated in one process, thread CPU time",
-           "rows": rows, "load_average_start": load0, "load_average_end": list(os.getloadavg()),
+           "rows": rows, "spatial": spatial, "load_average_start": load0, "load_average_end": list(os.getloadavg()),
            "machine": f"{os.cpu_count()} cores, shared (load averages recorded)"}
     a.out.write_text(json.dumps(rec, indent=1))
     print(f"wrote {a.out}")

@@ -14,7 +14,8 @@ compiles, py-pde's and rocket-fft's included), and measures:
   result and at its end (psutil). Compilation is single-threaded CPU work, so on a loaded machine
   these say more about an idle machine's wall time than the wall times do;
 * ``numba_compile_s``: all numba compilation in the process (top-level ``numba:compile`` events of
-  numba's event API, recorded by the wrapper that calls the CLI). ``compile_hidden_s`` =
+  numba's event API, recorded by the wrapper that calls the CLI; for a run ended after its first result,
+  the compilation up to then, ``partial``). ``compile_hidden_s`` =
   numba_compile_s - compile_time_s (clipped at 0) is the compilation the printed number leaves out.
 
 Before each case a fixed numpy workload is timed in the same process (``numpy_reference_s``: 10 x (LU
@@ -56,6 +57,20 @@ import json, sys, time
 from numba.core import event as ev
 rec_cm = ev.install_recorder("numba:compile")
 rec = rec_cm.__enter__()
+
+class _Partial(ev.Listener):  # the total so far, rewritten after each top-level compile (a run ended early keeps it)
+    depth, start, total = 0, 0.0, 0.0
+    def on_start(self, e):
+        if self.depth == 0:
+            self.start = time.perf_counter()
+        self.depth += 1
+    def on_end(self, e):
+        self.depth -= 1
+        if self.depth == 0:
+            self.total += time.perf_counter() - self.start
+            json.dump({"numba_compile_s": self.total, "partial": True, "process_cpu_s_at_last_compile": time.process_time()},
+                      open(sys.argv[3], "w"))
+ev.register("numba:compile", _Partial())
 from granhydro.cli import main
 code = 0
 try:
@@ -140,6 +155,8 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
                "stopped_after_first_result": killed and first is not None}
         res = _result_file(out)
         summary = json.loads(res.read_text()) if res is not None else {}
+        if res is None and (out / "provisional.json").is_file():  # ended after its first result: what it printed then
+            summary = {"compile_time_s": json.loads((out / "provisional.json").read_text()).get("compile_time_s")}
         row["status"] = summary.get("status")
         row["compile_time_s"] = summary.get("compile_time_s")
         row["stepping_time_s"] = summary.get("stepping_time_s")

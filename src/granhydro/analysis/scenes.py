@@ -349,7 +349,8 @@ def provisional_writer(out, report, line):
 def dsmc_provisional_line(rec: dict) -> str:
     """One line of the provisional estimates of scene dsmc (T1/T2, zeta* with their SEs so far)."""
     th = rec["theory"]
-    return (f"provisional ({rec['blocks']} of {rec['blocks_final']} blocks, after {rec['wall_time_s']:.1f} s of DSMC): "
+    comp = f", kernels compiled in {rec['compile_time_s']:.1f} s before" if "compile_time_s" in rec else ""
+    return (f"provisional ({rec['blocks']} of {rec['blocks_final']} blocks, after {rec['wall_time_s']:.1f} s of DSMC{comp}): "
             f"T1/T2 = {rec['temperature_ratio']:.5f} +- {rec['temperature_ratio_error']:.1e} "
             f"(Sonine {th['temperature_ratio']:.5f}, {rec['temperature_ratio_in_se']:+.1f} SE), "
             f"zeta* = {rec['cooling_rate']:.5f} +- {rec['cooling_rate_error']:.1e}; the run goes on")

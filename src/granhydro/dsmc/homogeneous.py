@@ -243,6 +243,7 @@ def run_homogeneous(mixture: Mixture, driving: str = "free", *, particles: int =
                 rec = provisional_record(lives, bounds, d, th, time.perf_counter() - t0)
                 if rec is not None and rec["blocks"] > shown:
                     shown = rec["blocks"]
+                    rec["compile_time_s"] = compile_time  # the kernels' compile (or disk-cache load) before it
                     on_provisional(rec)
             if not pending:
                 break
