@@ -6,8 +6,11 @@ compiles, py-pde's and rocket-fft's included), and measures:
 
 * ``first_result_s``: process start to the first result on disk. That is the run's summary.json (dsmc.json),
   for a time-dependent run the first stored sample after its start time (history.json, written
-  atomically at every stored frame), or for a DSMC run its provisional estimates with SEs after the
-  first sampling blocks (provisional.json), whichever comes first;
+  atomically at every stored frame), for a DSMC run its provisional estimates with SEs after the
+  first sampling blocks (provisional.json), or for a DSMC column the Navier-Stokes prediction of the
+  same case (navier_stokes.json, written before the DSMC starts), whichever comes first;
+* ``first_estimate_s`` (``_cpu_s``, ``first_estimate_file``): the same without the Navier-Stokes preview,
+  i.e. the first estimate of the run's own model (``appeared``: when each file first appeared);
 * ``wall_s``: process start to exit;
 * ``compile_time_s``, ``stepping_time_s``: what the run printed (summary.json);
 * ``first_result_cpu_s``, ``process_cpu_s``: CPU seconds (user + system) of the run's process at its first
@@ -93,6 +96,9 @@ json.dump({"numba_compile_s": total, "exit_code": code, "process_cpu_s": time.pr
 """
 
 
+PREVIEW = "navier_stokes.json"  # a DSMC column's Navier-Stokes prediction, written before its DSMC starts
+
+
 def _result_file(out: pathlib.Path, provisional: bool = False):
     """The run's result record: summary.json (hydro scenes, transport) or dsmc.json (DSMC), if written
     (``provisional``: also a DSMC run's provisional.json)."""
@@ -133,14 +139,20 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
 
         ps = psutil.Process(proc.pid)
         first = first_cpu = first_file = None
+        appeared = {}  # each result file: (wall s, CPU s) when it first appeared
         killed = False
         while proc.poll() is None:
-            if first is None and (_result_file(out, provisional=True) is not None
-                                  or _first_sample_after_start(out / "history.json")):
-                first, first_cpu = time.perf_counter() - t0, _cpu(ps)
-                first_file = (_result_file(out, provisional=True) or out / "history.json").name
+            for name in ("summary.json", "dsmc.json", "provisional.json", PREVIEW):
+                if name not in appeared and (out / name).is_file():
+                    appeared[name] = (time.perf_counter() - t0, _cpu(ps))
+            if "history.json" not in appeared and _first_sample_after_start(out / "history.json"):
+                appeared["history.json"] = (time.perf_counter() - t0, _cpu(ps))
+            if first is None and appeared:
+                first_file, (first, first_cpu) = min(appeared.items(), key=lambda kv: kv[1][0])
             now = time.perf_counter() - t0
-            if now > timeout or (first is not None and 0 <= stop_after_first < now - first):
+            # a run ended early is ended after its first *estimate* (a DSMC's provisional SEs), not its preview
+            estimates = [v[0] for k, v in appeared.items() if k != PREVIEW]
+            if now > timeout or (estimates and 0 <= stop_after_first < now - min(estimates)):
                 proc.kill()
                 killed = True
                 break
@@ -149,10 +161,18 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
         log = proc.stdout.read().decode(errors="replace") if proc.stdout else ""
         if first is None and _result_file(out) is not None:
             first = wall
+        est = {k: v for k, v in appeared.items() if k != PREVIEW}
+        first_est = min(est.items(), key=lambda kv: kv[1][0]) if est else None
         row = {"case": case.name + "".join(f" {o}" for o in overrides), "wall_s": wall,
                "first_result_file": first_file, "loadavg_end": list(os.getloadavg()),
                "first_result_s": first, "first_result_cpu_s": first_cpu, "exit_code": proc.returncode,
-               "stopped_after_first_result": killed and first is not None}
+               "stopped_after_first_result": killed and first is not None,
+               "appeared": {k: {"wall_s": v[0], "cpu_s": v[1]} for k, v in appeared.items()},
+               # the first estimate of the run's own model (for a DSMC column: its provisional SEs, after
+               # the Navier-Stokes preview)
+               "first_estimate_file": first_est[0] if first_est else None,
+               "first_estimate_s": first_est[1][0] if first_est else None,
+               "first_estimate_cpu_s": first_est[1][1] if first_est else None}
         res = _result_file(out)
         summary = json.loads(res.read_text()) if res is not None else {}
         if res is None and (out / "provisional.json").is_file():  # ended after its first result: what it printed then

@@ -157,5 +157,31 @@ def test_cli_runs_a_tiny_dsmc_column_and_writes_its_files(tmp_path):
     assert all(prov[k + "_se"] > 0 for k in ("x1_bottom10", "x1_top10", "dz_cm", "T_mid"))
     assert set(prov["navier_stokes"]) == {"x1_bottom10", "x1_top10", "dz_cm", "T_mid"}
     assert res.stdout.count("provisional (") == 1
+    # ... and before it, at once, the Navier-Stokes prediction the DSMC tests (navier_stokes.json)
+    pre = json.loads((out / "navier_stokes.json").read_text())
+    assert pre["preview"] is True and pre["dsmc_numerics"]["cells"] == 20
+    for k in ("x1_bottom10", "x1_top10", "dz_cm", "T_mid"):
+        assert pre[k] == pytest.approx(s["navier_stokes"][k], rel=1e-12)
+    assert res.stdout.index("Navier-Stokes (BVP) of this case") < res.stdout.index("provisional (")
     res2 = _cli(tmp_path, str(CASES / "column_driven.toml"), "--out", str(out), "--set", "scene.model=dsmc")
     assert res2.returncode == 2 and "not empty" in res2.stderr  # a finished run is never touched again
+
+
+def test_navier_stokes_preview_is_the_bvp_of_the_case_before_any_dsmc():
+    # the record written to navier_stokes.json before the DSMC kernels compile: the BVP's layer
+    # fractions (layer_fractions of its profiles), its verdict and the DSMC numerics that will run
+    from granhydro.cases import load_case
+    from granhydro.hydro.scenes.column_dsmc import (layer_fractions, navier_stokes_preview,
+                                                    navier_stokes_preview_line, prepare)
+
+    case = load_case(CASES / "column_dsmc.toml").data
+    prep = prepare(case)
+    rec = navier_stokes_preview(prep)
+    sol = prep["bvp"]
+    lf = layer_fractions(sol.z, sol.n1, sol.n2)
+    assert rec["x1_bottom10"] == lf["x1_bottom10"] and rec["x1_top10"] == lf["x1_top10"]
+    assert rec["x1_bottom10"] > 0.3 > rec["x1_top10"]  # the heavy, large species 1 sinks (RBNE)
+    assert rec["segregation"]["effect"] == "RBNE"
+    assert rec["dsmc_numerics"]["replicas"] == 4 and rec["dsmc_numerics"]["cells"] == prep["numerics"]["cells"]
+    assert len(rec["profiles"]["z"]) == len(sol.z)
+    assert "x1_bottom10 = 0.4" in navier_stokes_preview_line(rec)

@@ -175,3 +175,25 @@ def test_sigterm_during_a_long_scipy_interval_stops_at_once(tmp_path, root):
         assert fa["times"][-1] == fb["times"][-1]
     for row in (0, 1, 3):  # n1, n2, T (G ~ 1e-18 at steady state)
         assert np.max(np.abs(a[row] - b[row])) < 1e-10 * np.max(np.abs(b[row]))
+
+
+def test_history_is_written_at_the_first_sample_after_the_start_and_restored_before_a_frame(tmp_path):
+    # the first result of a time-dependent run: history.json holds the first sample after the start
+    # at once (not only at the next frame); a resume from the frame at t = 0 keeps only the samples
+    # before it, so the extra writes never leak into a resumed record
+    from types import SimpleNamespace
+
+    from granhydro.hydro.trackers import GrowthTracker
+
+    path = tmp_path / "history.json"
+    g = GrowthTracker(lambda y: complex(y.sum(), 0.0), 0.1, history_path=path, frame_dt=10.0,
+                      measures={"m": lambda y, t: float(t)})
+    g.handle(SimpleNamespace(data=np.ones(3)), 0.0)  # on a frame
+    assert json.loads(path.read_text())["times"] == [0.0]
+    g.handle(SimpleNamespace(data=2 * np.ones(3)), 0.1)  # the first sample after the start
+    assert json.loads(path.read_text())["times"] == [0.0, 0.1]
+    g.handle(SimpleNamespace(data=3 * np.ones(3)), 0.2)  # between frames, within WRITE_EVERY_S: not rewritten
+    assert json.loads(path.read_text())["times"] == [0.0, 0.1]
+    r = GrowthTracker(lambda y: 0j, 0.1, history_path=tmp_path / "h2.json", frame_dt=10.0, measures={"m": None})
+    r.restore(json.loads(path.read_text()), 0.1)  # resumed from a frame at 0.1: the sample at 0.1 is dropped
+    assert r.times == [0.0] and r.samples["m"] == [0.0]

@@ -17,6 +17,7 @@ the start time).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -64,7 +65,11 @@ class GrowthTracker(compat.TrackerBase):
 
     ``history_path``: rewritten (atomically) at every sample that falls on a stored frame
     (t a multiple of ``frame_dt``) as {"times", "amps": [[re, im], ...], **measures}, so that a
-    resumed run continues the same records (:meth:`restore`)."""
+    resumed run continues the same records (:meth:`restore`), and also at the first sample after the
+    start and, between frames, every :attr:`WRITE_EVERY_S` of wall time (a running run's history is
+    never older than that; the samples after the last frame are dropped by a resume)."""
+
+    WRITE_EVERY_S = 2.0
 
     def __init__(self, amplitude: Callable, interrupts: float, *, measures: dict | None = None,
                  history_path=None, frame_dt: float | None = None):
@@ -74,6 +79,8 @@ class GrowthTracker(compat.TrackerBase):
         self.times: list = []
         self.amplitudes: list = []
         self.samples: dict = {key: [] for key in self.measures}
+        self._n_start = 1  # samples up to and including the start's (restore() adds a resumed run's)
+        self._last_write = time.monotonic()
 
     def restore(self, history: dict, t_start: float) -> None:
         """Take the samples of a stored history taken before ``t_start`` (a resumed run)."""
@@ -84,6 +91,7 @@ class GrowthTracker(compat.TrackerBase):
         self.amplitudes += [complex(*history["amps"][i]) for i in keep]
         for key in self.samples:
             self.samples[key] += [history[key][i] for i in keep]
+        self._n_start = len(self.times) + 1
 
     def handle(self, state, t: float) -> None:
         y = np.asarray(state.data)
@@ -91,10 +99,18 @@ class GrowthTracker(compat.TrackerBase):
         self.times.append(t)
         for key, f in self.measures.items():
             self.samples[key].append(f(y, t))
-        if self.history_path is not None and abs(t / self.frame_dt - round(t / self.frame_dt)) < 1e-6:
+        if self.history_path is None:
+            return
+        on_frame = abs(t / self.frame_dt - round(t / self.frame_dt)) < 1e-6
+        now = time.monotonic()
+        # also the first sample after the start (a first result within a step or two of the compile) and,
+        # between frames, at most every WRITE_EVERY_S of wall time (a resume keeps only the samples before
+        # its frame: restore())
+        if on_frame or len(self.times) == self._n_start + 1 or now - self._last_write >= self.WRITE_EVERY_S:
             runs.write_json_atomic(self.history_path, {
                 "times": self.times, "amps": [[a.real, a.imag] for a in map(complex, self.amplitudes)],
                 **self.samples})
+            self._last_write = now
 
     def rate(self, window) -> float:
         """Growth rate Re s: slope of log|a(tau)| over ``window`` (:func:`fit_growth`)."""

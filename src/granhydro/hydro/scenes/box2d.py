@@ -147,6 +147,8 @@ class Box2DResult:
     final_state: np.ndarray = field(repr=False)
 
 
+HISTORY_WRITE_S = 2.0  # history.json is rewritten at least this often (wall s) while a run goes on
+
 def cluster_width(n: np.ndarray, dx: float) -> float:
     """Width sigma [same units as dx] of the densest cluster: [(n_max - <n>)/kappa]^(1/2), kappa the
     largest eigenvalue of -Hessian(n) at the maximum (3-point differences); inf if not a peak."""
@@ -435,6 +437,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     if frame_dt < interval:  # frames end steps as samples do: never more often than the samples
         frame_dt = interval
     hist_path = None if out_dir is None else pathlib.Path(out_dir) / "history.json"
+    n_kept = len(hist["tau"])  # samples of a resumed run before its start
+    written = [time.monotonic()]
     max_mach = float(case["scene"].get("max_mach", 0.0))
     min_cells = float(case["scene"].get("min_cluster_cells", MIN_CLUSTER_CELLS[disc]))
     max_tail = float(case["scene"].get("max_spectral_tail", MAX_SPECTRAL_TAIL[disc]))
@@ -464,8 +468,14 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
             switched.append(float(t))
             log.info("tau = %.4g: local Mach %.3g > %g, flux central -> %s", t, diag["mach_max"], FLUX_SWITCH_MACH,
                      AUTO_UPWIND)
-        if hist_path is not None and abs(t / frame_dt - round(t / frame_dt)) < 1e-6:
+        now = time.monotonic()
+        # at every frame (resume), and also at the first sample after the start (a first result a step or
+        # two after the compile) and every HISTORY_WRITE_S of wall time between frames (a resume drops the
+        # samples after its frame)
+        if hist_path is not None and (abs(t / frame_dt - round(t / frame_dt)) < 1e-6 or len(hist["tau"]) == n_kept + 2
+                                      or now - written[0] >= HISTORY_WRITE_S):
             runs.write_json_atomic(hist_path, hist)
+            written[0] = now
         if max_mach > 0 and diag["mach_max"] > max_mach:
             stopped.append(("stopped", f"stopped at tau = {t:.6g}: local Mach number |w|/(Theta T/X)^(1/2) = "
                                        f"{diag['mach_max']:.3g} > scene.max_mach = {max_mach:g}"))

@@ -154,6 +154,45 @@ def _navier_stokes_scalars(prep: dict) -> dict | None:
 
 PROVISIONAL = "provisional.json"
 PROVISIONAL_KEYS = ("x1_bottom10", "x1_top10", "dz_cm", "T_mid")
+NAVIER_STOKES_PREVIEW = "navier_stokes.json"  # the prediction the DSMC tests, written before the DSMC starts
+
+
+def navier_stokes_preview(prep: dict) -> dict:
+    """The Navier-Stokes column of the case (its BVP, solved by :func:`prepare` in milliseconds), written
+    to ``navier_stokes.json`` before the DSMC kernels compile: the prediction the DSMC run then tests,
+    with its profiles, its segregation verdict (Sec. 9 of the review) and the DSMC numerics that will run.
+    ``summary.json["navier_stokes"]`` repeats it beside the DSMC result at the end."""
+    num = prep["numerics"]
+    plan = {k: (float(num[k]) if isinstance(num[k], (float, np.floating)) else num[k])
+            for k in ("cells", "dt", "particles", "replicas", "transient") if k in num}
+    rec = {"model": "navier_stokes", "preview": True, "dsmc_numerics": plan,
+           "note": "Navier-Stokes (steady BVP) of this case, written before the DSMC starts; summary.json, "
+                   "written at the end, holds the DSMC result and its distance to these values"}
+    sol = prep["bvp"]
+    if sol is None:
+        return {**rec, "error": prep["bvp_error"]}
+    nav = _navier_stokes_scalars(prep)
+    rec.update(nav)
+    mix, inp = prep["mixture"], prep["inputs"]
+    if prep["table"] is not None:
+        v = segregation_verdict(sol.z, sol.n1, sol.n2, sol.T, sol.p, mix, driving=inp["driving"],
+                                approximation=inp["approximation"], gravity=inp["gravity"], table=prep["table"])
+        rec["segregation"] = _jsonable(v.summary())
+    rec["knudsen"] = float(sol.diagnostics.as_dict()["knudsen"])
+    rec["profiles"] = {k: np.asarray(getattr(sol, k), float).tolist() for k in ("z", "n1", "n2", "x1", "T")}
+    return rec
+
+
+def navier_stokes_preview_line(rec: dict) -> str:
+    """One console line of :func:`navier_stokes_preview`."""
+    if rec.get("error"):
+        return f"Navier-Stokes: no steady column for this case ({rec['error']}); the DSMC follows"
+    vals = ", ".join(f"{k} = {rec[k]:.4g}" for k in PROVISIONAL_KEYS)
+    eff = rec.get("segregation", {}).get("effect")
+    num = rec["dsmc_numerics"]
+    return (f"Navier-Stokes (BVP) of this case: {vals}" + (f", verdict {eff}" if eff else "")
+            + f", Kn = {rec['knudsen']:.3g}; the DSMC of the same column follows ({num.get('cells')} cells, "
+            f"{num.get('particles')} particles x {num.get('replicas')} replicas; provisional estimates after its first blocks)")
 
 
 def provisional_record(res, nav: dict | None = None) -> dict:
@@ -201,6 +240,11 @@ def run_column_dsmc_scene(case: dict, out=None, *, figures: bool = True, progres
         out.mkdir(parents=True, exist_ok=True)
         runs.start_record(out, case)
     nav = _navier_stokes_scalars(prep)
+    early = navier_stokes_preview(prep)
+    if out is not None:
+        runs.write_json_atomic(out / NAVIER_STOKES_PREVIEW, early)
+    if report is not None:
+        report(navier_stokes_preview_line(early) + (f" -> {out / NAVIER_STOKES_PREVIEW}" if out is not None else ""))
     shown = []
 
     def on_block(res_so_far) -> None:
