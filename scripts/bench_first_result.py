@@ -223,6 +223,12 @@ def plot(data: dict, path: pathlib.Path) -> None:
         axs[0].barh(y, first, height=h, color=col, label=f"{lab}: CPU s of the run to its first result")
         axs[0].plot(first_wall, y, "o", mfc="none", color=col,
                     label=f"{lab}: wall s (numpy reference {ref:.2f} s: loaded machine)")
+        est = [rows[c].get("first_estimate_cpu_s") if c in rows and rows[c].get("first_estimate_file") not in
+               (None, rows[c].get("first_result_file")) else None for c in cases]
+        if any(e is not None for e in est):  # a DSMC column: its Navier-Stokes preview first, then its own estimates
+            axs[0].plot([np.nan if e is None else e for e in est], y, "x", ms=8, color=col,
+                        label=f"{lab}: CPU s to its own first estimate "
+                              "(DSMC column: provisional SEs)")
         axs[1].barh(y, comp, height=h, color=col, alpha=0.35, label=f"{lab}: all numba compilation (wall)")
         axs[1].barh(y, printed, height=h * 0.45, color=col, edgecolor="k", lw=0.5,
                     label=f"{lab}: printed compile_time_s (none: run ended after its first result)")
