@@ -185,3 +185,18 @@ def test_navier_stokes_preview_is_the_bvp_of_the_case_before_any_dsmc():
     assert rec["dsmc_numerics"]["replicas"] == 4 and rec["dsmc_numerics"]["cells"] == prep["numerics"]["cells"]
     assert len(rec["profiles"]["z"]) == len(sol.z)
     assert "x1_bottom10 = 0.4" in navier_stokes_preview_line(rec)
+
+
+@pytest.mark.slow
+def test_one_replica_provisional_waits_for_a_standard_error(tmp_path):
+    # with one replica the first block round has no SE: the provisional line and file come with the
+    # second block, never as "+- nan"
+    out = tmp_path / "o"
+    res = _cli(tmp_path, str(CASES / "column_driven.toml"), "--out", str(out), "--set", "scene.model=dsmc",
+               "mixture.dim=2", "scene.particles_per_area=3", "dsmc.cells=20", "dsmc.particles=1000",
+               "dsmc.replicas=1", "dsmc.blocks=4", "dsmc.transient=0.5", "dsmc.sampling=1.0", "dsmc.dt=0.005",
+               "output.figures=false")
+    assert res.returncode == 0, res.stderr
+    assert "nan" not in res.stdout and res.stdout.count("provisional (") == 1
+    prov = json.loads((out / "provisional.json").read_text())
+    assert prov["blocks_per_replica"] >= 2 and all(prov[k + "_se"] > 0 for k in ("x1_bottom10", "x1_top10", "dz_cm", "T_mid"))

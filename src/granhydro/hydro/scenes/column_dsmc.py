@@ -249,6 +249,8 @@ def run_column_dsmc_scene(case: dict, out=None, *, figures: bool = True, progres
 
     def on_block(res_so_far) -> None:
         rec = provisional_record(res_so_far, nav)
+        if not all(math.isfinite(rec[k + "_se"]) for k in PROVISIONAL_KEYS):
+            return  # one block of one replica has no SE yet: the first estimate waits for the second block
         if out is not None:
             runs.write_json_atomic(out / PROVISIONAL, rec)
         if report is not None and not shown:
