@@ -11,6 +11,14 @@ candidate causes:
 * an error of the Navier-Stokes closure (its transport coefficients): a difference spread over the
   bulk that does not shrink with K.
 
+A temperature jump or velocity slip at a wall is not confined to the wall layer: it shifts the
+boundary condition of the whole bulk solution, by O(Kn).  So the decisive test is the scaling with
+Kn of the differences in the four scalars with block SEs (x1_bottom10, x1_top10, dz_cm, T_mid): a
+weighted least-squares line dq = a + b Kn through the runs (and any ``--summary`` files of earlier
+runs of the same case at other depths).  An intercept a consistent with zero says the whole
+difference is rarefaction, which vanishes in the hydrodynamic limit; a nonzero a is what Navier-Stokes
+(this closure) gets wrong even there.
+
 For each DSMC column run folder given (``granhydro run cases/column_dsmc.toml --set
 scene.particles_per_area=N ...``; its profiles.h5 holds the DSMC cell averages with SEs and the
 Navier-Stokes BVP in the group ``navier_stokes``), this computes per cell dx1 = x1_DSMC - x1_NS and
@@ -19,7 +27,7 @@ Kn uses) from each wall, tau_top(z) = K int_z^1 n dz and tau_bottom(z) = K int_0
 Navier-Stokes profile in N/H units), and the SE-weighted mean of dx1 and dT/T over the bulk cells
 that lie more than ``--bulk-depth`` mean free paths from both walls.
 
-    PYTHONPATH=src python scripts/column_knudsen_layers.py DIR [DIR ...] [--bulk-depth 5]
+    PYTHONPATH=src python scripts/column_knudsen_layers.py DIR [DIR ...] [--summary FILE ...] [--bulk-depth 5]
 
 Writes benchmarks/dsmc_column_layers.{json,png}; copies each run's profiles.csv and summary.json into
 benchmarks/dsmc_column_thick/<name>/ so the figure can be redrawn from the repository.
@@ -83,13 +91,42 @@ def analyse(run: pathlib.Path, bulk_depth: float) -> dict:
                         "dx1": dx1.tolist(), "dx1_se": dx1_se.tolist(), "dT_rel": dT.tolist(), "dT_rel_se": dT_se.tolist()}}
 
 
-def figure(recs: list, path: pathlib.Path) -> None:
+SCALARS = ("x1_bottom10", "x1_top10", "dz_cm", "T_mid")
+
+
+def scalars(summary: dict, name: str) -> dict:
+    d, ns = summary["dsmc"], summary["navier_stokes"]
+    return {"name": name, "knudsen": float(ns["diagnostics"]["knudsen"]), "K": float(summary["inputs"]["depth_K"]),
+            **{k: {"dsmc": float(d[k]), "se": float(d[k + "_se"]), "ns": float(ns[k]), "diff": float(d[k] - ns[k])}
+               for k in SCALARS}}
+
+
+def fit_in_kn(points: list) -> dict:
+    """Weighted least squares dq = a + b Kn per scalar, with the parameter SEs and chi^2/dof."""
+    out = {}
+    kn = np.array([p["knudsen"] for p in points])
+    for k in SCALARS:
+        y = np.array([p[k]["diff"] for p in points])
+        e = np.array([p[k]["se"] for p in points])
+        A = np.vstack([np.ones_like(kn), kn]).T / e[:, None]
+        cov = np.linalg.inv(A.T @ A)
+        a, b = cov @ (A.T @ (y / e))
+        chi2 = float(np.sum(((y - a - b * kn) / e) ** 2))
+        ns = points[0][k]["ns"]
+        out[k] = {"intercept": float(a), "intercept_se": float(np.sqrt(cov[0, 0])), "slope": float(b),
+                  "slope_se": float(np.sqrt(cov[1, 1])), "chi2_per_dof": chi2 / max(1, len(points) - 2),
+                  "intercept_in_se": float(a / np.sqrt(cov[0, 0])), "ns": ns,
+                  "intercept_relative": float(a / ns) if ns else None, "points": len(points)}
+    return out
+
+
+def figure(recs: list, path: pathlib.Path, points: list | None = None, fit: dict | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axs = plt.subplots(1, 3, figsize=(16, 4.8))
+    fig, axs = plt.subplots(1, 4, figsize=(21, 4.8))
     for i, r in enumerate(sorted(recs, key=lambda r: r["K"])):
         p = {k: np.asarray(v) for k, v in r["profile"].items()}
         col = f"C{i}"
@@ -110,13 +147,30 @@ def figure(recs: list, path: pathlib.Path) -> None:
         ax.axhline(0, color="k", lw=0.6)
         ax.grid(alpha=0.3)
     axs[0].set(xlabel="z / H", ylabel=r"$x_1^{DSMC} - x_1^{NS}$",
-               title="composition difference (bars: bulk means, > 5 mfp from both walls)")
+               title="composition difference\n(bars: bulk means, > 5 mfp from both walls)")
     axs[1].set_xscale("log")
     axs[1].set(xlabel="mean free paths from the top wall (optical depth)", ylabel=r"$x_1^{DSMC} - x_1^{NS}$",
                title="upper half against the distance from the top wall")
     axs[2].set(xlabel="z / H", ylabel=r"$T^{DSMC}/T^{NS} - 1$ [%]", title="temperature difference")
     axs[0].legend(fontsize=8)
-    fig.suptitle("Driven column (column_dsmc mixture) at three depths: DSMC of the Boltzmann equation minus "
+    if points:
+        kn = np.array([p["knudsen"] for p in points])
+        xs = np.linspace(0.0, 1.1 * kn.max(), 50)
+        for i, (k, lab) in enumerate((("x1_top10", "x1_top10"), ("x1_bottom10", "x1_bottom10"), ("T_mid", "T_mid"),
+                                       ("dz_cm", "dz_cm"))):
+            ns = points[0][k]["ns"]
+            y = np.array([100 * p[k]["diff"] / abs(ns) for p in points])
+            e = np.array([100 * p[k]["se"] / abs(ns) for p in points])
+            axs[3].errorbar(kn, y, yerr=e, fmt="os^v"[i], color=f"C{i + 4}", ms=5, mfc="none", label=lab)
+            if fit:
+                f = fit[k]
+                axs[3].plot(xs, 100 * (f["intercept"] + f["slope"] * xs) / abs(ns), "-", color=f"C{i + 4}", lw=0.8)
+        axs[3].axhline(0, color="k", lw=0.6)
+        axs[3].grid(alpha=0.3)
+        axs[3].set(xlabel="Kn = max l/H", ylabel="(DSMC − NS)/|NS| [%]",
+                   title="four scalars against Kn, fits a + b Kn\n(a: what remains at Kn → 0)")
+        axs[3].legend(fontsize=8)
+    fig.suptitle("Driven column (cases/column_dsmc.toml) at several depths: DSMC of the Boltzmann equation minus "
                  "Navier-Stokes (the same NS profile at every depth), ±1 SE", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -129,8 +183,14 @@ def main(argv=None) -> int:
     p.add_argument("--bulk-depth", type=float, default=5.0)
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "benchmarks" / "dsmc_column_layers.json")
     p.add_argument("--keep", type=pathlib.Path, default=ROOT / "benchmarks" / "dsmc_column_thick")
+    p.add_argument("--summary", nargs="*", type=pathlib.Path, default=[],
+                   help="summary.json files of earlier runs of the same case at other depths (scalars only)")
     a = p.parse_args(argv)
     recs = [analyse(r, a.bulk_depth) for r in a.runs]
+    points = [scalars(json.loads((r / "summary.json").read_text()), r.name) for r in a.runs]
+    points += [scalars(json.loads(f.read_text()), str(f.relative_to(ROOT) if f.is_relative_to(ROOT) else f))
+               for f in a.summary]
+    fit = fit_in_kn(points) if len(points) >= 3 else None
     for run in a.runs:
         dest = a.keep / run.name
         dest.mkdir(parents=True, exist_ok=True)
@@ -141,13 +201,19 @@ def main(argv=None) -> int:
         print(f"{r['name']:10s} K {r['K']:5.3g} Kn {r['knudsen']:.3g}: x1_top10 {r['x1_top10'][0]:.4f} +- {r['x1_top10'][1]:.4f} "
               f"(NS {r['x1_top10'][2]:.4f}); bulk dx1 = {b['dx1']:+.4f} +- {b['dx1_se']:.4f}, dT/T = {100 * b['dT_rel']:+.2f} "
               f"+- {100 * b['dT_rel_se']:.2f} % over {b['cells']} cells; top 2 mfp dx1 = {r['top_two_mfp']['dx1']:+.4f}")
+    if fit:
+        for k, f in fit.items():
+            print(f"{k:12s} DSMC - NS = ({f['intercept']:+.4f} +- {f['intercept_se']:.4f}) + ({f['slope']:+.4f} +- "
+                  f"{f['slope_se']:.4f}) Kn  (intercept {f['intercept_in_se']:+.1f} SE, {100 * (f['intercept_relative'] or 0):+.1f} % "
+                  f"of NS; chi2/dof {f['chi2_per_dof']:.2f}, {f['points']} runs)")
     data = {"what": __doc__.splitlines()[0], "bulk_depth_mfp": a.bulk_depth,
+            "scalars": points, "fit_in_knudsen": fit,
             "runs": {r["name"]: r for r in recs},
             "note": "dx1 = x1_DSMC - x1_NS per DSMC cell; optical depth in local mean free paths l = 1/(n sigma_12^(d-1)) "
                     "of the Navier-Stokes profile; bulk = cells more than bulk_depth_mfp from both walls (SE of the "
                     "weighted mean widened by sqrt(cells per mean free path) for the correlation of neighbouring cells)"}
     a.out.write_text(json.dumps(data, indent=1))
-    figure(recs, a.out.with_suffix(".png"))
+    figure(recs, a.out.with_suffix(".png"), points, fit)
     print(f"wrote {a.out} and {a.out.with_suffix('.png')}")
     return 0
 
