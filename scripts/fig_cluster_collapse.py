@@ -37,7 +37,7 @@ CASE = ROOT / "cases" / "hcs_2d_collapse.toml"
 KEYS = ("n_max", "w_rms", "vorticity_rms", "T_mean", "cluster_width_cells", "cluster_width", "knudsen_max",
         "x1_dense", "x1_n_correlation", "stepping_s")
 ERROR_KEYS = ("n_max", "w_rms", "vorticity_rms", "T_mean")
-WINDOWS = {"tau<=48": (0.0, 48.0), "48-51": (48.0, 51.0), "48-52": (48.0, 52.0)}
+WINDOWS = {"tau<=48": (0.0, 48.0), "48-51": (48.0, 51.0), "48-52": (48.0, 52.0), "52-53": (52.0, 53.0)}
 
 
 def run_case(n_cells: int, out_dir: pathlib.Path) -> None:
@@ -45,6 +45,31 @@ def run_case(n_cells: int, out_dir: pathlib.Path) -> None:
     cmd = ["nice", "-n", "5", sys.executable, "-m", "granhydro.cli", "run", str(CASE), "--out", str(out_dir),
            "--overwrite", "--set", f"scene.n_cells={n_cells}"]
     subprocess.run(cmd, check=False)
+
+
+def frame_vorticity(run_dir: pathlib.Path) -> dict:
+    """rms vorticity of every stored frame of RUN_DIR/fields.h5 by the spectral derivative of the samples
+    (granhydro.hydro.states.vorticity, the history diagnostic since issue 14's checks; runs made
+    before it recorded central differences in their history): {"tau": [...], "vorticity_rms": [...]}."""
+    import h5py
+
+    from granhydro.cases import mixture_from_section
+    from granhydro.hydro.states import vorticity
+
+    summ = json.loads((run_dir / "summary.json").read_text())
+    mix = mixture_from_section(dict(json.loads((run_dir / "run.json").read_text())["case"]["mixture"]))
+    m1, m2, dx = float(mix.mu_12), float(mix.mu_21), float(summ["grid"]["dx"])
+    taus, vals = [], []
+    with h5py.File(run_dir / "fields.h5", "r") as f:
+        times = np.asarray(f["times"], dtype=float)
+        for i in range(min(times.size, f["data"].shape[0])):
+            y = np.asarray(f["data"][i], dtype=float)
+            if not np.all(np.isfinite(y)):
+                break
+            rho = m1 * y[0] + m2 * y[1]
+            taus.append(float(times[i]))
+            vals.append(float(np.sqrt(np.mean(vorticity(y[2] / rho, y[3] / rho, dx) ** 2))))
+    return {"tau": taus, "vorticity_rms": vals}
 
 
 def read_run(spec: str) -> dict:
@@ -69,6 +94,12 @@ def read_run(spec: str) -> dict:
     s = {**s, "peak_density": max(h["n_max"]), "stepping_time_s": sum(r["stepping_time_s"] for r in runs),
          "run": {**s["run"], "steps": sum(r["run"]["steps"] for r in runs)}, "pieces": [str(p) for p in pieces]}
     n = s["grid"]["n_cells"][0]
+    spectral_vort = all(r["run"].get("vorticity_derivative") == "spectral" for r in runs)
+    fr = {"tau": [], "vorticity_rms": []}
+    for d in pieces:  # the stored frames' spectral vorticity (pieces joined as the histories)
+        f = frame_vorticity(d)
+        keep = [i for i, t in enumerate(fr["tau"]) if not f["tau"] or t < f["tau"][0] - 1e-9]
+        fr = {k: [fr[k][i] for i in keep] + f[k] for k in fr}
     return {"n_cells": n, "dx": s["grid"]["dx"], "status": s["status"], "message": s["message"],
             "flux": "auto" if any(r.get("flux") == "auto" for r in runs) else s.get("flux"),
             "flux_switch_tau": next((r["flux_switch_tau"] for r in runs if r.get("flux_switch_tau") is not None), None),
@@ -77,7 +108,8 @@ def read_run(spec: str) -> dict:
             "stepping_time_s": s["stepping_time_s"], "compile_time_s": s["compile_time_s"],
             "species_in_clusters": s["species_in_clusters"], "pieces": s.get("pieces"),
             "note": "steps and stepping_time_s sum every piece's whole run" if s.get("pieces", [0, 0])[1:] else "",
-            "history": {"tau": h["tau"], **{k: h[k] for k in KEYS}}}
+            "vorticity_history": "spectral" if spectral_vort else "central differences",
+            "frames": fr, "history": {"tau": h["tau"], **{k: h[k] for k in KEYS}}}
 
 
 def read_stored(spec: str) -> dict:
@@ -110,11 +142,24 @@ def errors(run: dict, ref: dict) -> dict:
         vr = np.asarray(hr[k])
         ref_v = np.exp(np.interp(t[keep], tr, np.log(vr))) if k == "n_max" else np.interp(t[keep], tr, vr)
         out[k] = (v / ref_v - 1.0).tolist()
+    # the vorticity: both histories if both hold the spectral diagnostic, else the stored frames of both
+    frames = not (run.get("vorticity_history") == ref.get("vorticity_history") == "spectral")
+    if frames and run.get("frames", {}).get("tau") and ref.get("frames", {}).get("tau"):
+        tf, trf = np.asarray(run["frames"]["tau"]), np.asarray(ref["frames"]["tau"])
+        kf = (tf >= trf[0]) & (tf <= trf[-1])
+        out["vorticity_frames"] = {"tau": tf[kf].tolist(), "error": (np.asarray(run["frames"]["vorticity_rms"])[kf]
+                                   / np.interp(tf[kf], trf, ref["frames"]["vorticity_rms"]) - 1.0).tolist()}
     summary = {}
     for name, (a, b) in WINDOWS.items():
         sel = (np.asarray(out["tau"]) >= a - 1e-9) & (np.asarray(out["tau"]) <= b + 1e-9)
         summary[name] = {k: (float(np.max(np.abs(np.asarray(out[k])[sel]))) if sel.any() else None)
                          for k in ERROR_KEYS}
+        if "vorticity_frames" in out:  # replaces the central-difference comparison (frames, not samples)
+            vf = out["vorticity_frames"]
+            sf = (np.asarray(vf["tau"]) >= a - 1e-9) & (np.asarray(vf["tau"]) <= b + 1e-9)
+            summary[name]["vorticity_rms_central_differences"] = summary[name]["vorticity_rms"]
+            summary[name]["vorticity_rms"] = float(np.max(np.abs(np.asarray(vf["error"])[sf]))) if sf.any() else None
+            summary[name]["vorticity_rms_from"] = "stored frames, spectral derivative"
         summary[name]["tau_covered"] = [float(np.asarray(out["tau"])[sel].min()), float(np.asarray(out["tau"])[sel].max())] \
             if sel.any() else None
     return {"per_sample": out, "max_abs": summary}
@@ -269,7 +314,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
 
     def row(r):
-        d = {k: v for k, v in r.items() if k != "history"}
+        d = {k: v for k, v in r.items() if k not in ("history", "frames")}
         d["stepping_s_to"] = {str(t): time_to(r, t) for t in (48.0, 51.0, 52.0, 53.0)}
         if ref is not None:
             d["errors_vs_reference"] = errors(r, ref)["max_abs"]
@@ -277,7 +322,7 @@ def main(argv=None) -> int:
 
     rec = {"case": str(CASE.relative_to(ROOT)), "min_cluster_cells": min_cells,
            "runs": [row(r) for r in runs],
-           "reference": None if ref is None else {k: v for k, v in ref.items() if k != "history"},
+           "reference": None if ref is None else {k: v for k, v in ref.items() if k not in ("history", "frames")},
            "checks": {name: row(r) for name, r in checks.items()},
            "histories": {str(r["n_cells"]): _thin(r["history"]) for r in runs},
            "reference_history": None if ref is None else _thin(ref["history"]),

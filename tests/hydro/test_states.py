@@ -114,8 +114,13 @@ def test_2d_export_then_import_is_the_identity(tmp_path, capsys):
     assert main(["export", str(out), "--out", str(tmp_path / "f2.h5"), "--frame", "2"]) == 0
     assert "frame 2" in capsys.readouterr().out
     with h5py.File(tmp_path / "f2.h5", "r") as f:
-        assert set(f) == {"x1", "n", "T", "wx", "wy"} and f["n"].shape == (32, 32)
+        assert set(f) == {"x1", "n", "T", "wx", "wy", "vorticity"} and f["n"].shape == (32, 32)
         assert f.attrs["length"] == 30.0 and f.attrs["tau"] == pytest.approx(times[2], abs=1e-12)
+        vort = np.array(f["vorticity"])
+    # the exported vorticity is the history's diagnostic (spectral derivative of the samples)
+    y2 = frames[2]
+    rho = M1 * y2[0] + M2 * y2[1]
+    assert np.allclose(vort, states.vorticity(y2[2] / rho, y2[3] / rho, 30.0 / 32), rtol=0, atol=1e-14)
     y = states.initial_rows(tmp_path / "f2.h5", 2, 32, M1, M2, 0.2)
     assert np.max(np.abs(y - frames[2])) < 1e-15 * np.max(np.abs(frames[2])) * 10
     # a run started from it (scene.length = 0: the file's) stores exactly that state at tau = 0
@@ -226,3 +231,27 @@ def test_pure_species_files_round_trip(tmp_path, rng):
 def test_mixture_masses_match_the_kinetic_core():
     mix = Mixture.create(**{"dim": 3, "mass_ratio": 4.0, "size_ratio": 1.0, "alpha": 0.9, "x_1": 0.2})
     assert float(mix.mu_12) == pytest.approx(M1) and float(mix.mu_21) == pytest.approx(M2)
+
+
+def test_vorticity_is_the_exact_derivative_of_a_band_limited_field():
+    """states.vorticity: exact (round-off) for trigonometric fields up to |m| < N/2, independent of N,
+    where the second-order central difference is low by sin(k dx)/(k dx) (the 128^2 diagnostic of issue
+    14's first checks); the Nyquist mode (odd part zero on the samples) has zero derivative."""
+    L = 40.0
+    for N in (16, 33, 64):
+        s = (np.arange(N) + 0.5) * L / N
+        X, Y = np.meshgrid(s, s, indexing="ij")
+        k = 2 * np.pi / L
+        m = N // 2 - 1
+        wx = np.sin(3 * k * Y) + 0.3 * np.cos(m * k * X + 2 * k * Y)
+        wy = np.cos(m * k * X) - np.sin(k * (X - Y))
+        exact = (-m * k * np.sin(m * k * X) - k * np.cos(k * (X - Y))
+                 - 3 * k * np.cos(3 * k * Y) + 0.6 * k * np.sin(m * k * X + 2 * k * Y))
+        assert np.max(np.abs(states.vorticity(wx, wy, L / N) - exact)) < 1e-12 * N
+        central = (np.roll(wy, -1, 0) - np.roll(wy, 1, 0)) / (2 * L / N)
+        assert np.max(np.abs(central + m * k * np.sin(m * k * X) + k * np.cos(k * (X - Y)))) > 0.1 * m * k
+    N = 16
+    s = (np.arange(N) + 0.5) * L / N
+    nyq = np.sin(np.pi * N * s / L)[:, None] * np.ones(N)  # the even-N Nyquist mode: (-1)^j on the samples
+    assert np.max(np.abs(states.vorticity(np.zeros((N, N)), nyq, L / N))) < 1e-12
+

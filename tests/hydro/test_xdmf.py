@@ -99,10 +99,10 @@ def test_export_sidecar_reads_back_equal_to_the_state_file(run_dir, tmp_path, al
     info = states.export_run(run_dir, out, all_frames=all_frames)
     _, _, frames = _read_all(tmp_path / "state.xdmf")
     with h5py.File(out, "r") as f:
-        names = [k for k in ("x1", "n", "T", "wx", "wy") if k in f]
+        names = [k for k in ("x1", "n", "T", "wx", "wy", "vorticity") if k in f]
         fields = {k: np.array(f[k]) for k in names}
         tau = np.array(f["tau"]) if all_frames else np.array([f.attrs["tau"]])
-    assert names == ["x1", "n", "T", "wx", "wy"]
+    assert names == ["x1", "n", "T", "wx", "wy", "vorticity"]  # vorticity: derived (states.vorticity)
     assert len(frames) == info["frames"] == tau.size
     for k, (t, _, cell_data) in enumerate(frames):
         assert t == tau[k]

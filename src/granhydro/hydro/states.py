@@ -10,6 +10,9 @@ Layout (one documented format, independent of py-pde's storage).  The box's scal
   ``scene.transverse = true``).
 * attributes ``length`` (L in HCS mean free paths l = v0H/nu0H) and optionally ``tau`` (the time,
   in HCS collision times).
+* A 2D export (``granhydro export``) adds the derived dataset ``vorticity`` (d_x w_y - d_y w_x in
+  nu_0H, :func:`vorticity`: the spectral derivative of the samples, the one of the runs' history
+  ``vorticity_rms``); a start from the file ignores it.
 * ``granhydro export --all`` writes the same datasets with a leading frame axis, (F, N[, N]), and
   a dataset ``tau`` of shape (F,); such a file is an archive, not a start state.
 * A 2D export also gets an XDMF sidecar, ``<stem>.xdmf`` and ``<stem>_xdmf.h5`` (mesh and virtual
@@ -36,7 +39,7 @@ import pathlib
 import numpy as np
 
 __all__ = ["StateFileError", "read_state", "write_state", "resample", "resample_matrix", "rows_from_state",
-           "state_from_rows", "initial_rows", "file_length", "file_has_wy", "export_run"]
+           "state_from_rows", "initial_rows", "file_length", "file_has_wy", "export_run", "vorticity"]
 
 log = logging.getLogger(__name__)
 
@@ -133,13 +136,34 @@ def read_state(path, dim: int) -> dict:
     return out
 
 
+def vorticity(wx: np.ndarray, wy: np.ndarray, dx: float) -> np.ndarray:
+    """Vorticity d_x w_y - d_y w_x of the periodic samples (N1, N2) with spacing dx, by the exact
+    derivative of their trigonometric interpolant (the band-limited convention of the state files,
+    :mod:`granhydro.hydro.states`; the even-N Nyquist mode, split evenly between +N/2 and -N/2, has
+    zero derivative).  For a field resolved on the grid this is the vorticity itself, independent of
+    N and of the discretization that produced the samples (a spectral solution's own derivative);
+    the second-order central difference used until issue 14's checks reduces a mode of k dx = 0.7
+    by sin(k dx)/(k dx) = 0.92 and put the 128^2 rms vorticity of the bundled noise state 4.2 %
+    below its exact value and 3.1 % below the same difference at 256^2 (docs/guide/cluster-regime.md,
+    "The vorticity diagnostic")."""
+    N1, N2 = wx.shape
+    kx = 2.0 * math.pi * np.fft.fftfreq(N1, d=dx)[:, None]
+    ky = 2.0 * math.pi * np.fft.rfftfreq(N2, d=dx)[None, :]
+    if N1 % 2 == 0:
+        kx[N1 // 2] = 0.0
+    if N2 % 2 == 0:
+        ky[:, -1] = 0.0
+    w_hat = 1j * (kx * np.fft.rfft2(wy) - ky * np.fft.rfft2(wx))
+    return np.fft.irfft2(w_hat, s=(N1, N2))
+
+
 def write_state(path, fields: dict, length: float, tau=None) -> None:
     """Write a state file (module docstring).  ``fields`` holds x1, n, T, wx[, wy] (arrays of equal
     shape; with a leading frame axis when ``tau`` is an array, the ``--all`` archive)."""
     import h5py
 
     with h5py.File(path, "w") as f:
-        for name in ("x1", "n", "T", "wx", "wy"):
+        for name in ("x1", "n", "T", "wx", "wy", "vorticity"):
             if name in fields:
                 f.create_dataset(name, data=np.asarray(fields[name], dtype=float))
         f.attrs["length"] = float(length)
@@ -278,6 +302,13 @@ def _sidecar(out, data) -> None:
         xdmf.try_write(xdmf.write_state_xdmf, out)
 
 
+def _with_vorticity(fields: dict, length: float) -> dict:
+    """A 2D frame's fields plus the derived ``vorticity`` (:func:`vorticity`; not read by a start)."""
+    if "wy" in fields and np.ndim(fields["wx"]) == 2:
+        fields["vorticity"] = vorticity(fields["wx"], fields["wy"], length / fields["wx"].shape[0])
+    return fields
+
+
 def export_run(run_dir, out, frame: int | None = None, all_frames: bool = False) -> dict:
     """Write frame ``frame`` (default: the last; negative counts from the end) or, with
     ``all_frames``, every stored frame of RUN_DIR/fields.h5 as a state file (module docstring).
@@ -287,7 +318,7 @@ def export_run(run_dir, out, frame: int | None = None, all_frames: bool = False)
     if F == 0:
         raise StateFileError(f"export: {run_dir}/fields.h5 holds no frames")
     if all_frames:
-        per = [state_from_rows(y, m1, m2) for y in data]
+        per = [_with_vorticity(state_from_rows(y, m1, m2), L) for y in data]
         fields = {k: np.stack([p[k] for p in per]) for k in per[0]}
         write_state(out, fields, L, tau=times)
         _sidecar(out, data)
@@ -296,6 +327,6 @@ def export_run(run_dir, out, frame: int | None = None, all_frames: bool = False)
     if not -F <= k < F:
         raise StateFileError(f"--frame {frame} is out of range: {run_dir}/fields.h5 holds frames 0..{F - 1}")
     k %= F
-    write_state(out, state_from_rows(data[k], m1, m2), L, tau=float(times[k]))
+    write_state(out, _with_vorticity(state_from_rows(data[k], m1, m2), L), L, tau=float(times[k]))
     _sidecar(out, data)
     return {"frames": 1, "frame": k, "tau": float(times[k]), "n_cells": int(data.shape[-1]), "length": L}

@@ -9,8 +9,8 @@ Two files are written next to the HDF5 file they describe, and the HDF5 file its
 * ``<stem>_xdmf.h5``: the mesh (``/mesh/points`` and ``/mesh/quads``) and, for every frame and
   field, an HDF5 *virtual dataset* ``/frames/<k>/<field>`` of shape (N, N) that maps, without
   copying, to the slice of the original file that holds it: ``fields.h5:/data[k, row]`` for a run
-  (py-pde's layout, rows n1, n2, gx, gy, T), or ``x1``, ``n``, ``T``, ``wx``, ``wy`` (``[k]`` in an
-  ``--all`` archive) for a state file.  The source is named relative to the sidecar, so a run
+  (py-pde's layout, rows n1, n2, gx, gy, T), or ``x1``, ``n``, ``T``, ``wx``, ``wy`` and the derived ``vorticity`` of an
+  export (``[k]`` in an ``--all`` archive) for a state file.  The source is named relative to the sidecar, so a run
   directory can be moved or copied as a whole.  HDF5 >= 1.10 reads virtual datasets (ParaView 5.x,
   VisIt 3.x, h5py, meshio).
 
@@ -36,7 +36,7 @@ __all__ = ["sidecar_paths", "try_write", "write_run_xdmf", "write_state_xdmf", "
 log = logging.getLogger(__name__)
 
 RUN_FIELDS = ("n1", "n2", "gx", "gy", "T")  # py-pde rows of the 2D box (finite volume and spectral)
-STATE_FIELDS = ("x1", "n", "T", "wx", "wy")  # granhydro.hydro.states layout
+STATE_FIELDS = ("x1", "n", "T", "wx", "wy", "vorticity")  # granhydro.hydro.states layout (vorticity: 2D exports)
 
 
 def sidecar_paths(h5_path) -> tuple[pathlib.Path, pathlib.Path]:

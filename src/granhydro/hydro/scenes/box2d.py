@@ -80,7 +80,7 @@ cleanly, before the numerics decide the outcome:
 Diagnostics (every t_end/n_samples): species numbers, momentum * exp(-zeta_H tau/2), kinetic
 energy E = <rho w^2>/2 split into longitudinal and transverse parts by an FFT Helmholtz projection
 of sqrt(rho) w (so E_par + E_perp = E exactly), rms and max |vorticity| (d_x w_y - d_y w_x,
-central differences), density contrast max(n)/<n> and rms(n/<n> - 1), rms(x_1 - x_1H), min n, T;
+spectral derivative of the samples, :func:`granhydro.hydro.states.vorticity`), density contrast max(n)/<n> and rms(n/<n> - 1), rms(x_1 - x_1H), min n, T;
 peak n~, mean T~, rms |w|; species in clusters: the mole fraction of the dense cells (n~ > 2<n~>),
 sum n~_1/sum n~ over them, against the box's, their area fraction, and the correlation coefficient
 of x_1 with n~ over the cells; the cluster width (cells) and the local Knudsen number above.
@@ -216,7 +216,7 @@ def diagnostics_2d(y: np.ndarray, m1: float, m2: float, x_1H: float, dx: float) 
     norm = 0.5 / (N1 * N2) ** 2
     e_par = float(norm * np.sum(np.abs(Vpar) ** 2))
     e_tot = float(0.5 * np.mean(v[0] ** 2 + v[1] ** 2))
-    vort = (np.roll(wy, -1, 0) - np.roll(wy, 1, 0) - np.roll(wx, -1, 1) + np.roll(wx, 1, 1)) / (2.0 * dx)
+    vort = states.vorticity(wx, wy, dx)
     nm = n.mean()
     gl = np.hypot(np.roll(n, -1, 0) - np.roll(n, 1, 0), np.roll(n, -1, 1) - np.roll(n, 1, 1)) / (2.0 * dx * n)
     return {"kinetic_energy": e_tot, "kinetic_energy_longitudinal": e_par,
@@ -603,7 +603,7 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
         "grid": {"length": L, "n_cells": [N, N], "dx": dx, "k_perp_c_L_over_2pi": k_perp * L / (2 * math.pi),
                  "k_par_c_L_over_2pi": k_par * L / (2 * math.pi)},
         "run": {"solver": solver, "dt": sinfo.get("dt", dt), "t_end": t_end, "steps": steps,
-                "sample_interval": sample_interval,
+                "sample_interval": sample_interval, "vorticity_derivative": "spectral",
                 "dt_adaptive": bool(sinfo.get("dt_adaptive", False)), "kappa": sinfo.get("kappa"),
                 "discretization": discretization_of(case), "rejected_steps": int(sinfo.get("rejected_steps", 0)),
                 **({k: sinfo[k] for k in ("scheme", "dealias", "spectral_filter", "sigma") if k in sinfo} if "dealias" in sinfo else {}),

@@ -14,9 +14,11 @@ __all__ = ["plot_snapshots", "plot_history", "snapshots_figure", "history_figure
 
 
 def _vorticity(y, m1, m2, dx):
+    """The vorticity of the history diagnostics (states.vorticity: spectral derivative of the samples)."""
+    from ..states import vorticity
+
     rho = m1 * y[0] + m2 * y[1]
-    wx, wy = y[2] / rho, y[3] / rho
-    return (np.roll(wy, -1, 0) - np.roll(wy, 1, 0) - np.roll(wx, -1, 1) + np.roll(wx, 1, 1)) / (2.0 * dx)
+    return vorticity(y[2] / rho, y[3] / rho, dx)
 
 
 ROW_LABELS = (r"density $\tilde n = (n_1 + n_2)/n_H$", r"mole fraction $x_1 = n_1/(n_1 + n_2)$",
