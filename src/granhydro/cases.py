@@ -83,7 +83,7 @@ SPECTRAL_SCHEMES, SPECTRAL_DEALIAS = ("etdrk4", "sbdf2"), ("2/3", "3/2", "none")
 # (ln n, x1, w, ln T: n and T positive by construction; carries the 2D cluster collapse, see
 # docs/guide/spectral-box.md and benchmarks/spectral_log.json)
 SPECTRAL_VARIABLES = ("conservative", "log")
-SPECTRAL_FILTERS = ("none", "hou-li", "exp16", "exp36", "hyper16", "hyper36")  # granhydro.hydro.spectral.equations.FILTERS
+SPECTRAL_FILTERS = ("none", "hou-li", "exp16", "exp36", "hyper16", "hyper36", "hyper16-mfp")  # granhydro.hydro.spectral.equations.FILTERS
 DEFAULT_VARIABLES = {"hcs_1d": "conservative", "hcs_2d": "log"}
 
 

@@ -64,6 +64,37 @@ def test_hyperviscous_damping_rate():
         damping_rate((N, N), "hyper8")
 
 
+def test_hyper16_mfp_is_hyper16_at_a_fixed_physical_wavenumber():
+    """hyper16-mfp: the hyper16 rate of the 256^2, L = 40 box at the same physical wavenumber k (units 1/l)
+    on any grid: equal to hyper16 there; on 128^2 (L = 40) the rate of m is hyper16's 256^2 rate of the
+    same m (1/2^16 of 128^2's own hyper16), on a box twice as long that of m/2; 1D boxes take one axis;
+    the grid spacing is required."""
+    from granhydro.hydro.spectral.equations import K_HYPER_MFP
+
+    assert K_HYPER_MFP == pytest.approx(2 * math.pi * (256 / 3) / 40, rel=1e-15)
+    h256 = damping_rate((256, 256), "hyper16")
+    assert np.allclose(damping_rate((256, 256), "hyper16-mfp", (40 / 256, 40 / 256)), h256, rtol=1e-12, atol=0.0)
+    m128 = damping_rate((128, 128), "hyper16-mfp", (40 / 128, 40 / 128))
+    assert np.allclose(m128[:64, :65], h256[:64, :65], rtol=1e-12, atol=0.0)
+    e = 128 // 3 + 1  # below the clip of hyper16's sum at 1e3
+    assert np.allclose(m128[:e, :e], damping_rate((128, 128), "hyper16")[:e, :e] / 2.0**16, rtol=1e-12, atol=0.0)
+    m80 = damping_rate((256, 256), "hyper16-mfp", (80 / 256, 80 / 256))
+    assert m80[64, 0] == pytest.approx(h256[32, 0], rel=1e-12)
+    one_d = damping_rate((64, 1), "hyper16-mfp", (40 / 64, 0.0))
+    assert one_d.shape == (64, 1)
+    assert one_d[10, 0] == pytest.approx(h256[10, 0], rel=1e-12)  # same L: same m, same k
+    with pytest.raises(ValueError, match="spacing"):
+        damping_rate((64, 64), "hyper16-mfp")
+    assert np.all(filter_transfer((64, 64), "hyper16-mfp") == 1.0)
+
+
+def test_log_box_default_filter_is_hyper16_mfp():
+    from granhydro.hydro.scenes.box2d import DEFAULT_SPECTRAL_FILTER, spectral_filter_of
+
+    assert DEFAULT_SPECTRAL_FILTER == "hyper16-mfp" and "hyper16-mfp" in FILTERS
+    assert spectral_filter_of({"scene": {}}) == "hyper16-mfp"
+
+
 @pytest.mark.parametrize("scene, word", [
     ({"discretization": "spectral", "spectral_filter": "boyd"}, "scene.spectral_filter"),
     ({"discretization": "spectral", "spectral_filter": 36}, "scene.spectral_filter"),
@@ -83,7 +114,7 @@ def test_spectral_filter_key_is_validated(scene, word):
         validate(data)
 
 
-@pytest.mark.parametrize("filt", ["hou-li", "exp16", "hyper16"])
+@pytest.mark.parametrize("filt", ["hou-li", "exp16", "hyper16", "hyper16-mfp"])
 def test_filter_keeps_the_shear_mode_growth(filt):
     """The filter leaves a resolved mode alone: shear mode w_y = 1e-4 cos(2 pi s_x/L) in the 32^2 log
     box grows at s_perp(k) of Eq. (8.20) as without a filter (test_spectral_log), to 2e-3."""

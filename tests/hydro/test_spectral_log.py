@@ -246,7 +246,7 @@ def test_log_box_step_follows_the_rate_of_ln_n():
     y = _smooth_state(16, 16, 40.0, 0.2, bp.params[2], bp.params[3])
     base = eq.max_signal_speed(y)
     assert 0.1 < base < 5.0
-    eq.core.change_rate = 0.01  # h r/RATE_LIMIT = 0.25 < base
+    eq.core.change_rate = 0.1 * RATE_LIMIT  # h r/RATE_LIMIT = 0.25 < base
     assert eq.max_signal_speed(y) == base
     eq.core.change_rate = 10.0
     assert eq.max_signal_speed(y) == pytest.approx(min(2.5 * 10.0 / RATE_LIMIT, MAX_SPEED))

@@ -131,7 +131,7 @@ AUTO_UPWIND = "weno5z-cu"  # the cluster-regime flux of scene.flux = "auto" (doc
 # defaults of the two "unresolved" stops per scene.discretization (module docstring; docs/guide/cluster-regime.md)
 MIN_CLUSTER_CELLS = {"finite_volume": 1.0, "spectral": 1.0}  # scene.min_cluster_cells, measured with weno5z
 MAX_SPECTRAL_TAIL = {"finite_volume": 0.0, "spectral": 0.0}  # scene.max_spectral_tail (0 = off)
-DEFAULT_SPECTRAL_FILTER = "none"  # scene.spectral_filter absent (log rows; docs/guide/spectral-box.md)
+DEFAULT_SPECTRAL_FILTER = "hyper16-mfp"  # scene.spectral_filter absent (log rows; "none" until issue 14's checks: docs/guide/cluster-regime.md)
 DEFAULT_SOLVER = {"spectral": "granhydro-spectral", "finite_volume": "granhydro-imex"}  # run.solver absent
 SOLVERS_2D = ("granhydro-imex", "granhydro-rk4", "scipy", "granhydro-spectral")  # the registered solvers this scene takes
 SCIPY_DEFAULTS = {"method": "RK45", "rtol": 1e-6, "atol": 1e-9}  # run.solver = "scipy" in this scene

@@ -37,8 +37,11 @@ __all__ = ["DEALIAS", "FILTERS", "wavenumbers", "dealias_mask", "filter_transfer
            "linear_operator"]
 
 DEALIAS = ("2/3", "3/2", "none")
-FILTERS = ("none", "hou-li", "exp16", "exp36", "hyper16", "hyper36")
+FILTERS = ("none", "hou-li", "exp16", "exp36", "hyper16", "hyper36", "hyper16-mfp")
 HYPER_DT_REF = 9.0 / 763.0  # mean step of 256², cfl 0.5, exp16, tau 44 -> 53 (seed 13; /tmp/sf/sp256_44_exp16: 763 steps)
+# "hyper16-mfp": the hyper16 damping anchored at a fixed wavenumber in units of the HCS mean free path l,
+# the 2/3-rule edge of the 256^2, L = 40 l box where hyper16 was measured (wavelength 0.47 l)
+K_HYPER_MFP = 2.0 * np.pi * (256.0 / 3.0) / 40.0
 FILTER_STRENGTH = 36.0  # alpha of exp(-alpha eta^p): exp(-36) ~ 2e-16, round-off at the band edge (Hou & Li 2007)
 
 
@@ -96,17 +99,24 @@ def filter_transfer(shape: tuple[int, int], spectral_filter: str) -> np.ndarray:
     return np.exp(-FILTER_STRENGTH * np.minimum(expo, 1e3))
 
 
-def damping_rate(shape: tuple[int, int], spectral_filter: str) -> np.ndarray:
-    r"""(Nx, Ny//2 + 1) hyperviscous damping rate nu(m) >= 0 of ``spectral_filter = "hyper16"/"hyper36"``,
-    added as -nu(m) to the diagonal of the linear operator of every row (so ETDRK4 integrates it
-    exactly and SBDF2 implicitly: the damping per unit time does not depend on the step):
+def damping_rate(shape: tuple[int, int], spectral_filter: str, spacing: tuple[float, float] | None = None) -> np.ndarray:
+    r"""(Nx, Ny//2 + 1) hyperviscous damping rate nu(m) >= 0 of ``spectral_filter = "hyper16"/"hyper36"/
+    "hyper16-mfp"``, added as -nu(m) to the diagonal of the linear operator of every row (so ETDRK4
+    integrates it exactly and SBDF2 implicitly: the damping per unit time does not depend on the step):
 
         nu(m) = (36 / dtau_ref) * sum_a eta_a^p,   eta_a = |m_a| / (N_a/3),   p = 16 or 36,
 
     the rate whose exponential over one step dtau_ref is the "exp16"/"exp36" transfer function
     exp(-36 sum_a eta_a^p) (:func:`filter_transfer`); dtau_ref = HYPER_DT_REF = 9/763, the mean step
     of the 256² cfl-0.5 exp16 run from tau = 44 to 53 (benchmarks/cluster_sensitivity.json key
-    ``spectral_damping``).  Zero for every other filter.  nu(0) = 0: the mean of each row is untouched.
+    ``spectral_damping``).  "hyper16-mfp" (the default of the log-row box since issue 14's checks) is
+    hyper16 with eta_a = |k_a| / K_HYPER_MFP, k_a = 2 pi m_a/(N_a h_a) the wavenumber in units of 1/l
+    (``spacing`` = (h_x, h_y) in HCS mean free paths l, needed for it) and K_HYPER_MFP = 2 pi (256/3)/40:
+    the same damping as hyper16 on the 256^2, L = 40 box where it was measured, but at a fixed physical
+    scale (wavelengths below ~0.5 l, where the Navier-Stokes description has no meaning), so that a
+    coarser grid is not damped at the scales of its clusters (hyper16 at 128^2 put the bundled collapse
+    case's peak n 11 % low over tau = 48-52, no filter 1.8 %; benchmarks/cluster_defaults.json).  Zero for
+    every other filter.  nu(0) = 0: the mean of each row is untouched.
     """
     Nx, Ny = shape
     out = np.zeros((Nx, Ny // 2 + 1))
@@ -116,13 +126,20 @@ def damping_rate(shape: tuple[int, int], spectral_filter: str) -> np.ndarray:
         return out
     if spectral_filter not in FILTERS:
         raise ValueError(f"spectral_filter must be one of {', '.join(FILTERS)}, got {spectral_filter!r}")
-    p = {"hyper16": 16, "hyper36": 36}[spectral_filter]
+    p = {"hyper16": 16, "hyper36": 36, "hyper16-mfp": 16}[spectral_filter]
     mx = np.abs(np.fft.fftfreq(Nx) * Nx)[:, None]
     my = np.abs(np.fft.rfftfreq(Ny) * Ny)[None, :]
+    if spectral_filter.endswith("-mfp"):
+        if spacing is None:
+            raise ValueError(f"spectral_filter {spectral_filter!r} needs the grid spacing")
+        ex = 2.0 * np.pi / (Nx * spacing[0] * K_HYPER_MFP)
+        ey = 2.0 * np.pi / (Ny * spacing[1] * K_HYPER_MFP) if Ny > 1 else 0.0
+    else:
+        ex, ey = 3.0 / Nx, 3.0 / Ny
     if Nx > 1:
-        out = out + (mx / (Nx / 3.0)) ** p
+        out = out + (mx * ex) ** p
     if Ny > 1:
-        out = out + (my / (Ny / 3.0)) ** p
+        out = out + (my * ey) ** p
     return FILTER_STRENGTH / HYPER_DT_REF * np.minimum(out, 1e3)
 
 

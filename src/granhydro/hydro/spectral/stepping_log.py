@@ -49,7 +49,12 @@ from .stepping import SCHEMES, SpectralBox, SpectralCore, _compiled_rate_1d
 __all__ = ["LogSpectralCore", "LogSpectralBox"]
 
 MAX_SPEED = 1e3  # cap of the CFL signal speed [v0H]; sound speeds of the collapse runs stay below ~5
-RATE_LIMIT = 0.1  # dt <= cfl RATE_LIMIT / max|d ln n, ln T / d tau|: at cfl = 0.5, ln n, ln T change <= 0.05 per step
+# dt <= cfl RATE_LIMIT / max|d ln n, ln T / d tau|: at cfl = 0.5, ln n, ln T change <= 0.025 per step.  0.1 until
+# issue 14's checks: the 256^2 hyper16 run of the early-collapsing seed-13 state from tau = 44 was then 22 % off
+# the 384^2 reference over tau = 48-52 at cfl 0.5 and 5.7 % at cfl 0.25; with 0.05 it is 5.6 % at cfl 0.5, in
+# 1308 steps against 1428 (the collapse is rate-limited; the smooth phase keeps its CFL steps)
+# (benchmarks/cluster_defaults.json, docs/guide/cluster-regime.md)
+RATE_LIMIT = 0.05
 
 
 def _compiled_rate_log_1d(z: np.ndarray, bp1) -> np.ndarray:
@@ -76,7 +81,7 @@ class LogSpectralCore(SpectralCore):
             self.Lop = self.LH
         # hyperviscous damping ("hyper16"/"hyper36"): -nu on the diagonal of the linear operator,
         # integrated by the scheme (the kernels take nu to keep it out of the explicit part)
-        self.nu = np.ascontiguousarray(damping_rate((self.Nx, self.Ny), spectral_filter))
+        self.nu = np.ascontiguousarray(damping_rate((self.Nx, self.Ny), spectral_filter, self.spacing))
         if np.any(self.nu):
             LH = np.array(self.LH, copy=True)
             idx = np.arange(5)
