@@ -23,7 +23,9 @@ Part 4 (cluster regime at equal accuracy, ``--parts cluster``): from ``benchmark
 (scripts/fig_cluster_collapse.py, cases/hcs_2d_collapse.toml against its converged reference): per
 resolution the max peak-n error over 48 <= tau <= 52, whether it meets the 10 % target of issue 14, and
 the wall time of the stepping to tau = 52 (and 53); the coarsest resolution that meets the target is
-``cluster.at_target``.  The independent spectral code's costs are quoted from issue 14 (51 s of
+``cluster.at_target``; the same for the early-collapsing noise state of ``benchmarks/cluster_defaults.json``
+(state "s13", every discretization; ``cluster.early_collapse.at_target``), with the load averages the two
+files recorded when their runs were read.  The independent spectral code's costs are quoted from issue 14 (51 s of
 stepping at 128^2 to tau ~ 53, > 200 s at 256^2 to tau = 40; not re-measured here).
 Wall times exclude compilation (reported separately).  Serial, single thread, shared machine: the
 numbers carry ~20% noise.
@@ -218,9 +220,31 @@ def cluster(collapse_json: pathlib.Path, target: float = 0.10) -> dict:
                      "stepping_s_total": r["stepping_time_s"], "steps_total": r["steps"],
                      "compile_time_s": r["compile_time_s"]})
     ok = [r for r in rows if r["meets_10pc_target"]]
+    early = None
+    defaults_json = collapse_json.with_name("cluster_defaults.json")
+    if defaults_json.is_file():  # the early-collapsing state (seed 13), issue 14's whole check per run
+        d = json.loads(defaults_json.read_text())
+        st = d["states"].get("s13")
+        if st:
+            erows = []
+            for label, r in st["runs"].items():
+                e = r["errors_vs_reference"].get("48-52") or {}
+                erows.append({"label": label, "n_cells": r["n_cells"], "discretization": r["discretization"],
+                              "flux": r.get("flux"), "status": r["status"], "t_reached": r["t_reached"],
+                              "peak_n_max_abs_error_48_52": e.get("n_max"), "tau_covered": e.get("tau_covered"),
+                              "meets_10pc_target": bool(r["check"]["48-52"]["passes"]),
+                              "meets_issue_check": bool(r["check"]["passes_all"] and r["check"]["reaches_53"]),
+                              "stepping_s_to_tau_52": r["stepping_s_to"].get("52.0"),
+                              "stepping_s_to_tau_53": r["stepping_s_to"].get("53.0"), "steps_total": r["steps"]})
+            meet = [r for r in erows if r["meets_10pc_target"] and isinstance(r["stepping_s_to_tau_52"], float)]
+            early = {"source": defaults_json.name, "state": "s13", "reference": st["reference"]["label"],
+                     "load_average_when_written": d.get("load_average"), "runs": erows,
+                     "at_target": min(meet, key=lambda r: (r["n_cells"], r["stepping_s_to_tau_52"])) if meet else None}
     return {"source": str(collapse_json.name), "target": "peak n within 10 % of the converged reference, 48 <= tau <= 52",
             "reference": rec.get("reference", {}) and {k: rec["reference"].get(k) for k in ("n_cells", "pieces", "flux")},
+            "load_average_when_written": rec.get("load_average"),
             "runs": rows, "at_target": min(ok, key=lambda r: r["n_cells"]) if ok else None,
+            "early_collapse": early,
             "independent_spectral_code": {"stepping_s_128_to_tau_53": 51.0, "stepping_s_256_to_tau_40": "> 200",
                                           "source": "issue 14 (quoted, not re-measured)"},
             "note": "shared 2-core machine, loaded (up to ~8 concurrent jobs): wall times carry a factor ~2 noise"}

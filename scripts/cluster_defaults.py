@@ -10,6 +10,10 @@ run's cost (stepping time to tau = 48, 52, 53 from its history, steps, load aver
         --reference s11=out/c256_40+out/r512 --reference s13=out/a256_s13+out/r384_s13 \\
         --run s11:auto:128=out/a128_s11 --run s11:weno5z-cu:128=out/cu128_s11 ...
 
+``--reference STATE=SPEC``: SPEC as for ``--run``, or FILE.json:reference, the reference history that
+scripts/fig_cluster_collapse.py stored (its run directories gone; no frames, so the rms vorticity is then
+compared on the histories: the run's spectral derivative against the reference's central differences, which
+at 512^2 lie ~0.3 % below the spectral value).
 ``--run STATE:LABEL:N=SPEC``: SPEC is a run directory or DIR1+DIR2 (a run continued from an exported frame
 of DIR1, histories joined; scripts/fig_cluster_collapse.py ``read_run``).  Errors are max |relative
 difference| from the reference over each window of ``fig_cluster_collapse.WINDOWS`` (peak n log-linearly
@@ -40,23 +44,62 @@ def crossing(run: dict, cells: float) -> float | None:
     """First sample time at which the densest cluster's sigma is below ``cells`` cells (None if never)."""
     t = np.asarray(run["history"]["tau"])
     w = np.asarray(run["history"]["cluster_width_cells"], dtype=float)
-    below = np.nonzero(w < cells)[0]
+    nmax = np.asarray(run["history"]["n_max"], dtype=float)
+    below = np.nonzero((w < cells) & (nmax > 2.0))[0]  # a cluster (<n> = 1), as the stop asks
     return float(t[below[0]]) if below.size else None
+
+
+SMOOTH = ("w_rms", "vorticity_rms", "T_mean")
+
+
+def default_stop(run: dict) -> float:
+    """Where the run ends with its discretization's default cluster-width stop (box2d.MIN_CLUSTER_CELLS):
+    its first sample with a cluster (n_max > 2 <n>) narrower than the default, else its own end.  The same
+    as t_reached for a run made with the default; for one made with scene.min_cluster_cells = 0 (to see past
+    it) the time the default would have stopped it (the runs agree until then)."""
+    from granhydro.hydro.scenes.box2d import MIN_CLUSTER_CELLS
+
+    tau = crossing(run, MIN_CLUSTER_CELLS[run["discretization"]])
+    return min(run["t_reached"], tau) if tau is not None else run["t_reached"]
+
+
+def check(run: dict, err: dict) -> dict:
+    """Issue 14's criteria on one run: the four quantities within 2 % up to tau = 48 and within 10 % over
+    48-52 (the window must be covered to tau = 52, to within one sample interval), tau >= 53 reached without a blow-up (with the default
+    stop, ``default_stop``); with the largest error of rms |w|, rms vorticity and mean T per window
+    ("smooth")."""
+    out = {}
+    for w, lim in (("tau<=48", 0.02), ("48-52", 0.10)):
+        e = err.get(w) or {}
+        vals = [e.get(k) for k in ("n_max",) + SMOOTH]
+        cov = e.get("tau_covered")
+        full = bool(cov) and cov[1] >= (48.0 if w == "tau<=48" else 52.0) - 0.1  # to the last sample before (<= 0.1 apart)
+        out[w] = {"smooth": max((v for v in vals[1:] if v is not None), default=None),
+                  "worst": max((v for v in vals if v is not None), default=None),
+                  "passes": bool(full and all(v is not None and v <= lim for v in vals))}
+    out["t_reached_with_default_stop"] = default_stop(run)
+    out["reaches_53"] = bool(out["t_reached_with_default_stop"] >= 53.0 - 1e-6 and run["status"] != "blow_up")
+    out["passes_all"] = out["tau<=48"]["passes"] and out["48-52"]["passes"]
+    return out
 
 
 def row(run: dict, ref: dict, ref_spec: str, spec: str) -> dict:
     e = fcc.errors(run, ref)
     pieces_ref = ref_spec.split("+")
     shared = None
-    if spec.split("+")[0] == pieces_ref[0] and len(pieces_ref) > 1:
+    if spec.split("+")[0] == pieces_ref[0] and len(pieces_ref) > 1 and ".json:" not in ref_spec:
         shared = float(json.loads((pathlib.Path(pieces_ref[1]) / "summary.json").read_text())["history"]["tau"][0])
     h = run["history"]
-    return {k: v for k, v in run.items() if k not in ("history", "frames")} | {
-        "stepping_s_to": {str(t): fcc.time_to(run, t) for t in (48.0, 52.0, 53.0)},
+    return {k: v for k, v in run.items() if k not in ("history", "frames")} | {"check": check(run, e["max_abs"]),
+        "stepping_s_to": {str(t): (fcc.time_to(run, t) if fcc.time_to(run, t) is not None else "not reached")
+                          for t in (48.0, 52.0, 53.0)},
         "errors_vs_reference": e["max_abs"], "shares_reference_until": shared,
-        "sigma_below_1_cell_at": crossing(run, 1.0), "sigma_below_0.75_cell_at": crossing(run, 0.75),
+        "sigma_below_1_cell_at": crossing(run, 1.0), "sigma_below_0.9_cell_at": crossing(run, 0.9),
         "n_max_at": {str(t): float(np.exp(np.interp(t, h["tau"], np.log(h["n_max"])))) for t in (48, 50, 51, 52, 53)
                      if h["tau"][-1] >= t - 1e-9},
+        "n_max_error_at": {str(t): float(np.exp(np.interp(t, h["tau"], np.log(h["n_max"]))
+                                                 - np.interp(t, ref["history"]["tau"], np.log(ref["history"]["n_max"]))) - 1.0)
+                           for t in (48, 50, 51, 52, 52.5, 53) if min(h["tau"][-1], ref["history"]["tau"][-1]) >= t - 1e-9},
         "error_history": {"tau": e["per_sample"]["tau"][::2], "n_max": e["per_sample"]["n_max"][::2]}}
 
 
@@ -67,7 +110,7 @@ def figure(rec: dict, path: pathlib.Path) -> None:
     import matplotlib.pyplot as plt
 
     states = list(rec["states"])
-    fig, ax = plt.subplots(2, len(states), figsize=(5.2 * len(states), 8), squeeze=False)
+    fig, ax = plt.subplots(2, len(states), figsize=(6.5 * len(states), 8), squeeze=False)
     for j, s in enumerate(states):
         st = rec["states"][s]
         for label, r in st["runs"].items():
@@ -75,7 +118,8 @@ def figure(rec: dict, path: pathlib.Path) -> None:
             ls = "--" if r["discretization"] == "spectral" else "-"
             ax[0, j].plot(eh["tau"], 100 * np.asarray(eh["n_max"]), ls, lw=1.2, label=label)
         ax[0, j].set(xlim=(44, 54), ylim=(-40, 20), xlabel=r"$\tau$ (HCS collision times)",
-                     ylabel="peak-n error vs reference (%)", title=f"{s}: {st['reference']['label']}")
+                     ylabel="peak-n error vs reference (%)",
+                     title=f"{s}: against the {st['reference']['n_cells']}$^2$ reference (benchmarks/cluster_defaults.json)")
         for lev in (2, 10):
             ax[0, j].axhspan(-lev, lev, color="0.5", alpha=0.08)
         ax[0, j].axvline(48, color="k", lw=0.6, ls=":")
@@ -92,7 +136,7 @@ def figure(rec: dict, path: pathlib.Path) -> None:
             ax[1, j].axhline(0.75 * 40.0 / n, color=c, ls="-.", lw=0.6)
         ax[1, j].set(xlim=(44, 55), ylim=(0.08, 1.5), yscale="log", xlabel=r"$\tau$",
                      ylabel=r"cluster width $\sigma$ (HCS mean free paths)",
-                     title="densest cluster's width (dotted: 1 cell, dash-dot: 0.75 cell of 128², 256²)")
+                     title="densest cluster's width (dotted: 1 cell, dash-dot: 0.75 cell; 128², 256²)")
         ax[1, j].legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
@@ -114,14 +158,16 @@ def main(argv=None) -> int:
     for kv in a.reference:
         s, spec = kv.split("=", 1)
         spec, _, label = spec.partition("|")
-        ref = fcc.read_run(spec)
+        ref = fcc.read_any(spec)  # a run directory (DIR or DIR1+DIR2) or a stored reference (FILE.json:reference)
         refs[s] = (spec, ref)
         st = rec["states"].setdefault(s, {"runs": {}})
         st["reference"] = {k: v for k, v in ref.items() if k not in ("history", "frames")} | {
             "label": label or f"{ref['n_cells']}$^2$ {spec}",
             "n_max_at": {str(t): float(np.exp(np.interp(t, ref["history"]["tau"], np.log(ref["history"]["n_max"]))))
                          for t in (48, 50, 51, 52, 53) if ref["history"]["tau"][-1] >= t - 1e-9},
+            "sigma_below_1_cell_at": crossing(ref, 1.0) if "cluster_width_cells" in ref["history"] else None,
             "width_history": fcc._thin({"tau": ref["history"]["tau"], "cluster_width": ref["history"]["cluster_width"]})}
+    read = {}
     for kv in a.run:
         key, spec = kv.split("=", 1)
         s, label, n = key.split(":")
@@ -129,9 +175,14 @@ def main(argv=None) -> int:
             raise SystemExit(f"--run {kv}: no --reference {s}=... given")
         r = fcc.read_run(spec)
         assert r["n_cells"] == int(n), (kv, r["n_cells"])
+        read[(s, label)] = r
         rr = row(r, refs[s][1], refs[s][0], spec)
         rr["width_history"] = fcc._thin({"tau": r["history"]["tau"], "cluster_width": r["history"]["cluster_width"]})
-        rec["states"][s]["runs"][f"{label} {n}"] = rr
+        rec["states"][s]["runs"][label] = rr
+    for (s, label), r in read.items():  # "fv-cu-N" against "fv-auto-N" of the same state: the flux alone
+        other = (s, label.replace("-cu-", "-auto-"))
+        if "-cu-" in label and other in read:
+            rec["states"][s]["runs"][label]["errors_vs_fv_auto"] = fcc.errors(r, read[other])["max_abs"]
     out.write_text(json.dumps(rec, indent=1))
     figure(rec, pathlib.Path(a.figure) if a.figure else out.with_suffix(".png"))
     for s, st in rec["states"].items():
@@ -139,7 +190,7 @@ def main(argv=None) -> int:
         for label, r in st["runs"].items():
             e = r["errors_vs_reference"]
             print(f"  {label:24s} {r['status']:10s} tau {r['t_reached']:.4g}  {r['steps']} steps {r['stepping_time_s']:.0f} s "
-                  f"(to 52: {r['stepping_s_to']['52.0']})")
+                  f"(to 52: {r['stepping_s_to']['52.0']}) check {r['check']}")
             for w, v in e.items():
                 if v.get("n_max") is not None:
                     print(f"      {w:8s} n {100 * v['n_max']:6.2f} %  w {100 * v['w_rms']:5.2f} %  vort "

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import pathlib
 import statistics
 import subprocess
@@ -114,19 +115,31 @@ def read_run(spec: str) -> dict:
 
 def read_stored(spec: str) -> dict:
     """A run stored only as a history in another benchmark file: "FILE:KEY" reads FILE's ``histories[KEY]``
-    and ``runs[KEY]`` (e.g. benchmarks/spectral_log.json:log_128, the log-row Fourier box from tau = 0)."""
+    and ``runs[KEY]`` (e.g. benchmarks/spectral_log.json:log_128, the log-row Fourier box from tau = 0);
+    "FILE:reference" reads the reference this script stored (``reference_history``, ``reference``), so a new
+    run can be compared with it after the reference's run directories are gone."""
     path, key = spec.rsplit(":", 1)
     rec = json.loads((ROOT / path).read_text())
-    h, r = rec["histories"][key], rec["runs"][key]
+    if key == "reference":  # this script's own stored reference (cluster_collapse.json: reference_history)
+        h, r = rec["reference_history"], rec["reference"]
+    else:
+        h, r = rec["histories"][key], rec["runs"][key]
     n = int(r["n_cells"])
     hist = {k: list(v) for k, v in h.items()}
     if "cluster_width_cells" in hist:
         hist["cluster_width"] = [w * 40.0 / n for w in hist["cluster_width_cells"]]
-    return {"n_cells": n, "dx": 40.0 / n, "status": r["status"], "message": r.get("message", ""), "flux": None,
-            "flux_switch_tau": None, "discretization": "spectral", "t_reached": r["t_reached"],
+    return {"n_cells": n, "dx": 40.0 / n, "status": r["status"], "message": r.get("message", ""), "flux": r.get("flux"),
+            "flux_switch_tau": r.get("flux_switch_tau"), "discretization": r.get("discretization", "spectral"),
+            "t_reached": r["t_reached"],
             "peak_density": float(max(h["n_max"])), "steps": r["steps"], "stepping_time_s": r["stepping_time_s"],
             "compile_time_s": r.get("compile_time_s"), "pieces": [spec], "note": f"history stored in {path}",
-            "history": hist}
+            "vorticity_history": "central differences (a stored history without frames)", "history": hist,
+            "stored": True}
+
+
+def read_any(spec: str) -> dict:
+    """``read_stored`` for "FILE.json:KEY", else ``read_run`` (run directories)."""
+    return read_stored(spec) if ".json:" in str(spec) else read_run(spec)
 
 
 def errors(run: dict, ref: dict) -> dict:
@@ -222,8 +235,9 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float, ref: dict | None
     import matplotlib.pyplot as plt
 
     checks = checks or {}
-    fig, ax = plt.subplots(2, 3, figsize=(17, 9))
+    fig, ax = plt.subplots(2, 3, figsize=(17, 10.5))
     ax = ax.ravel()
+    ax[0].set_prop_cycle(color=list(plt.cm.tab20.colors))  # up to 20 distinct runs (the others take ax[0]'s colours)
     tmin = 44.0
     styles = [(r, f"{r['n_cells']}$^2$ {r.get('flux') or r.get('discretization')}", "-") for r in runs]
     styles += [(r, f"{name} ({r['n_cells']}$^2$)", "--") for name, r in checks.items()]
@@ -240,9 +254,13 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float, ref: dict | None
         if ref is not None:
             e = errors(r, ref)["per_sample"]
             ax[1].plot(e["tau"], 100 * np.asarray(e["n_max"]), ls, color=line.get_color(), label=lab)
-            for k, mk in (("w_rms", "-"), ("vorticity_rms", "--"), ("T_mean", ":")):
-                ax[2].plot(e["tau"], 100 * np.asarray(e[k]), mk, color=line.get_color(), lw=1.0,
-                           label=f"{k}, {lab}" if ls == "-" else None)
+            for k, mk in (("w_rms", "-"), ("T_mean", ":")):
+                ax[2].plot(e["tau"], 100 * np.asarray(e[k]), mk, color=line.get_color(), lw=1.0)
+            if "vorticity_frames" in e:  # the spectral vorticity of the stored frames (errors())
+                vf = e["vorticity_frames"]
+                ax[2].plot(vf["tau"], 100 * np.asarray(vf["error"]), "--", marker=".", ms=3, color=line.get_color(), lw=1.0)
+            else:
+                ax[2].plot(e["tau"], 100 * np.asarray(e["vorticity_rms"]), "--", color=line.get_color(), lw=1.0)
     for a_ in (ax[1], ax[2]):
         for lev in (2, 5, 10):
             a_.axhspan(-lev, lev, color="0.5", alpha=0.06)
@@ -267,10 +285,14 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float, ref: dict | None
     if cost:
         ax[5].bar([c["flux"] for c in cost], [c["rhs_per_cell_us"] for c in cost], color="0.6")
         ax[5].set(ylabel=r"one RHS, $\mu$s per cell (128$^2$, warm)", title="cost of the compiled RHS per flux")
-    for a_ in (ax[0], ax[1], ax[3], ax[4]):
-        a_.legend(fontsize=7)
-    ax[2].legend(fontsize=6, ncol=2)
-    fig.tight_layout()
+    ax[4].legend(fontsize=7)
+    from matplotlib.lines import Line2D
+
+    ax[2].legend([Line2D([], [], color="k", ls=m) for m in ("-", "--", ":")],
+                 ["rms |w|", "rms vorticity (frames: spectral derivative)", "mean T"], fontsize=7, loc="lower left")
+    handles, labels = ax[0].get_legend_handles_labels()  # one legend for every panel, below them
+    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.09, 1, 1))
     fig.savefig(png, dpi=110)
     plt.close(fig)
 
@@ -289,6 +311,9 @@ def main(argv=None) -> int:
     p.add_argument("--no-cost", action="store_true", help="skip the RHS cost measurement")
     p.add_argument("--reuse-cost", action="store_true", help="keep the RHS costs of the existing JSON (measured "
                    "earlier, e.g. on a quieter machine) instead of measuring them again")
+    p.add_argument("--keep-checks", default=None, help="comma-separated names of checks of the existing JSON to keep "
+                   "as they are (their run directories gone; same reference), 'all' for every one; kept in the JSON, "
+                   "not drawn")
     p.add_argument("--stored", default=None, help="comma-separated NAME=FILE:KEY checks read from another "
                    "benchmark file's histories (see read_stored)")
     a = p.parse_args(argv)
@@ -301,12 +326,13 @@ def main(argv=None) -> int:
     if a.dirs:
         dirs += a.dirs.split(",")
     runs = sorted((read_run(d) for d in dirs), key=lambda r: r["n_cells"])
-    ref = read_run(a.reference) if a.reference else None
+    ref = read_any(a.reference) if a.reference else None
     checks = {kv.split("=", 1)[0]: read_run(kv.split("=", 1)[1]) for kv in a.check.split(",")} if a.check else {}
     if a.stored:
         checks.update({kv.split("=", 1)[0]: read_stored(kv.split("=", 1)[1]) for kv in a.stored.split(",")})
     old_json = pathlib.Path(a.out) / "cluster_collapse.json"
-    old_cost = json.loads(old_json.read_text()).get("rhs_cost", []) if a.reuse_cost and old_json.exists() else None
+    old_rec = json.loads(old_json.read_text()) if old_json.exists() else {}
+    old_cost = old_rec.get("rhs_cost", []) if a.reuse_cost else None
     import tomllib
 
     min_cells = float(tomllib.loads(CASE.read_text())["scene"].get("min_cluster_cells", 1.0))
@@ -322,14 +348,24 @@ def main(argv=None) -> int:
 
     rec = {"case": str(CASE.relative_to(ROOT)), "min_cluster_cells": min_cells,
            "runs": [row(r) for r in runs],
-           "reference": None if ref is None else {k: v for k, v in ref.items() if k not in ("history", "frames")},
+           "reference": None if ref is None else (old_rec.get("reference") if ref.get("stored") else
+                                                  {k: v for k, v in ref.items() if k not in ("history", "frames")}),
            "checks": {name: row(r) for name, r in checks.items()},
            "histories": {str(r["n_cells"]): _thin(r["history"]) for r in runs},
-           "reference_history": None if ref is None else _thin(ref["history"]),
+           "reference_history": None if ref is None else (ref["history"] if ref.get("stored") else _thin(ref["history"])),
            "check_histories": {name: _thin(r["history"]) for name, r in checks.items()},
+           "kept_checks": [],
            "rhs_cost": old_cost if old_cost is not None else ([] if a.no_cost else rhs_cost()),
+           "load_average": list(os.getloadavg()),
            "note": "timings on a shared 2-core machine (loaded: up to ~8 concurrent jobs); medians of warm calls; "
                    "errors relative to the reference (module docstring of scripts/fig_cluster_collapse.py)"}
+    if a.keep_checks:  # earlier checks against the same reference, their directories gone: copied as stored
+        names = list(old_rec.get("checks", {})) if a.keep_checks == "all" else a.keep_checks.split(",")
+        for name in names:
+            if name not in rec["checks"]:
+                rec["checks"][name] = old_rec["checks"][name]
+                rec["check_histories"][name] = old_rec["check_histories"][name]
+                rec["kept_checks"].append(name)
     (out / "cluster_collapse.json").write_text(json.dumps(rec, indent=1))
     plot.rhs_cost = rec["rhs_cost"]
     if runs:

@@ -98,7 +98,7 @@ def test_cluster_run_stops_cleanly_when_the_grid_no_longer_resolves_it(tmp_path,
     assert main(["run", str(tmp_path / "c.toml"), "--out", str(tmp_path / "o")]) == 0
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert s["status"] == "unresolved", s["message"]
-    assert "scene.min_cluster_cells" in s["message"] and "cells wide" in s["message"]
+    assert "scene.min_cluster_cells = 1:" in s["message"] and "cells wide" in s["message"]  # the default
     assert s["t_reached"] < 60.0 and s["peak_density"] > 2.0
     h = s["history"]
     assert h["cluster_width_cells"][-1] < 1.5 and h["density_contrast_max"][-1] > 2.0
@@ -109,6 +109,27 @@ def test_cluster_run_stops_cleanly_when_the_grid_no_longer_resolves_it(tmp_path,
     # history.json holds every sample up to the stop, also those after the last stored frame
     hj = json.loads((tmp_path / "o" / "history.json").read_text())
     assert hj["tau"][-1] == pytest.approx(s["t_reached"]) and len(hj["tau"]) == len(h["tau"])
+
+
+def test_cluster_width_of_cell_averaged_gaussians_reads_wide_and_floors_at_one_over_sqrt2():
+    """The stop's sigma (box2d.cluster_width, 3-point Hessian) on the cell averages of a Gaussian peak of
+    standard deviation s cells: within 5 % of s from 2 cells up, 1.0 at s = 0.8, 0.9 at s ~ 0.67, and
+    never below 1/sqrt(2) (a one-cell spike): the default MIN_CLUSTER_CELLS = 1 stops where a WENO5-Z
+    cluster's width is pinned at the grid (box2d docstring), a true width of ~0.8 cells."""
+    from scipy.special import erf
+
+    from granhydro.hydro.scenes import box2d
+
+    def averaged(s, N=48):
+        e = np.arange(N + 1) - N / 2 - 0.5  # cell edges, the peak at the centre of cell N/2
+        c = np.sqrt(np.pi / 2) * s * np.diff(erf(e / (np.sqrt(2) * s)))  # cell average of exp(-x^2/2s^2)
+        return 1.0 + 10.0 * np.outer(c, c)
+
+    got = {s: box2d.cluster_width(averaged(s), 1.0) for s in (4.0, 2.0, 1.0, 0.8, 0.67, 0.5, 0.2)}
+    assert all(abs(got[s] / s - 1) < 0.05 for s in (4.0, 2.0)), got
+    assert got[0.8] == pytest.approx(1.0, abs=0.01) and got[0.67] == pytest.approx(0.9, abs=0.015), got
+    assert got[1.0] > 1.1 and all(1 / math.sqrt(2) - 1e-3 < got[s] < 0.81 for s in (0.5, 0.2)), got
+    assert box2d.MIN_CLUSTER_CELLS == {"finite_volume": 1.0, "spectral": 1.0}
 
 
 def test_knudsen_and_mach_stops_are_options():

@@ -58,11 +58,19 @@ cleanly, before the numerics decide the outcome:
   not noise), the cluster's width sigma = [(n_max - <n>)/kappa]^(1/2) (kappa the
   largest curvature -d^2 n/ds^2 at the density maximum, 3-point Hessian; sigma is the standard
   deviation for a Gaussian peak) has fallen below ``scene.min_cluster_cells`` (default
-  MIN_CLUSTER_CELLS = 1.0) cells.  With the MUSCL flux a collapsing cluster narrowed to sigma ~ 1.3-1.5
-  cells and stayed pinned there (the earlier default 1.5); WENO5-Z follows it to ~1 cell, and the
-  default lets the 128^2 run reach tau ~ 53 and the 256^2 run tau > 53 (cases/hcs_2d_collapse.toml,
-  benchmarks/cluster_collapse.json), where the peak density is still within the errors quoted in
-  docs/guide/cluster-regime.md;
+  MIN_CLUSTER_CELLS = 1.0) cells.  On cell averages this sigma is not the width: a Gaussian of standard
+  deviation 0.8 cells reads 1.0, 0.67 cells read 0.9, and a one-cell spike 1/sqrt(2) ~ 0.71, the floor
+  (tests/hydro/test_clusters.py).  With the MUSCL flux a collapsing cluster narrowed to sigma ~ 1.3-1.5
+  cells and stayed pinned there (the earlier default 1.5); WENO5-Z pins it at 0.95-1.1 cells while the
+  peak keeps growing (seed 13 at 256^2: 1.00-1.05 from tau = 52.3 to 53.1, peak n 21.5 -> 25.5; the
+  bundled state at 128^2: 0.96-1.13 from tau = 53.25 to 55.5, peak n 12.6 -> 38).  The default stops
+  at the plateau, where the grid no longer resolves the collapse: there the 256^2 peak is already 10 %
+  and more below a 384^2 run (-12 % at tau = 52.5, -18 % at 53, seed 13), and 0.9 would let the bundled
+  128^2 run go on to tau = 56 and 62 n_H with its width pinned (the 512^2 reference: 28 n_H at
+  tau = 54).  On the plateau the stop time is set by small differences (two 256^2 runs of seed 13 whose
+  peak n agree to 0.14 % stopped at tau = 52.62 and 53.15); benchmarks/cluster_defaults.json,
+  docs/guide/cluster-regime.md "Where the run stops".  The 128^2 run of the bundled state reaches
+  tau ~ 53 and the 256^2 run tau > 53 (cases/hcs_2d_collapse.toml, benchmarks/cluster_collapse.json);
   the spectral box (log rows) takes the same default: its 128^2 peak n stays within 5.5 % of 256^2 over
   tau = 48-52 and it runs away once the cluster is narrower than about one cell
   (benchmarks/spectral_log.json, docs/guide/spectral-box.md);
@@ -129,7 +137,7 @@ RK4_RADIUS = 2.78
 FLUX_SWITCH_MACH = 1.0  # scene.flux = "auto": central -> AUTO_UPWIND once the local Mach number exceeds this
 AUTO_UPWIND = "weno5z-cu"  # the cluster-regime flux of scene.flux = "auto" (docs/guide/cluster-regime.md)
 # defaults of the two "unresolved" stops per scene.discretization (module docstring; docs/guide/cluster-regime.md)
-MIN_CLUSTER_CELLS = {"finite_volume": 1.0, "spectral": 1.0}  # scene.min_cluster_cells, measured with weno5z
+MIN_CLUSTER_CELLS = {"finite_volume": 1.0, "spectral": 1.0}  # scene.min_cluster_cells absent (module docstring)
 MAX_SPECTRAL_TAIL = {"finite_volume": 0.0, "spectral": 0.0}  # scene.max_spectral_tail (0 = off)
 DEFAULT_SPECTRAL_FILTER = "hyper16-mfp"  # scene.spectral_filter absent (log rows; "none" until issue 14's checks: docs/guide/cluster-regime.md)
 DEFAULT_SOLVER = {"spectral": "granhydro-spectral", "finite_volume": "granhydro-imex"}  # run.solver absent
