@@ -237,7 +237,8 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float, ref: dict | None
     checks = checks or {}
     fig, ax = plt.subplots(2, 3, figsize=(17, 10.5))
     ax = ax.ravel()
-    ax[0].set_prop_cycle(color=list(plt.cm.tab20.colors))  # up to 20 distinct runs (the others take ax[0]'s colours)
+    n_lines = len(runs) + len(checks)  # up to 10 in tab10's strong colours, up to 20 in tab20's pairs
+    ax[0].set_prop_cycle(color=list((plt.cm.tab10 if n_lines <= 10 else plt.cm.tab20).colors))
     tmin = 44.0
     styles = [(r, f"{r['n_cells']}$^2$ {r.get('flux') or r.get('discretization')}", "-") for r in runs]
     styles += [(r, f"{name} ({r['n_cells']}$^2$)", "--") for name, r in checks.items()]
@@ -355,6 +356,10 @@ def main(argv=None) -> int:
            "reference_history": None if ref is None else (ref["history"] if ref.get("stored") else _thin(ref["history"])),
            "check_histories": {name: _thin(r["history"]) for name, r in checks.items()},
            "kept_checks": [],
+           "vorticity_note": None if ref is None or not ref.get("stored") else (
+               "reference read from its stored history (run directories gone): the rms vorticity of a run (spectral "
+               "derivative) is compared with the reference's central differences, ~1 % low on its 256^2 piece "
+               "(tau <= 40) and ~0.3 % at 512^2; kept checks were compared on stored frames when they were made"),
            "rhs_cost": old_cost if old_cost is not None else ([] if a.no_cost else rhs_cost()),
            "load_average": list(os.getloadavg()),
            "note": "timings on a shared 2-core machine (loaded: up to ~8 concurrent jobs); medians of warm calls; "
