@@ -14,6 +14,8 @@ run's cost (stepping time to tau = 48, 52, 53 from its history, steps, load aver
 scripts/fig_cluster_collapse.py stored (its run directories gone; no frames, so the rms vorticity is then
 compared on the histories: the run's spectral derivative against the reference's central differences, which
 at 512^2 lie ~0.3 % below the spectral value).
+``--stop-only STATE:LABEL:N=SPEC``: a run of a state that has no reference, kept under ``stops`` for where
+it ends (status, t_reached, the default stop's time, peak n at tau = 50-53, stepping times).
 ``--run STATE:LABEL:N=SPEC``: SPEC is a run directory or DIR1+DIR2 (a run continued from an exported frame
 of DIR1, histories joined; scripts/fig_cluster_collapse.py ``read_run``).  Errors are max |relative
 difference| from the reference over each window of ``fig_cluster_collapse.WINDOWS`` (peak n log-linearly
@@ -147,13 +149,29 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--reference", action="append", default=[], help="STATE=SPEC (label after '|': STATE=SPEC|LABEL)")
     p.add_argument("--run", action="append", default=[], help="STATE:LABEL:N=SPEC")
+    p.add_argument("--stop-only", action="append", default=[],
+                   help="STATE:LABEL:N=SPEC: a run of a state without a reference, for where it stops (key stops)")
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "cluster_defaults.json"))
     p.add_argument("--figure", default=None, help="PNG (default: the JSON's name with .png)")
     p.add_argument("--note", default="")
     a = p.parse_args(argv)
     out = pathlib.Path(a.out)
     old = json.loads(out.read_text()) if out.exists() else {"states": {}}
-    rec = {"note": a.note or old.get("note", ""), "load_average": list(os.getloadavg()), "states": old.get("states", {})}
+    rec = {"note": a.note or old.get("note", ""), "load_average": list(os.getloadavg()), "states": old.get("states", {}),
+           "stops": old.get("stops", {})}
+    for kv in a.stop_only:  # where a run stops, with its peak density then (no reference: no errors)
+        key, spec = kv.split("=", 1)
+        s, label, n = key.split(":")
+        r = fcc.read_run(spec)
+        assert r["n_cells"] == int(n), (kv, r["n_cells"])
+        h = r["history"]
+        rec["stops"].setdefault(s, {})[label] = {
+            k: r[k] for k in ("n_cells", "discretization", "flux", "status", "message", "t_reached", "peak_density",
+                              "steps", "stepping_time_s")} | {
+            "t_reached_with_default_stop": default_stop(r), "sigma_below_1_cell_at": crossing(r, 1.0),
+            "stepping_s_to": {str(t): fcc.time_to(r, t) for t in (52.0, 53.0)},
+            "n_max_at": {str(t): float(np.exp(np.interp(t, h["tau"], np.log(h["n_max"])))) for t in (50, 51, 52, 53)
+                         if h["tau"][-1] >= t - 1e-9}}
     refs = {}
     for kv in a.reference:
         s, spec = kv.split("=", 1)
