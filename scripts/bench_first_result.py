@@ -6,15 +6,19 @@ compiles, py-pde's and rocket-fft's included), and measures:
 
 * ``first_result_s``: process start to the first result on disk. That is the run's summary.json (dsmc.json),
   for a time-dependent run the first stored sample after its start time (history.json, written
-  atomically at every stored frame), or for a DSMC run its provisional estimates with SEs after the
-  first sampling blocks (provisional.json), whichever comes first;
+  atomically at every stored frame), for a DSMC run its provisional estimates with SEs after the
+  first sampling blocks (provisional.json), or for a DSMC column the Navier-Stokes prediction of the
+  same case (navier_stokes.json, written before the DSMC starts), whichever comes first;
+* ``first_estimate_s`` (``_cpu_s``, ``first_estimate_file``): the same without the Navier-Stokes preview,
+  i.e. the first estimate of the run's own model (``appeared``: when each file first appeared);
 * ``wall_s``: process start to exit;
 * ``compile_time_s``, ``stepping_time_s``: what the run printed (summary.json);
 * ``first_result_cpu_s``, ``process_cpu_s``: CPU seconds (user + system) of the run's process at its first
   result and at its end (psutil). Compilation is single-threaded CPU work, so on a loaded machine
   these say more about an idle machine's wall time than the wall times do;
 * ``numba_compile_s``: all numba compilation in the process (top-level ``numba:compile`` events of
-  numba's event API, recorded by the wrapper that calls the CLI). ``compile_hidden_s`` =
+  numba's event API, recorded by the wrapper that calls the CLI; for a run ended after its first result,
+  the compilation up to then, ``partial``). ``compile_hidden_s`` =
   numba_compile_s - compile_time_s (clipped at 0) is the compilation the printed number leaves out.
 
 Before each case a fixed numpy workload is timed in the same process (``numpy_reference_s``: 10 x (LU
@@ -56,6 +60,20 @@ import json, sys, time
 from numba.core import event as ev
 rec_cm = ev.install_recorder("numba:compile")
 rec = rec_cm.__enter__()
+
+class _Partial(ev.Listener):  # the total so far, rewritten after each top-level compile (a run ended early keeps it)
+    depth, start, total = 0, 0.0, 0.0
+    def on_start(self, e):
+        if self.depth == 0:
+            self.start = time.perf_counter()
+        self.depth += 1
+    def on_end(self, e):
+        self.depth -= 1
+        if self.depth == 0:
+            self.total += time.perf_counter() - self.start
+            json.dump({"numba_compile_s": self.total, "partial": True, "process_cpu_s_at_last_compile": time.process_time()},
+                      open(sys.argv[3], "w"))
+ev.register("numba:compile", _Partial())
 from granhydro.cli import main
 code = 0
 try:
@@ -76,6 +94,9 @@ for ts, e in rec.buffer:
 json.dump({"numba_compile_s": total, "exit_code": code, "process_cpu_s": time.process_time()},
           open(sys.argv[3], "w"))
 """
+
+
+PREVIEW = "navier_stokes.json"  # a DSMC column's Navier-Stokes prediction, written before its DSMC starts
 
 
 def _result_file(out: pathlib.Path, provisional: bool = False):
@@ -118,14 +139,20 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
 
         ps = psutil.Process(proc.pid)
         first = first_cpu = first_file = None
+        appeared = {}  # each result file: (wall s, CPU s) when it first appeared
         killed = False
         while proc.poll() is None:
-            if first is None and (_result_file(out, provisional=True) is not None
-                                  or _first_sample_after_start(out / "history.json")):
-                first, first_cpu = time.perf_counter() - t0, _cpu(ps)
-                first_file = (_result_file(out, provisional=True) or out / "history.json").name
+            for name in ("summary.json", "dsmc.json", "provisional.json", PREVIEW):
+                if name not in appeared and (out / name).is_file():
+                    appeared[name] = (time.perf_counter() - t0, _cpu(ps))
+            if "history.json" not in appeared and _first_sample_after_start(out / "history.json"):
+                appeared["history.json"] = (time.perf_counter() - t0, _cpu(ps))
+            if first is None and appeared:
+                first_file, (first, first_cpu) = min(appeared.items(), key=lambda kv: kv[1][0])
             now = time.perf_counter() - t0
-            if now > timeout or (first is not None and 0 <= stop_after_first < now - first):
+            # a run ended early is ended after its first *estimate* (a DSMC's provisional SEs), not its preview
+            estimates = [v[0] for k, v in appeared.items() if k != PREVIEW]
+            if now > timeout or (estimates and 0 <= stop_after_first < now - min(estimates)):
                 proc.kill()
                 killed = True
                 break
@@ -134,12 +161,22 @@ def run_case(case: pathlib.Path, src: pathlib.Path, timeout: float, overrides=()
         log = proc.stdout.read().decode(errors="replace") if proc.stdout else ""
         if first is None and _result_file(out) is not None:
             first = wall
+        est = {k: v for k, v in appeared.items() if k != PREVIEW}
+        first_est = min(est.items(), key=lambda kv: kv[1][0]) if est else None
         row = {"case": case.name + "".join(f" {o}" for o in overrides), "wall_s": wall,
                "first_result_file": first_file, "loadavg_end": list(os.getloadavg()),
                "first_result_s": first, "first_result_cpu_s": first_cpu, "exit_code": proc.returncode,
-               "stopped_after_first_result": killed and first is not None}
+               "stopped_after_first_result": killed and first is not None,
+               "appeared": {k: {"wall_s": v[0], "cpu_s": v[1]} for k, v in appeared.items()},
+               # the first estimate of the run's own model (for a DSMC column: its provisional SEs, after
+               # the Navier-Stokes preview)
+               "first_estimate_file": first_est[0] if first_est else None,
+               "first_estimate_s": first_est[1][0] if first_est else None,
+               "first_estimate_cpu_s": first_est[1][1] if first_est else None}
         res = _result_file(out)
         summary = json.loads(res.read_text()) if res is not None else {}
+        if res is None and (out / "provisional.json").is_file():  # ended after its first result: what it printed then
+            summary = {"compile_time_s": json.loads((out / "provisional.json").read_text()).get("compile_time_s")}
         row["status"] = summary.get("status")
         row["compile_time_s"] = summary.get("compile_time_s")
         row["stepping_time_s"] = summary.get("stepping_time_s")
@@ -186,6 +223,12 @@ def plot(data: dict, path: pathlib.Path) -> None:
         axs[0].barh(y, first, height=h, color=col, label=f"{lab}: CPU s of the run to its first result")
         axs[0].plot(first_wall, y, "o", mfc="none", color=col,
                     label=f"{lab}: wall s (numpy reference {ref:.2f} s: loaded machine)")
+        est = [rows[c].get("first_estimate_cpu_s") if c in rows and rows[c].get("first_estimate_file") not in
+               (None, rows[c].get("first_result_file")) else None for c in cases]
+        if any(e is not None for e in est):  # a DSMC column: its Navier-Stokes preview first, then its own estimates
+            axs[0].plot([np.nan if e is None else e for e in est], y, "x", ms=8, color=col,
+                        label=f"{lab}: CPU s to its own first estimate "
+                              "(DSMC column: provisional SEs)")
         axs[1].barh(y, comp, height=h, color=col, alpha=0.35, label=f"{lab}: all numba compilation (wall)")
         axs[1].barh(y, printed, height=h * 0.45, color=col, edgecolor="k", lw=0.5,
                     label=f"{lab}: printed compile_time_s (none: run ended after its first result)")

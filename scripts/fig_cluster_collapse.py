@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import pathlib
 import statistics
 import subprocess
@@ -37,7 +38,7 @@ CASE = ROOT / "cases" / "hcs_2d_collapse.toml"
 KEYS = ("n_max", "w_rms", "vorticity_rms", "T_mean", "cluster_width_cells", "cluster_width", "knudsen_max",
         "x1_dense", "x1_n_correlation", "stepping_s")
 ERROR_KEYS = ("n_max", "w_rms", "vorticity_rms", "T_mean")
-WINDOWS = {"tau<=48": (0.0, 48.0), "48-51": (48.0, 51.0), "48-52": (48.0, 52.0)}
+WINDOWS = {"tau<=48": (0.0, 48.0), "48-51": (48.0, 51.0), "48-52": (48.0, 52.0), "52-53": (52.0, 53.0)}
 
 
 def run_case(n_cells: int, out_dir: pathlib.Path) -> None:
@@ -45,6 +46,31 @@ def run_case(n_cells: int, out_dir: pathlib.Path) -> None:
     cmd = ["nice", "-n", "5", sys.executable, "-m", "granhydro.cli", "run", str(CASE), "--out", str(out_dir),
            "--overwrite", "--set", f"scene.n_cells={n_cells}"]
     subprocess.run(cmd, check=False)
+
+
+def frame_vorticity(run_dir: pathlib.Path) -> dict:
+    """rms vorticity of every stored frame of RUN_DIR/fields.h5 by the spectral derivative of the samples
+    (granhydro.hydro.states.vorticity, the history diagnostic since issue 14's checks; runs made
+    before it recorded central differences in their history): {"tau": [...], "vorticity_rms": [...]}."""
+    import h5py
+
+    from granhydro.cases import mixture_from_section
+    from granhydro.hydro.states import vorticity
+
+    summ = json.loads((run_dir / "summary.json").read_text())
+    mix = mixture_from_section(dict(json.loads((run_dir / "run.json").read_text())["case"]["mixture"]))
+    m1, m2, dx = float(mix.mu_12), float(mix.mu_21), float(summ["grid"]["dx"])
+    taus, vals = [], []
+    with h5py.File(run_dir / "fields.h5", "r") as f:
+        times = np.asarray(f["times"], dtype=float)
+        for i in range(min(times.size, f["data"].shape[0])):
+            y = np.asarray(f["data"][i], dtype=float)
+            if not np.all(np.isfinite(y)):
+                break
+            rho = m1 * y[0] + m2 * y[1]
+            taus.append(float(times[i]))
+            vals.append(float(np.sqrt(np.mean(vorticity(y[2] / rho, y[3] / rho, dx) ** 2))))
+    return {"tau": taus, "vorticity_rms": vals}
 
 
 def read_run(spec: str) -> dict:
@@ -69,6 +95,12 @@ def read_run(spec: str) -> dict:
     s = {**s, "peak_density": max(h["n_max"]), "stepping_time_s": sum(r["stepping_time_s"] for r in runs),
          "run": {**s["run"], "steps": sum(r["run"]["steps"] for r in runs)}, "pieces": [str(p) for p in pieces]}
     n = s["grid"]["n_cells"][0]
+    spectral_vort = all(r["run"].get("vorticity_derivative") == "spectral" for r in runs)
+    fr = {"tau": [], "vorticity_rms": []}
+    for d in pieces:  # the stored frames' spectral vorticity (pieces joined as the histories)
+        f = frame_vorticity(d)
+        keep = [i for i, t in enumerate(fr["tau"]) if not f["tau"] or t < f["tau"][0] - 1e-9]
+        fr = {k: [fr[k][i] for i in keep] + f[k] for k in fr}
     return {"n_cells": n, "dx": s["grid"]["dx"], "status": s["status"], "message": s["message"],
             "flux": "auto" if any(r.get("flux") == "auto" for r in runs) else s.get("flux"),
             "flux_switch_tau": next((r["flux_switch_tau"] for r in runs if r.get("flux_switch_tau") is not None), None),
@@ -77,24 +109,37 @@ def read_run(spec: str) -> dict:
             "stepping_time_s": s["stepping_time_s"], "compile_time_s": s["compile_time_s"],
             "species_in_clusters": s["species_in_clusters"], "pieces": s.get("pieces"),
             "note": "steps and stepping_time_s sum every piece's whole run" if s.get("pieces", [0, 0])[1:] else "",
-            "history": {"tau": h["tau"], **{k: h[k] for k in KEYS}}}
+            "vorticity_history": "spectral" if spectral_vort else "central differences",
+            "frames": fr, "history": {"tau": h["tau"], **{k: h[k] for k in KEYS}}}
 
 
 def read_stored(spec: str) -> dict:
     """A run stored only as a history in another benchmark file: "FILE:KEY" reads FILE's ``histories[KEY]``
-    and ``runs[KEY]`` (e.g. benchmarks/spectral_log.json:log_128, the log-row Fourier box from tau = 0)."""
+    and ``runs[KEY]`` (e.g. benchmarks/spectral_log.json:log_128, the log-row Fourier box from tau = 0);
+    "FILE:reference" reads the reference this script stored (``reference_history``, ``reference``), so a new
+    run can be compared with it after the reference's run directories are gone."""
     path, key = spec.rsplit(":", 1)
     rec = json.loads((ROOT / path).read_text())
-    h, r = rec["histories"][key], rec["runs"][key]
+    if key == "reference":  # this script's own stored reference (cluster_collapse.json: reference_history)
+        h, r = rec["reference_history"], rec["reference"]
+    else:
+        h, r = rec["histories"][key], rec["runs"][key]
     n = int(r["n_cells"])
     hist = {k: list(v) for k, v in h.items()}
     if "cluster_width_cells" in hist:
         hist["cluster_width"] = [w * 40.0 / n for w in hist["cluster_width_cells"]]
-    return {"n_cells": n, "dx": 40.0 / n, "status": r["status"], "message": r.get("message", ""), "flux": None,
-            "flux_switch_tau": None, "discretization": "spectral", "t_reached": r["t_reached"],
+    return {"n_cells": n, "dx": 40.0 / n, "status": r["status"], "message": r.get("message", ""), "flux": r.get("flux"),
+            "flux_switch_tau": r.get("flux_switch_tau"), "discretization": r.get("discretization", "spectral"),
+            "t_reached": r["t_reached"],
             "peak_density": float(max(h["n_max"])), "steps": r["steps"], "stepping_time_s": r["stepping_time_s"],
             "compile_time_s": r.get("compile_time_s"), "pieces": [spec], "note": f"history stored in {path}",
-            "history": hist}
+            "vorticity_history": "central differences (a stored history without frames)", "history": hist,
+            "stored": True}
+
+
+def read_any(spec: str) -> dict:
+    """``read_stored`` for "FILE.json:KEY", else ``read_run`` (run directories)."""
+    return read_stored(spec) if ".json:" in str(spec) else read_run(spec)
 
 
 def errors(run: dict, ref: dict) -> dict:
@@ -110,11 +155,24 @@ def errors(run: dict, ref: dict) -> dict:
         vr = np.asarray(hr[k])
         ref_v = np.exp(np.interp(t[keep], tr, np.log(vr))) if k == "n_max" else np.interp(t[keep], tr, vr)
         out[k] = (v / ref_v - 1.0).tolist()
+    # the vorticity: both histories if both hold the spectral diagnostic, else the stored frames of both
+    frames = not (run.get("vorticity_history") == ref.get("vorticity_history") == "spectral")
+    if frames and run.get("frames", {}).get("tau") and ref.get("frames", {}).get("tau"):
+        tf, trf = np.asarray(run["frames"]["tau"]), np.asarray(ref["frames"]["tau"])
+        kf = (tf >= trf[0]) & (tf <= trf[-1])
+        out["vorticity_frames"] = {"tau": tf[kf].tolist(), "error": (np.asarray(run["frames"]["vorticity_rms"])[kf]
+                                   / np.interp(tf[kf], trf, ref["frames"]["vorticity_rms"]) - 1.0).tolist()}
     summary = {}
     for name, (a, b) in WINDOWS.items():
         sel = (np.asarray(out["tau"]) >= a - 1e-9) & (np.asarray(out["tau"]) <= b + 1e-9)
         summary[name] = {k: (float(np.max(np.abs(np.asarray(out[k])[sel]))) if sel.any() else None)
                          for k in ERROR_KEYS}
+        if "vorticity_frames" in out:  # replaces the central-difference comparison (frames, not samples)
+            vf = out["vorticity_frames"]
+            sf = (np.asarray(vf["tau"]) >= a - 1e-9) & (np.asarray(vf["tau"]) <= b + 1e-9)
+            summary[name]["vorticity_rms_central_differences"] = summary[name]["vorticity_rms"]
+            summary[name]["vorticity_rms"] = float(np.max(np.abs(np.asarray(vf["error"])[sf]))) if sf.any() else None
+            summary[name]["vorticity_rms_from"] = "stored frames, spectral derivative"
         summary[name]["tau_covered"] = [float(np.asarray(out["tau"])[sel].min()), float(np.asarray(out["tau"])[sel].max())] \
             if sel.any() else None
     return {"per_sample": out, "max_abs": summary}
@@ -177,8 +235,10 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float, ref: dict | None
     import matplotlib.pyplot as plt
 
     checks = checks or {}
-    fig, ax = plt.subplots(2, 3, figsize=(17, 9))
+    fig, ax = plt.subplots(2, 3, figsize=(17, 10.5))
     ax = ax.ravel()
+    n_lines = len(runs) + len(checks)  # up to 10 in tab10's strong colours, up to 20 in tab20's pairs
+    ax[0].set_prop_cycle(color=list((plt.cm.tab10 if n_lines <= 10 else plt.cm.tab20).colors))
     tmin = 44.0
     styles = [(r, f"{r['n_cells']}$^2$ {r.get('flux') or r.get('discretization')}", "-") for r in runs]
     styles += [(r, f"{name} ({r['n_cells']}$^2$)", "--") for name, r in checks.items()]
@@ -195,9 +255,13 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float, ref: dict | None
         if ref is not None:
             e = errors(r, ref)["per_sample"]
             ax[1].plot(e["tau"], 100 * np.asarray(e["n_max"]), ls, color=line.get_color(), label=lab)
-            for k, mk in (("w_rms", "-"), ("vorticity_rms", "--"), ("T_mean", ":")):
-                ax[2].plot(e["tau"], 100 * np.asarray(e[k]), mk, color=line.get_color(), lw=1.0,
-                           label=f"{k}, {lab}" if ls == "-" else None)
+            for k, mk in (("w_rms", "-"), ("T_mean", ":")):
+                ax[2].plot(e["tau"], 100 * np.asarray(e[k]), mk, color=line.get_color(), lw=1.0)
+            if "vorticity_frames" in e:  # the spectral vorticity of the stored frames (errors())
+                vf = e["vorticity_frames"]
+                ax[2].plot(vf["tau"], 100 * np.asarray(vf["error"]), "--", marker=".", ms=3, color=line.get_color(), lw=1.0)
+            else:
+                ax[2].plot(e["tau"], 100 * np.asarray(e["vorticity_rms"]), "--", color=line.get_color(), lw=1.0)
     for a_ in (ax[1], ax[2]):
         for lev in (2, 5, 10):
             a_.axhspan(-lev, lev, color="0.5", alpha=0.06)
@@ -222,10 +286,14 @@ def plot(runs: list[dict], png: pathlib.Path, min_cells: float, ref: dict | None
     if cost:
         ax[5].bar([c["flux"] for c in cost], [c["rhs_per_cell_us"] for c in cost], color="0.6")
         ax[5].set(ylabel=r"one RHS, $\mu$s per cell (128$^2$, warm)", title="cost of the compiled RHS per flux")
-    for a_ in (ax[0], ax[1], ax[3], ax[4]):
-        a_.legend(fontsize=7)
-    ax[2].legend(fontsize=6, ncol=2)
-    fig.tight_layout()
+    ax[4].legend(fontsize=7)
+    from matplotlib.lines import Line2D
+
+    ax[2].legend([Line2D([], [], color="k", ls=m) for m in ("-", "--", ":")],
+                 ["rms |w|", "rms vorticity (frames: spectral derivative)", "mean T"], fontsize=7, loc="lower left")
+    handles, labels = ax[0].get_legend_handles_labels()  # one legend for every panel, below them
+    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.09, 1, 1))
     fig.savefig(png, dpi=110)
     plt.close(fig)
 
@@ -244,6 +312,9 @@ def main(argv=None) -> int:
     p.add_argument("--no-cost", action="store_true", help="skip the RHS cost measurement")
     p.add_argument("--reuse-cost", action="store_true", help="keep the RHS costs of the existing JSON (measured "
                    "earlier, e.g. on a quieter machine) instead of measuring them again")
+    p.add_argument("--keep-checks", default=None, help="comma-separated names of checks of the existing JSON to keep "
+                   "as they are (their run directories gone; same reference), 'all' for every one; kept in the JSON, "
+                   "not drawn")
     p.add_argument("--stored", default=None, help="comma-separated NAME=FILE:KEY checks read from another "
                    "benchmark file's histories (see read_stored)")
     a = p.parse_args(argv)
@@ -256,12 +327,13 @@ def main(argv=None) -> int:
     if a.dirs:
         dirs += a.dirs.split(",")
     runs = sorted((read_run(d) for d in dirs), key=lambda r: r["n_cells"])
-    ref = read_run(a.reference) if a.reference else None
+    ref = read_any(a.reference) if a.reference else None
     checks = {kv.split("=", 1)[0]: read_run(kv.split("=", 1)[1]) for kv in a.check.split(",")} if a.check else {}
     if a.stored:
         checks.update({kv.split("=", 1)[0]: read_stored(kv.split("=", 1)[1]) for kv in a.stored.split(",")})
     old_json = pathlib.Path(a.out) / "cluster_collapse.json"
-    old_cost = json.loads(old_json.read_text()).get("rhs_cost", []) if a.reuse_cost and old_json.exists() else None
+    old_rec = json.loads(old_json.read_text()) if old_json.exists() else {}
+    old_cost = old_rec.get("rhs_cost", []) if a.reuse_cost else None
     import tomllib
 
     min_cells = float(tomllib.loads(CASE.read_text())["scene"].get("min_cluster_cells", 1.0))
@@ -269,7 +341,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
 
     def row(r):
-        d = {k: v for k, v in r.items() if k != "history"}
+        d = {k: v for k, v in r.items() if k not in ("history", "frames")}
         d["stepping_s_to"] = {str(t): time_to(r, t) for t in (48.0, 51.0, 52.0, 53.0)}
         if ref is not None:
             d["errors_vs_reference"] = errors(r, ref)["max_abs"]
@@ -277,14 +349,28 @@ def main(argv=None) -> int:
 
     rec = {"case": str(CASE.relative_to(ROOT)), "min_cluster_cells": min_cells,
            "runs": [row(r) for r in runs],
-           "reference": None if ref is None else {k: v for k, v in ref.items() if k != "history"},
+           "reference": None if ref is None else (old_rec.get("reference") if ref.get("stored") else
+                                                  {k: v for k, v in ref.items() if k not in ("history", "frames")}),
            "checks": {name: row(r) for name, r in checks.items()},
            "histories": {str(r["n_cells"]): _thin(r["history"]) for r in runs},
-           "reference_history": None if ref is None else _thin(ref["history"]),
+           "reference_history": None if ref is None else (ref["history"] if ref.get("stored") else _thin(ref["history"])),
            "check_histories": {name: _thin(r["history"]) for name, r in checks.items()},
+           "kept_checks": [],
+           "vorticity_note": None if ref is None or not ref.get("stored") else (
+               "reference read from its stored history (run directories gone): the rms vorticity of a run (spectral "
+               "derivative) is compared with the reference's central differences, ~1 % low on its 256^2 piece "
+               "(tau <= 40) and ~0.3 % at 512^2; kept checks were compared on stored frames when they were made"),
            "rhs_cost": old_cost if old_cost is not None else ([] if a.no_cost else rhs_cost()),
+           "load_average": list(os.getloadavg()),
            "note": "timings on a shared 2-core machine (loaded: up to ~8 concurrent jobs); medians of warm calls; "
                    "errors relative to the reference (module docstring of scripts/fig_cluster_collapse.py)"}
+    if a.keep_checks:  # earlier checks against the same reference, their directories gone: copied as stored
+        names = list(old_rec.get("checks", {})) if a.keep_checks == "all" else a.keep_checks.split(",")
+        for name in names:
+            if name not in rec["checks"]:
+                rec["checks"][name] = old_rec["checks"][name]
+                rec["check_histories"][name] = old_rec["check_histories"][name]
+                rec["kept_checks"].append(name)
     (out / "cluster_collapse.json").write_text(json.dumps(rec, indent=1))
     plot.rhs_cost = rec["rhs_cost"]
     if runs:

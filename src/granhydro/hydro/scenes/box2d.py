@@ -58,11 +58,19 @@ cleanly, before the numerics decide the outcome:
   not noise), the cluster's width sigma = [(n_max - <n>)/kappa]^(1/2) (kappa the
   largest curvature -d^2 n/ds^2 at the density maximum, 3-point Hessian; sigma is the standard
   deviation for a Gaussian peak) has fallen below ``scene.min_cluster_cells`` (default
-  MIN_CLUSTER_CELLS = 1.0) cells.  With the MUSCL flux a collapsing cluster narrowed to sigma ~ 1.3-1.5
-  cells and stayed pinned there (the earlier default 1.5); WENO5-Z follows it to ~1 cell, and the
-  default lets the 128^2 run reach tau ~ 53 and the 256^2 run tau > 53 (cases/hcs_2d_collapse.toml,
-  benchmarks/cluster_collapse.json), where the peak density is still within the errors quoted in
-  docs/guide/cluster-regime.md;
+  MIN_CLUSTER_CELLS = 1.0) cells.  On cell averages this sigma is not the width: a Gaussian of standard
+  deviation 0.8 cells reads 1.0, 0.67 cells read 0.9, and a one-cell spike 1/sqrt(2) ~ 0.71, the floor
+  (tests/hydro/test_clusters.py).  With the MUSCL flux a collapsing cluster narrowed to sigma ~ 1.3-1.5
+  cells and stayed pinned there (the earlier default 1.5); WENO5-Z pins it at 0.95-1.1 cells while the
+  peak keeps growing (seed 13 at 256^2: 1.00-1.05 from tau = 52.3 to 53.1, peak n 21.5 -> 25.5; the
+  bundled state at 128^2: 0.96-1.13 from tau = 53.25 to 55.5, peak n 12.6 -> 38).  The default stops
+  at the plateau, where the grid no longer resolves the collapse: there the 256^2 peak is already 10 %
+  and more below a 384^2 run (-12 % at tau = 52.5, -18 % at 53, seed 13), and 0.9 would let the bundled
+  128^2 run go on to tau = 56 and 62 n_H with its width pinned (the 512^2 reference: 28 n_H at
+  tau = 54).  On the plateau the stop time is set by small differences (two 256^2 runs of seed 13 whose
+  peak n agree to 0.14 % stopped at tau = 52.62 and 53.15); benchmarks/cluster_defaults.json,
+  docs/guide/cluster-regime.md "Where the run stops".  The 128^2 run of the bundled state reaches
+  tau ~ 53 and the 256^2 run tau > 53 (cases/hcs_2d_collapse.toml, benchmarks/cluster_collapse.json);
   the spectral box (log rows) takes the same default: its 128^2 peak n stays within 5.5 % of 256^2 over
   tau = 48-52 and it runs away once the cluster is narrower than about one cell
   (benchmarks/spectral_log.json, docs/guide/spectral-box.md);
@@ -80,7 +88,7 @@ cleanly, before the numerics decide the outcome:
 Diagnostics (every t_end/n_samples): species numbers, momentum * exp(-zeta_H tau/2), kinetic
 energy E = <rho w^2>/2 split into longitudinal and transverse parts by an FFT Helmholtz projection
 of sqrt(rho) w (so E_par + E_perp = E exactly), rms and max |vorticity| (d_x w_y - d_y w_x,
-central differences), density contrast max(n)/<n> and rms(n/<n> - 1), rms(x_1 - x_1H), min n, T;
+spectral derivative of the samples, :func:`granhydro.hydro.states.vorticity`), density contrast max(n)/<n> and rms(n/<n> - 1), rms(x_1 - x_1H), min n, T;
 peak n~, mean T~, rms |w|; species in clusters: the mole fraction of the dense cells (n~ > 2<n~>),
 sum n~_1/sum n~ over them, against the box's, their area fraction, and the correlation coefficient
 of x_1 with n~ over the cells; the cluster width (cells) and the local Knudsen number above.
@@ -129,9 +137,9 @@ RK4_RADIUS = 2.78
 FLUX_SWITCH_MACH = 1.0  # scene.flux = "auto": central -> AUTO_UPWIND once the local Mach number exceeds this
 AUTO_UPWIND = "weno5z-cu"  # the cluster-regime flux of scene.flux = "auto" (docs/guide/cluster-regime.md)
 # defaults of the two "unresolved" stops per scene.discretization (module docstring; docs/guide/cluster-regime.md)
-MIN_CLUSTER_CELLS = {"finite_volume": 1.0, "spectral": 1.0}  # scene.min_cluster_cells, measured with weno5z
+MIN_CLUSTER_CELLS = {"finite_volume": 1.0, "spectral": 1.0}  # scene.min_cluster_cells absent (module docstring)
 MAX_SPECTRAL_TAIL = {"finite_volume": 0.0, "spectral": 0.0}  # scene.max_spectral_tail (0 = off)
-DEFAULT_SPECTRAL_FILTER = "none"  # scene.spectral_filter absent (log rows; docs/guide/spectral-box.md)
+DEFAULT_SPECTRAL_FILTER = "hyper16-mfp"  # scene.spectral_filter absent (log rows; "none" until issue 14's checks: docs/guide/cluster-regime.md)
 DEFAULT_SOLVER = {"spectral": "granhydro-spectral", "finite_volume": "granhydro-imex"}  # run.solver absent
 SOLVERS_2D = ("granhydro-imex", "granhydro-rk4", "scipy", "granhydro-spectral")  # the registered solvers this scene takes
 SCIPY_DEFAULTS = {"method": "RK45", "rtol": 1e-6, "atol": 1e-9}  # run.solver = "scipy" in this scene
@@ -146,6 +154,8 @@ class Box2DResult:
     history: dict
     final_state: np.ndarray = field(repr=False)
 
+
+HISTORY_WRITE_S = 2.0  # history.json is rewritten at least this often (wall s) while a run goes on
 
 def cluster_width(n: np.ndarray, dx: float) -> float:
     """Width sigma [same units as dx] of the densest cluster: [(n_max - <n>)/kappa]^(1/2), kappa the
@@ -216,7 +226,7 @@ def diagnostics_2d(y: np.ndarray, m1: float, m2: float, x_1H: float, dx: float) 
     norm = 0.5 / (N1 * N2) ** 2
     e_par = float(norm * np.sum(np.abs(Vpar) ** 2))
     e_tot = float(0.5 * np.mean(v[0] ** 2 + v[1] ** 2))
-    vort = (np.roll(wy, -1, 0) - np.roll(wy, 1, 0) - np.roll(wx, -1, 1) + np.roll(wx, 1, 1)) / (2.0 * dx)
+    vort = states.vorticity(wx, wy, dx)
     nm = n.mean()
     gl = np.hypot(np.roll(n, -1, 0) - np.roll(n, 1, 0), np.roll(n, -1, 1) - np.roll(n, 1, 1)) / (2.0 * dx * n)
     return {"kinetic_energy": e_tot, "kinetic_energy_longitudinal": e_par,
@@ -435,6 +445,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     if frame_dt < interval:  # frames end steps as samples do: never more often than the samples
         frame_dt = interval
     hist_path = None if out_dir is None else pathlib.Path(out_dir) / "history.json"
+    n_kept = len(hist["tau"])  # samples of a resumed run before its start
+    written = [time.monotonic()]
     max_mach = float(case["scene"].get("max_mach", 0.0))
     min_cells = float(case["scene"].get("min_cluster_cells", MIN_CLUSTER_CELLS[disc]))
     max_tail = float(case["scene"].get("max_spectral_tail", MAX_SPECTRAL_TAIL[disc]))
@@ -464,8 +476,14 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
             switched.append(float(t))
             log.info("tau = %.4g: local Mach %.3g > %g, flux central -> %s", t, diag["mach_max"], FLUX_SWITCH_MACH,
                      AUTO_UPWIND)
-        if hist_path is not None and abs(t / frame_dt - round(t / frame_dt)) < 1e-6:
+        now = time.monotonic()
+        # at every frame (resume), and also at the first sample after the start (a first result a step or
+        # two after the compile) and every HISTORY_WRITE_S of wall time between frames (a resume drops the
+        # samples after its frame)
+        if hist_path is not None and (abs(t / frame_dt - round(t / frame_dt)) < 1e-6 or len(hist["tau"]) == n_kept + 2
+                                      or now - written[0] >= HISTORY_WRITE_S):
             runs.write_json_atomic(hist_path, hist)
+            written[0] = now
         if max_mach > 0 and diag["mach_max"] > max_mach:
             stopped.append(("stopped", f"stopped at tau = {t:.6g}: local Mach number |w|/(Theta T/X)^(1/2) = "
                                        f"{diag['mach_max']:.3g} > scene.max_mach = {max_mach:g}"))
@@ -603,7 +621,7 @@ def _summary(case, mix, approximation, L, N, dx, solver, dt, t_end, info, compil
         "grid": {"length": L, "n_cells": [N, N], "dx": dx, "k_perp_c_L_over_2pi": k_perp * L / (2 * math.pi),
                  "k_par_c_L_over_2pi": k_par * L / (2 * math.pi)},
         "run": {"solver": solver, "dt": sinfo.get("dt", dt), "t_end": t_end, "steps": steps,
-                "sample_interval": sample_interval,
+                "sample_interval": sample_interval, "vorticity_derivative": "spectral",
                 "dt_adaptive": bool(sinfo.get("dt_adaptive", False)), "kappa": sinfo.get("kappa"),
                 "discretization": discretization_of(case), "rejected_steps": int(sinfo.get("rejected_steps", 0)),
                 **({k: sinfo[k] for k in ("scheme", "dealias", "spectral_filter", "sigma") if k in sinfo} if "dealias" in sinfo else {}),
