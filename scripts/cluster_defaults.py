@@ -59,9 +59,13 @@ def default_stop(run: dict) -> float:
     its first sample with a cluster (n_max > 2 <n>) narrower than the default, else its own end.  The same
     as t_reached for a run made with the default; for one made with scene.min_cluster_cells = 0 (to see past
     it) the time the default would have stopped it (the runs agree until then)."""
-    from granhydro.hydro.scenes.box2d import MIN_CLUSTER_CELLS
+    from granhydro.hydro.scenes.box2d import CLUSTER_STOP_PERSIST, MIN_CLUSTER_CELLS, cluster_stop_time
 
-    tau = crossing(run, MIN_CLUSTER_CELLS[run["discretization"]])
+    h = run["history"]
+    disc = run["discretization"]
+    contrast = h.get("density_contrast_max") or h["n_max"]  # <n~> = 1: the contrast is the peak density
+    tau = cluster_stop_time(h["tau"], h["cluster_width_cells"], contrast, MIN_CLUSTER_CELLS[disc],
+                            CLUSTER_STOP_PERSIST[disc])
     return min(run["t_reached"], tau) if tau is not None else run["t_reached"]
 
 

@@ -35,7 +35,7 @@ SCENES = {
     # fully periodic square 2D box around the HCS (granhydro.hydro.scenes.box2d); length 0 = boxes * 2 pi/min(k_c)
     "hcs_2d": {"kind": str, "driving": str, "approximation": str, "n_cells": int, "length": float,
                "boxes": float, "efolds": float, "max_mach": float, "discretization": str, "dealias": str,
-               "variables": str, "spectral_filter": str, "flux": str, "min_cluster_cells": float, "max_knudsen": float,
+               "variables": str, "spectral_filter": str, "flux": str, "min_cluster_cells": float, "cluster_stop_persist": float, "max_knudsen": float,
                "max_spectral_tail": float},
     # homogeneous DSMC (granhydro.dsmc.run_homogeneous); defaults in granhydro.dsmc.DEFAULTS
     "dsmc": {"kind": str, "driving": str, "approximation": str, "particles": int, "collisions": float,
@@ -240,6 +240,8 @@ def _validate_hydro(data: dict) -> None:
     _require(sc.get("max_mach", 0.0) >= 0, f"scene.max_mach must be >= 0 (0 = off), got {sc.get('max_mach')}")
     _require(sc.get("flux", "auto") in ("auto", "weno5z", "weno5z-cu", "muscl", "central"),
              f"scene.flux must be 'auto', 'weno5z', 'weno5z-cu', 'muscl' or 'central', got {sc.get('flux')!r}")
+    _require(sc.get("cluster_stop_persist", 0.0) >= 0, f"scene.cluster_stop_persist must be >= 0 (0: stop at the "
+             f"first narrow sample), got {sc.get('cluster_stop_persist')}")
     _require(sc.get("min_cluster_cells", 1.0) >= 0, f"scene.min_cluster_cells must be >= 0 (0 = off), "
              f"got {sc.get('min_cluster_cells')}")
     _require(0 <= sc.get("max_spectral_tail", 0.0) < 1, f"scene.max_spectral_tail must lie in [0, 1) (0 = off), "

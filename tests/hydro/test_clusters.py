@@ -98,7 +98,8 @@ def test_cluster_run_stops_cleanly_when_the_grid_no_longer_resolves_it(tmp_path,
     assert main(["run", str(tmp_path / "c.toml"), "--out", str(tmp_path / "o")]) == 0
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert s["status"] == "unresolved", s["message"]
-    assert "scene.min_cluster_cells = 1:" in s["message"] and "cells wide" in s["message"]  # the default
+    assert "scene.min_cluster_cells = 1 " in s["message"] and "cells wide" in s["message"]  # the default
+    assert "scene.cluster_stop_persist = 0.2)" in s["message"]  # the finite-volume default
     assert s["t_reached"] < 60.0 and s["peak_density"] > 2.0
     h = s["history"]
     assert h["cluster_width_cells"][-1] < 1.5 and h["density_contrast_max"][-1] > 2.0
@@ -109,6 +110,35 @@ def test_cluster_run_stops_cleanly_when_the_grid_no_longer_resolves_it(tmp_path,
     # history.json holds every sample up to the stop, also those after the last stored frame
     hj = json.loads((tmp_path / "o" / "history.json").read_text())
     assert hj["tau"][-1] == pytest.approx(s["t_reached"]) and len(hj["tau"]) == len(h["tau"])
+
+
+def test_cluster_stop_waits_until_the_width_has_stayed_below_the_threshold(tmp_path):
+    """scene.cluster_stop_persist: with 0 the run stops at the first narrow sample; with the default 0.2 it
+    stops at the first sample 0.2 tau after the start of an unbroken run of narrow samples (every sample in
+    between narrower than min_cluster_cells), which the message names.  Fails if the persistence were not
+    reset by a wide sample, or not applied."""
+    import re
+    base = ("[mixture]\ndim = 3\nmass_ratio = 4.0\nsize_ratio = 1.0\nalpha = 0.9\nx1 = 0.2\n"
+            "[scene]\nkind = \"hcs_2d\"\nn_cells = 32\nlength = 40.0\n{extra}"
+            "[initial]\nmode = \"noise\"\namplitude = 0.08\nseed = 2\n"
+            "[run]\nt_end = 60.0\nn_samples = 600\n[output]\nsnapshots = 2\nfigures = false\n")
+    got = {}
+    for label, extra in (("first", "cluster_stop_persist = 0.0\n"), ("default", "")):
+        (tmp_path / f"{label}.toml").write_text(base.format(extra=extra))
+        assert main(["run", str(tmp_path / f"{label}.toml"), "--out", str(tmp_path / label)]) == 0
+        got[label] = json.loads((tmp_path / label / "summary.json").read_text())
+    first, dflt = got["first"], got["default"]
+    assert first["status"] == dflt["status"] == "unresolved"
+    assert "cluster_stop_persist" not in first["message"]
+    since = float(re.search(r"since tau = ([0-9.]+)", dflt["message"]).group(1))
+    assert since >= first["t_reached"] - 1e-3  # the message prints 6 significant digits
+    h = dflt["history"]
+    t, w, c = (np.asarray(h[k]) for k in ("tau", "cluster_width_cells", "density_contrast_max"))
+    assert dflt["t_reached"] >= since + 0.2 - 1e-3 and t[-2] < since + 0.2 - 1e-3  # the first sample 0.2 after
+    run = (t >= since - 1e-3) & (t <= dflt["t_reached"] + 1e-9)
+    assert np.all((w[run] < 1.0) & (c[run] > 2.0))
+    before = np.nonzero(t < since - 1e-3)[0][-1]
+    assert not (w[before] < 1.0 and c[before] > 2.0)  # the run of narrow samples starts at `since`
 
 
 def test_cluster_width_of_cell_averaged_gaussians_reads_wide_and_floors_at_one_over_sqrt2():

@@ -45,5 +45,11 @@ def test_default_stop_is_where_the_default_cluster_width_stop_ends_a_run_made_wi
     cd = _load("cluster_defaults")
     r = _run(width_at=52.6)  # e.g. scene.min_cluster_cells = 0, run on past the default stop
     c = cd.check(r, _err())
-    assert abs(c["t_reached_with_default_stop"] - 52.65) < 0.05 and not c["reaches_53"]
+    # narrow from the sample at 52.65 on; the finite-volume default waits 0.2 tau (box2d.CLUSTER_STOP_PERSIST)
+    assert abs(c["t_reached_with_default_stop"] - 52.92) < 0.01 and not c["reaches_53"]
+    assert abs(cd.default_stop(r | {"discretization": "spectral"}) - 52.65) < 0.01  # spectral: no wait
+    r2 = _run(width_at=52.6)
+    w = r2["history"]["cluster_width_cells"]
+    w[int(round(52.83 / 0.09))] = 1.05  # one wide sample breaks the run of narrow ones: the wait starts again
+    assert abs(cd.default_stop(r2) - 53.19) < 0.01  # narrow again from 52.92: the first sample 0.2 later
     assert cd.default_stop(_run(width_at=None)) == r["t_reached"]

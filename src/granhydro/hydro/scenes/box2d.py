@@ -69,7 +69,13 @@ cleanly, before the numerics decide the outcome:
   128^2 run go on to tau = 56 and 62 n_H with its width pinned (the 512^2 reference: 28 n_H at
   tau = 54).  On the plateau the stop time is set by small differences (two 256^2 runs of seed 13 whose
   peak n agree to 0.14 % stopped at tau = 52.62 and 53.15); benchmarks/cluster_defaults.json,
-  docs/guide/cluster-regime.md "Where the run stops".  The 128^2 run of the bundled state reaches
+  docs/guide/cluster-regime.md "Where the run stops".  So the stop waits: it fires once the width has
+  stayed below the threshold on every sample for ``scene.cluster_stop_persist`` (default
+  CLUSTER_STOP_PERSIST: 0.2 tau for finite volumes, 0 for the Fourier box, which runs away once narrower
+  than a cell); a single narrow sample on the plateau no longer decides the stop (the 256^2 run of
+  seed 13 dipped to 0.99 at tau = 52.74, was wide again at 52.92, and narrow for good from 53.10;
+  0.3 would let the bundled 128^2 run, whose width oscillates about 1 on its plateau, go on to 56 and
+  61 n_H; benchmarks/cluster_stop_persist.json).  The 128^2 run of the bundled state reaches
   tau ~ 53 and the 256^2 run tau > 53 (cases/hcs_2d_collapse.toml, benchmarks/cluster_collapse.json);
   the spectral box (log rows) takes the same default: its 128^2 peak n stays within 5.5 % of 256^2 over
   tau = 48-52 and it runs away once the cluster is narrower than about one cell
@@ -129,7 +135,7 @@ from ..solvers import StepPlan, solve, solver_class
 from ..solvers.imex import IMEX_RECHECK  # noqa: F401  (moved there)
 from ..trackers import BlowUpTracker, InterruptTracker
 
-__all__ = ["BlowUp", "Box2DResult", "Box2DSetup", "run_box_2d", "diagnostics_2d", "initial_state_2d"]
+__all__ = ["BlowUp", "Box2DResult", "Box2DSetup", "run_box_2d", "cluster_stop_time", "diagnostics_2d", "initial_state_2d"]
 
 log = logging.getLogger(__name__)
 
@@ -138,6 +144,9 @@ FLUX_SWITCH_MACH = 1.0  # scene.flux = "auto": central -> AUTO_UPWIND once the l
 AUTO_UPWIND = "weno5z-cu"  # the cluster-regime flux of scene.flux = "auto" (docs/guide/cluster-regime.md)
 # defaults of the two "unresolved" stops per scene.discretization (module docstring; docs/guide/cluster-regime.md)
 MIN_CLUSTER_CELLS = {"finite_volume": 1.0, "spectral": 1.0}  # scene.min_cluster_cells absent (module docstring)
+# scene.cluster_stop_persist absent: the width must stay below min_cluster_cells over this long (tau) before the
+# stop fires (module docstring; benchmarks/cluster_stop_persist.json)
+CLUSTER_STOP_PERSIST = {"finite_volume": 0.2, "spectral": 0.0}
 MAX_SPECTRAL_TAIL = {"finite_volume": 0.0, "spectral": 0.0}  # scene.max_spectral_tail (0 = off)
 DEFAULT_SPECTRAL_FILTER = "hyper16-mfp"  # scene.spectral_filter absent (log rows; "none" until issue 14's checks: docs/guide/cluster-regime.md)
 DEFAULT_SOLVER = {"spectral": "granhydro-spectral", "finite_volume": "granhydro-imex"}  # run.solver absent
@@ -156,6 +165,24 @@ class Box2DResult:
 
 
 HISTORY_WRITE_S = 2.0  # history.json is rewritten at least this often (wall s) while a run goes on
+
+def cluster_stop_time(tau, width_cells, contrast, min_cells: float, persist: float):
+    """Where the ``scene.min_cluster_cells`` stop fires on a sampled history: the first sample at which a
+    cluster (density contrast > 2) has been narrower than ``min_cells`` cells on every sample since the start
+    of that unbroken run of narrow samples, for at least ``persist`` (tau).  None if it never fires (or
+    ``min_cells`` = 0).  The run's tracker applies the same rule sample by sample."""
+    if not min_cells > 0:
+        return None
+    since = None
+    for t, w, c in zip(tau, width_cells, contrast):
+        if c > 2.0 and w < min_cells:
+            since = float(t) if since is None else since
+            if t - since >= persist - 1e-9 * max(1.0, abs(t)):
+                return float(t)
+        else:
+            since = None
+    return None
+
 
 def cluster_width(n: np.ndarray, dx: float) -> float:
     """Width sigma [same units as dx] of the densest cluster: [(n_max - <n>)/kappa]^(1/2), kappa the
@@ -449,6 +476,8 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
     written = [time.monotonic()]
     max_mach = float(case["scene"].get("max_mach", 0.0))
     min_cells = float(case["scene"].get("min_cluster_cells", MIN_CLUSTER_CELLS[disc]))
+    persist = float(case["scene"].get("cluster_stop_persist", CLUSTER_STOP_PERSIST[disc]))
+    below_since: list = []  # tau of the first sample of the current run of samples narrower than min_cells
     max_tail = float(case["scene"].get("max_spectral_tail", MAX_SPECTRAL_TAIL[disc]))
     max_kn = float(case["scene"].get("max_knudsen", 0.0))
     stopped: list = []  # (status, message) of a clean early stop
@@ -484,14 +513,21 @@ def run_box_2d(case: dict, out_dir=None, progress: bool = False, resume: runs.Re
                                       or now - written[0] >= HISTORY_WRITE_S):
             runs.write_json_atomic(hist_path, hist)
             written[0] = now
+        narrow = min_cells > 0 and diag["density_contrast_max"] > 2.0 and diag["cluster_width_cells"] < min_cells
+        if not narrow:
+            below_since.clear()
+        elif not below_since:
+            below_since.append(float(t))
         if max_mach > 0 and diag["mach_max"] > max_mach:
             stopped.append(("stopped", f"stopped at tau = {t:.6g}: local Mach number |w|/(Theta T/X)^(1/2) = "
                                        f"{diag['mach_max']:.3g} > scene.max_mach = {max_mach:g}"))
-        elif min_cells > 0 and diag["density_contrast_max"] > 2.0 and diag["cluster_width_cells"] < min_cells:
+        elif narrow and t - below_since[0] >= persist - 1e-9 * max(1.0, t):
+            since = (f" (narrower than that since tau = {below_since[0]:.6g}, scene.cluster_stop_persist = {persist:g})"
+                     if persist > 0 else "")
             stopped.append(("unresolved", f"stopped at tau = {t:.6g}: the densest cluster (peak n = {diag['n_max']:.3g} "
                                           f"n_H) is sigma = {diag['cluster_width_cells']:.3g} cells wide, below "
-                                          f"scene.min_cluster_cells = {min_cells:g}: the grid no longer resolves the "
-                                          f"collapse (refine scene.n_cells to follow it further)"))
+                                          f"scene.min_cluster_cells = {min_cells:g}{since}: the grid no longer resolves "
+                                          f"the collapse (refine scene.n_cells to follow it further)"))
         elif max_tail > 0 and diag["spectral_tail"] > max_tail:
             stopped.append(("unresolved", f"stopped at tau = {t:.6g}: the outer fifth of the Fourier band holds "
                                           f"{diag['spectral_tail']:.3g} of the power of ln n~ (peak n = "
