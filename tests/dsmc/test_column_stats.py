@@ -110,3 +110,38 @@ def test_wall_clock_cap_stops_adaptive_sampling_and_controls_are_reported():
     f = run_column_dsmc(mix, driving="free", particles_per_area=3.0, gravity=1.0, top="fixed", temperature_ratio=0.6,
                         options={**opts, "max_wall": 0.0, "sampling": 1.4}).summary
     assert not f["control_variates"]["used"] and "T_mid_plain" not in f
+
+
+def test_replica_level_catches_what_the_blocking_ladder_cannot_see():
+    """Four replicas of 40 blocks: i.i.d. blocks within each replica plus a constant offset per replica
+    (a correlation longer than any block level of 12 or more groups sees).  The true standard deviation
+    of the grand mean is (s_w^2/160 + s_b^2/4)^(1/2).  Blocking alone gives a root-mean-square SE far
+    below it; with the replica level (column.SE_REPLICA_LEVEL) the rms SE matches it (the check of
+    scripts/dsmc_column_seeds.py).  With no offset the replica level must not inflate the SE much (its
+    R - 1 = 3 degrees of freedom make the max of the two ~1.2x the blocking SE on average)."""
+    from granhydro.dsmc import column
+    rng = np.random.default_rng(21)
+    rep = np.repeat(np.arange(4), 40)
+
+    def rms_se(offset, use_replica_level):
+        ses, means = [], []
+        for _ in range(400):
+            vals = rng.normal(0.0, 1.0, 160) + np.repeat(rng.normal(0.0, offset, 4), 40)
+            keep = column.SE_REPLICA_LEVEL
+            try:
+                if not use_replica_level:
+                    column.SE_REPLICA_LEVEL = 10 ** 9
+                ses.append(float(_se(vals, rep)))
+            finally:
+                column.SE_REPLICA_LEVEL = keep
+            means.append(vals.mean())
+        true_sd = np.sqrt(1.0 / 160 + offset ** 2 / 4)
+        return np.sqrt(np.mean(np.square(ses))) / true_sd, np.std(means) / true_sd
+
+    old, check = rms_se(0.2, False)
+    assert 0.9 < check < 1.1  # the synthetic truth
+    assert old < 0.75, old  # the blocking ladder alone: error bars ~0.6x too small
+    new, _ = rms_se(0.2, True)
+    assert 0.85 < new < 1.25, new
+    none, _ = rms_se(0.0, True)
+    assert 0.95 < none < 1.3, none

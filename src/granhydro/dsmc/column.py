@@ -234,6 +234,7 @@ def _block_quantities(acc: np.ndarray, samples: int, m: np.ndarray, d: int, np_t
 
 
 SE_MIN_BLOCKS = 12  # blocking analysis: coarsest level kept has at least this many pooled blocks
+SE_REPLICA_LEVEL = 3  # from this many replicas the replica level (one group per replica) joins the ladder
 
 
 def _se(vals: np.ndarray, rep_index=None) -> np.ndarray:
@@ -243,7 +244,11 @@ def _se(vals: np.ndarray, rep_index=None) -> np.ndarray:
     std/sqrt(B_L) is taken at every level with at least SE_MIN_BLOCKS pooled groups (at least 2), and
     the largest is returned.  It grows with L while the groups are still correlated; measured on the
     bundled case (55 blocks x 4 replicas) it rises 1.4-1.6x from L = 1 to L = 16 for x1 and T_mid, the
-    size of the replica-to-replica scatter, which the single-level SE missed."""
+    size of the replica-to-replica scatter, which the single-level SE missed.  With at least
+    SE_REPLICA_LEVEL replicas the last level, one group per replica (the replica means, R - 1 degrees of
+    freedom), joins the ladder: it is the only level that sees correlations longer than the coarsest
+    block, and independent seeds showed them (the scatter of x1_bottom10 and dz_cm over 6 seeds 1.7 and
+    2.0 times the blocking SE; benchmarks/dsmc_column_seeds.json, scripts/dsmc_column_seeds.py)."""
     vals = np.asarray(vals, dtype=float)
     B = vals.shape[0]
     if B < 2:
@@ -261,6 +266,10 @@ def _se(vals: np.ndarray, rep_index=None) -> np.ndarray:
         se = np.std(m, axis=0, ddof=1) / math.sqrt(m.shape[0])
         best = se if best is None else np.fmax(best, se)
         L *= 2
+    if len(groups) >= SE_REPLICA_LEVEL and all(g.shape[0] > 0 for g in groups):
+        means = np.stack([g.mean(axis=0) for g in groups])
+        se = np.std(means, axis=0, ddof=1) / math.sqrt(means.shape[0])
+        best = se if best is None else np.fmax(best, se)
     return best
 
 
