@@ -67,12 +67,12 @@ def run_seed(case: pathlib.Path, sets: list[str], seed: int, diffusion_times: fl
         out[k + "_se"] = float(d[k + "_se"])
         if k + "_replica_se" in d:
             out[k + "_replica_se"] = float(d[k + "_replica_se"])
-    bs = d.get("block_series") or {}
-    if "values" in bs:  # per replica, the block values in time order: any estimator can be tried afterwards
-        out["block_series"] = {k: np.asarray(v).tolist() for k, v in bs["values"].items()}
         if k + "_plain" in d:
             out[k + "_plain"] = float(d[k + "_plain"])
             out[k + "_plain_se"] = float(d[k + "_plain_se"])
+    bs = d.get("block_series") or {}
+    if "values" in bs:  # per replica, the block values in time order: any estimator can be tried afterwards
+        out["block_series"] = {k: np.asarray(v).tolist() for k, v in bs["values"].items()}
     return out
 
 
