@@ -37,11 +37,9 @@ def test_periodic_inelastic_momentum_and_energy_bookkeeping():
     assert np.all(sim.vel[:, 2] == 0.0)
 
 
-@pytest.mark.parametrize("kicks,noise", [("exact", "gaussian"), ("expected", "gaussian"), ("expected", "two_point"),
-                                         ("exact", "two_point")])
-def test_stochastic_driving_keeps_cell_momentum_and_returns_the_dissipated_energy(kicks, noise):
-    sim = _sim(boundaries=("periodic", "periodic"), alpha=np.full((2, 2), 0.7), driving="stochastic", kicks=kicks,
-               noise=noise)
+@pytest.mark.parametrize("kicks", ["exact", "expected"])
+def test_stochastic_driving_keeps_cell_momentum_and_returns_the_dissipated_energy(kicks):
+    sim = _sim(boundaries=("periodic", "periodic"), alpha=np.full((2, 2), 0.7), driving="stochastic", kicks=kicks)
     sim.remove_drift()
     e0 = sim.kinetic_energy()
     sim.run(300, 0.003)
@@ -108,42 +106,3 @@ def test_scaled_periodic_box_keeps_zero_momentum():
     p = np.linalg.norm((sim.vel * sim.masses[sim.spec][:, None]).sum(axis=0))
     e = 0.5 * np.sum(sim.masses[sim.spec] * np.sum(sim.vel ** 2, axis=1))
     assert p < 1e-9 * np.sqrt(2.0 * 2000 * e)
-
-
-def test_two_point_kicks_have_the_gaussian_moments_up_to_the_third_and_no_more():
-    """dsmc.noise = "two_point": kick components +-1 (Kloeden & Platen Eq. 14.1.5).  One cell of a gas at rest
-    with huge collision-free energy input: the velocity increments of one drive step, over many steps, have
-    the same variance per component for both species masses as Gaussian kicks (the expected-energy rule),
-    zero mean and zero skewness, and their kurtosis tells the two noises apart (1 for two-point before the
-    O(1/N) mean removal, 3 for Gaussian).  Fails if a bit were reused (correlated components) or the
-    variance were off."""
-    from granhydro.dsmc import _spatial_kernel as SK
-    rng = np.random.default_rng(5)
-    n = 400
-    vel = np.zeros((n, 3))
-    cs = np.array([0, 150, n], dtype=np.int64)
-    mass = np.array([4.0, 1.0])
-    state = np.array([0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB, 0x2545F4914F6CDD1D], dtype=np.uint64)
-    buf = np.zeros((n + 1, 3))
-    got = {}
-    for noise, flag in (("gaussian", 0), ("two_point", SK.NOISE_TWO_POINT)):
-        incs = []
-        for _ in range(300):
-            v0 = rng.normal(size=(n, 3))
-            vel[:] = v0
-            e = SK.kick_cell(vel, cs, 0, 2, mass, 3, 50.0, SK.KICKS_EXPECTED + flag, state, buf)
-            assert np.isfinite(e)  # a^2 A + a B: B = sum m u.(eta - eta_bar) may be negative
-            dv = vel - v0
-            p = (dv[:150] * 4.0).sum(axis=0) + dv[150:].sum(axis=0)
-            assert np.allclose(p, 0.0, atol=1e-10)  # the cell momentum is unchanged
-            incs.append(dv)
-        d = np.concatenate(incs)
-        a2 = 2 * 50.0 / (3 * (4.0 * 150 + 250 - (16.0 * 150 + 250) / (4.0 * 150 + 250)))
-        var = d.var(axis=0)
-        assert np.allclose(var, a2, rtol=0.03), (noise, var / a2)  # one common variance per component
-        z = d / np.sqrt(a2)
-        assert abs(z.mean()) < 0.01 and abs((z ** 3).mean()) < 0.03
-        c = np.corrcoef(z[:, 0], z[:, 1])[0, 1]
-        assert abs(c) < 0.01, c  # components independent
-        got[noise] = float((z ** 4).mean())
-    assert abs(got["gaussian"] - 3.0) < 0.1 and abs(got["two_point"] - 1.0) < 0.05, got

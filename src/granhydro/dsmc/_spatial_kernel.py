@@ -28,14 +28,14 @@ a uniform random phase, so their expected number in a step is R dtau exactly.
 from __future__ import annotations
 
 import numpy as np
-from numba import int64, njit, uint64
+from numba import njit
 
 from ._kernel import BATCH, E_VMAX, I_OA, I_OB, N_ITAB, N_PTAB, N_SCALARS as K_SCALARS, collide_cell, pair_tables
 from ._kernel import BOUND as K_BOUND
 from ._kernel import DE_ACC as K_DE_ACC
 from ._kernel import SCALE as K_SCALE
 from ._kernel import T_NOW as K_T_NOW
-from ._rng import normal, normal_registers, uniform, xoshiro
+from ._rng import normal, normal_registers, uniform
 
 # The one collision loop, collide_cell, compiled into the cell loop of collide_cells (the same Python function,
 # inlined): no call per cell (~100 arguments once the arrays are unpacked) and literal flags (no Gaussian
@@ -49,9 +49,8 @@ _collide_cell_inline = njit(inline="always", cache=True, nogil=True, error_model
 BC_DIFFUSE, BC_SPECULAR, BC_PERIODIC = 0, 1, 2
 # bulk drivings
 DRIVE_FREE, DRIVE_STOCHASTIC = 0, 1
-# how the dissipated energy is returned (stochastic driving): the rule (bit 0) and the noise (bit 1)
+# how the dissipated energy is returned (stochastic driving)
 KICKS_EXPECTED, KICKS_EXACT = 0, 1
-NOISE_TWO_POINT = 2  # added to the rule: eta = +-1 per component (one random bit each) instead of a normal
 # slots of the float state sc
 T_REAL, TAU, SCALE, E_REF, E_LOST, E_INJECTED, E_UNRETURNED = range(7)
 N_SCALARS = 7
@@ -78,11 +77,11 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
     xi^2 dt = a^2 set by the cell's dissipation); KICKS_EXACT: a solves a^2 A + a B = E with the
     drawn kicks (A = sum m |eta - eta_bar|^2/2, B = sum m u.(eta - eta_bar)), so the input is E
     exactly.  Returns the energy actually injected, a^2 A + a B (u units); cells with < 2 particles get
-    nothing.  ``kicks`` + NOISE_TWO_POINT: eta = +-1 with probability 1/2 per component (one random bit,
-    64 per generator call) instead of a standard normal: the same mean (0), variance (1) and third moment
-    (0), the two-point increments of the simplified weak Euler scheme (Kloeden & Platen, *Numerical
-    Solution of Stochastic Differential Equations*, 1992, Sec. 14.1, Eq. 14.1.5), weak order 1 like the
-    Gaussian kicks of a finite step; the expected energy input is the same.  Two passes: the normals (state in registers) with the sums A, B from the raw moments, taken
+    nothing.  The kicks are Gaussian: two-point kicks (eta = +-1, one random bit per component, the simplified
+    weak Euler increments of Kloeden & Platen Eq. 14.1.5) were measured at 0.89x the time per particle-step
+    of a 3D column but shifted the bundled column's x1_top10 by +0.68 % (2.9 SE over 10 + 9 seeds), since
+    few particles share a dilute cell's dissipated energy and the kicks are not small there; the option was
+    removed (benchmarks/dsmc_column_seeds_two_point.json, merge ffb54fc).  Two passes: the normals (state in registers) with the sums A, B from the raw moments, taken
     per species block (one mass: no per-particle mass load, the masses applied once per block); then the
     mean removal.  KICKS_EXPECTED knows a before the draws, so the first pass adds a eta to u at once and
     the second subtracts the common a eta_bar (no buffer); KICKS_EXACT keeps eta in ``buf`` until a is known.
@@ -97,8 +96,7 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
         nk = cs[base + k + 1] - cs[base + k]
         mt += nk * mass[k]
         m2 += nk * mass[k] * mass[k]
-    expected = (kicks & 1) != KICKS_EXACT
-    two_point = (kicks & NOISE_TWO_POINT) != 0
+    expected = kicks != KICKS_EXACT
     a = np.sqrt(2.0 * energy / (dim * (mt - m2 / mt))) if expected else 0.0
     px = 0.0  # sum m eta
     py = 0.0
@@ -109,8 +107,6 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
     qy = 0.0
     qz = 0.0
     s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
-    bits = uint64(0)
-    nbits = 0
     for k in range(n_species):
         bx = 0.0
         by = 0.0
@@ -121,23 +117,11 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
         bqy = 0.0
         bqz = 0.0
         for q in range(cs[base + k], cs[base + k + 1]):
-            if two_point:
-                if nbits < 3:
-                    bits, s0, s1, s2, s3 = xoshiro(s0, s1, s2, s3)
-                    nbits = 64
-                ex = 1.0 - 2.0 * float(int64(bits & uint64(1)))
-                ey = 1.0 - 2.0 * float(int64((bits >> uint64(1)) & uint64(1)))
-                ez = 0.0
-                if dim == 3:
-                    ez = 1.0 - 2.0 * float(int64((bits >> uint64(2)) & uint64(1)))
-                bits = bits >> uint64(3)
-                nbits -= 3
-            else:
-                ex, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
-                ey, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
-                ez = 0.0
-                if dim == 3:
-                    ez, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+            ex, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+            ey, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+            ez = 0.0
+            if dim == 3:
+                ez, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
             vx = vel[q, 0]
             vy = vel[q, 1]
             vz = vel[q, 2]

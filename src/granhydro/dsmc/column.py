@@ -74,7 +74,7 @@ __all__ = ["DEFAULTS", "ColumnDSMCResult", "auto_numerics", "run_column_dsmc", "
 DEFAULTS = {"cells": 0, "cells_per_mfp": 3.0, "dt": 0.0, "dt_per_collision": 0.15, "particles": 0,
             "particles_per_cell": 30.0, "replicas": 4, "transient": 0.0, "sampling": 0.0, "block": 0.0,
             "max_sampling": 0.0, "target_se_x1": 0.005, "target_se_T": 0.003, "sample_every": 4,
-            "blocks": 4, "seed": 0, "kicks": "expected", "noise": "gaussian", "threads": 0, "control_variates": True,
+            "blocks": 4, "seed": 0, "kicks": "expected", "threads": 0, "control_variates": True,
             "max_wall": 0.0}
 MIN_PARTICLES_PER_CELL = 5.0  # mean simulated particles per cell below which a run is refused
 MIN_CELLS = 20
@@ -300,7 +300,7 @@ class _Replica:
         self.sim = SpatialDSMC(m, sig, al, mix.dim, [n1, npt - n1], 1.0, int(num["cells"]), ppa / npt,
                                boundaries=("diffuse", "diffuse" if top == "fixed" else "specular"),
                                wall_temperatures=(1.0, t_ratio if top == "fixed" else 1.0), acceleration=-gravity,
-                               driving=driving, kicks=num["kicks"], noise=num["noise"], seed=seq)
+                               driving=driving, kicks=num["kicks"], seed=seq)
         self.sim.init_profile(prof["z"], [prof["n1"], prof["n2"]], prof["T"])
         self.num = num
         self.blocks = []
@@ -459,8 +459,6 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
     opts = {**DEFAULTS, **(options or {})}
     if opts["kicks"] not in ("expected", "exact"):
         raise ParameterError(f"dsmc.kicks must be 'expected' or 'exact', got {opts['kicks']!r}")
-    if opts["noise"] not in ("gaussian", "two_point"):
-        raise ParameterError(f"dsmc.noise must be 'gaussian' or 'two_point', got {opts['noise']!r}")
     prof0 = initial if initial is not None else barometric_profile(mixture, gravity, top, temperature_ratio)
     num = auto_numerics(mixture, particles_per_area, prof0, opts)
     if num["cells"] % 10:
@@ -647,7 +645,7 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
                      "max_wall": float(num["max_wall"]),
                      "target_se": {"x1_bottom10/x1_top10": float(num["target_se_x1"]), "T_mid": float(num["target_se_T"])}, "transient": outs[0]["transient_time"],
                      "sampling_per_replica": outs[0]["sampling_time"], "sample_every": int(num["sample_every"]),
-                     "kicks": num["kicks"], "noise": num["noise"], "diffusion_time_estimate": float(num["diffusion_time"]),
+                     "kicks": num["kicks"], "diffusion_time_estimate": float(num["diffusion_time"]),
                      "steps_per_replica": outs[0]["steps"],
                      "min_mean_free_path_over_dz": float(np.min(lam_mix) / dz),
                      "max_dt_times_collision_frequency": float(np.max(nu) * num["dt"]),

@@ -61,14 +61,13 @@ from ..kinetic.mixture import ParameterError
 from . import _spatial_kernel as SK
 from ._rng import seed_state
 
-__all__ = ["SpatialDSMC", "FIELDS", "BOUNDARIES", "DRIVINGS", "KICKS", "NOISES", "collision_kernel_constant",
+__all__ = ["SpatialDSMC", "FIELDS", "BOUNDARIES", "DRIVINGS", "KICKS", "collision_kernel_constant",
            "compile_spatial_kernels"]
 
 FIELDS = ("n", "u0", "u1", "u2", "uu0", "uu1", "uu2", "u01", "pos")
 BOUNDARIES = {"diffuse": SK.BC_DIFFUSE, "specular": SK.BC_SPECULAR, "periodic": SK.BC_PERIODIC}
 DRIVINGS = {"free": SK.DRIVE_FREE, "stochastic": SK.DRIVE_STOCHASTIC}
 KICKS = {"expected": SK.KICKS_EXPECTED, "exact": SK.KICKS_EXACT}
-NOISES = {"gaussian": 0, "two_point": SK.NOISE_TWO_POINT}  # the kick components' distribution (kick_cell)
 
 
 def collision_kernel_constant(dim: int) -> float:
@@ -90,8 +89,7 @@ class SpatialDSMC:
     boundaries: (low, high) rules, each "diffuse", "specular" or "periodic" (periodic: both).
     wall_temperatures: (T_low, T_high) of diffuse ends (ignored elsewhere).
     acceleration: along the axis, scalar or per species, <= 0 (e.g. -g for gravity).
-    driving: "free" or "stochastic" (locally balanced white noise); kicks: "expected" or "exact";
-    noise: "gaussian" or "two_point" (the distribution of each kick component, :func:`._spatial_kernel.kick_cell`).
+    driving: "free" or "stochastic" (locally balanced white noise); kicks: "expected" or "exact".
     scaled: follow free cooling in the scaled frame (module docstring).
     seed: int or numpy SeedSequence.
     Positions and velocities start empty: call :meth:`set_state` or :meth:`init_profile`.
@@ -99,8 +97,7 @@ class SpatialDSMC:
 
     def __init__(self, masses, diameters, alpha, dim: int, counts, length: float, n_cells: int, weight: float, *,
                  boundaries=("diffuse", "diffuse"), wall_temperatures=(1.0, 1.0), acceleration=0.0,
-                 driving: str = "free", kicks: str = "expected", noise: str = "gaussian", scaled: bool = False,
-                 seed=0):
+                 driving: str = "free", kicks: str = "expected", scaled: bool = False, seed=0):
         self.masses = np.asarray(masses, dtype=float).ravel()
         self.diameters = np.asarray(diameters, dtype=float).ravel()
         S = self.masses.size
@@ -142,9 +139,7 @@ class SpatialDSMC:
             raise ParameterError(f"driving must be one of {', '.join(DRIVINGS)}, got {driving!r}")
         if kicks not in KICKS:
             raise ParameterError(f"kicks must be one of {', '.join(KICKS)}, got {kicks!r}")
-        if noise not in NOISES:
-            raise ParameterError(f"noise must be one of {', '.join(NOISES)}, got {noise!r}")
-        self.driving, self.kicks, self.noise, self.scaled = driving, kicks, noise, bool(scaled)
+        self.driving, self.kicks, self.scaled = driving, kicks, bool(scaled)
         self._build_pairs()
         n = int(self.counts.sum())
         self.n_particles = n
@@ -247,7 +242,7 @@ class SpatialDSMC:
             raise ParameterError(f"dt must be > 0, got {dt!r}")
         SK.run_steps(self.pos, self.vel, self.spec, self.masses, self.n_species, self.pa, self.pb, self.pref,
                      self.alpha_p, self.mua, self.mub, self.mred, self.dim, self.length, self.n_cells, self.accel,
-                     self.bc, self.sdev, DRIVINGS[self.driving], KICKS[self.kicks] + NOISES[self.noise], self.scaled, float(dt),
+                     self.bc, self.sdev, DRIVINGS[self.driving], KICKS[self.kicks], self.scaled, float(dt),
                      int(n_steps), int(sample_every), self.acc, self.rng_state, self.sc, self.cnt, self.pair_cnt,
                      self.wall, self.cs, self._work, self._bufs)
 
