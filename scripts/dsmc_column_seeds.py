@@ -105,6 +105,15 @@ def analyse(rows: list[dict]) -> dict:
             out[key] = {"mean": mean, "se_of_mean_from_scatter": s / math.sqrt(n), "scatter": s,
                         "rms_reported_se": rms, "ratio": ratio, "ratio_90": [lo, hi],
                         "relative_rms_se": rms / abs(mean), "honest": bool(lo <= 1.0 <= hi)}
+            rr = [r for r in rows if key + "_replica_se" in r]
+            if suffix == "" and rr:
+                # rows written before the replica level joined the estimator (granhydro.dsmc.column._se): the SE it
+                # would have reported, max(blocking SE, replica SE), against the scatter of all the seeds
+                se2 = np.array([max(r[key + "_se"], r[key + "_replica_se"]) for r in rr])
+                rms2 = float(np.sqrt(np.mean(se2 ** 2)))
+                out[key]["with_replica_level"] = {"rows": len(rr), "rms_se": rms2, "ratio": s / rms2,
+                                                  "rms_replica_se": float(np.sqrt(np.mean(
+                                                      np.square([r[key + "_replica_se"] for r in rr]))))}
     return out
 
 
