@@ -80,10 +80,11 @@ MIN_PARTICLES_PER_CELL = 5.0  # mean simulated particles per cell below which a 
 MIN_CELLS = 20
 AUTO_TRANSIENT = 0.3  # transient = AUTO_TRANSIENT x the column's diffusion time (from a NS start)
 AUTO_BLOCK = 0.1      # adaptive sampling: block length = AUTO_BLOCK x the diffusion time (~ its slowest mode's e-fold)
-AUTO_MAX_SAMPLING = 15.0  # adaptive sampling stops at this many diffusion times per replica (the bundled
+AUTO_MAX_SAMPLING = 20.0  # adaptive sampling stops at this many diffusion times per replica (the bundled
 #   case needed 8 in one run (benchmarks/dsmc_column_bundled/summary.json) and more than 10 in another,
 #   T_mid SE 0.33 % at 10 (benchmarks/dsmc_column_bundled_s7/): the blocking SE itself scatters, so the cap
-#   leaves room; benchmarks/dsmc_column_bundled/statistics.json)
+#   leaves room; benchmarks/dsmc_column_bundled/statistics.json); 15 -> 20 once the replica level joined the
+#   SE (_se): the bundled case then stopped at 15 with T_mid SE 0.327 % (benchmarks/dsmc_column_bundled_s8_cap15/)
 TREND_SE = 4.0
 DT_CROSSING = 0.6  # dt <= DT_CROSSING dz/v_th (from the dt x 2 run of benchmarks/dsmc_column_convergence.json)
 CV_SUBINTERVALS = 32  # energy-noise records per block (control variates, :func:`energy_noise_controls`)
