@@ -157,6 +157,9 @@ def test_cli_runs_a_tiny_dsmc_column_and_writes_its_files(tmp_path):
     assert all(prov[k + "_se"] > 0 for k in ("x1_bottom10", "x1_top10", "dz_cm", "T_mid"))
     assert set(prov["navier_stokes"]) == {"x1_bottom10", "x1_top10", "dz_cm", "T_mid"}
     assert res.stdout.count("provisional (") == 1
+    # two block rounds later, one line of the run's pace and the most it can still take
+    assert res.stdout.count("pace: ") == 1 and "to the end of the sampling" in res.stdout
+    assert res.stdout.index("provisional (") < res.stdout.index("pace: ")
     # ... and before it, at once, the Navier-Stokes prediction the DSMC tests (navier_stokes.json)
     pre = json.loads((out / "navier_stokes.json").read_text())
     assert pre["preview"] is True and pre["dsmc_numerics"]["cells"] == 20
@@ -200,3 +203,14 @@ def test_one_replica_provisional_waits_for_a_standard_error(tmp_path):
     assert "nan" not in res.stdout and res.stdout.count("provisional (") == 1
     prov = json.loads((out / "provisional.json").read_text())
     assert prov["blocks_per_replica"] >= 2 and all(prov[k + "_se"] > 0 for k in ("x1_bottom10", "x1_top10", "dz_cm", "T_mid"))
+
+
+def test_pace_line_projects_the_remaining_rounds_to_the_cap():
+    from granhydro.hydro.scenes.column_dsmc import pace_line
+    first = {"blocks_per_replica": 2, "wall_time_s": 30.0, "blocks_max_per_replica": 200, "replicas": 4,
+             "block_time_diffusion_times": 0.1, "adaptive_sampling": True}
+    now = dict(first, blocks_per_replica=4, wall_time_s=36.0)  # 3 s per round, 196 rounds left
+    line = pace_line(first, now)
+    assert "3 s per block round" in line and "at most 9.8 min more" in line and "cap of 20 diffusion times" in line
+    assert "at most 1.6 min more" in pace_line(first, now, max_wall=132.0)  # the wall-clock cap comes first
+    assert pace_line(first, first) is None

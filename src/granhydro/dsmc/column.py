@@ -528,7 +528,8 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
                 if on_block is not None and nb < n_blk_max:  # the run goes on: the blocks so far, provisionally
                     _provisional(on_block, mixture, driving, particles_per_area, gravity, top, temperature_ratio,
                                  {**num, "blocks_done": nb, "adaptive": adaptive, "targets_reached": None,
-                                  "block_time": steps_blk * dt}, reps, time.perf_counter() - t0, compile_time,
+                                  "block_time": steps_blk * dt, "blocks_max": n_blk_max}, reps,
+                                 time.perf_counter() - t0, compile_time,
                                  nthreads)
     finally:
         if bar is not None:
@@ -641,6 +642,7 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
         "numerics": {"cells": C, "dz": dz, "dt": float(num["dt"]), "particles": npt, "particles_species": [n1, n2],
                      "x1_simulated": n1 / npt, "particles_per_cell": npt / C, "replicas": len(outs),
                      "blocks_per_replica": int(num["blocks_done"]), "block_time": float(num["block_time"]),
+                     "blocks_max_per_replica": int(num.get("blocks_max", num["blocks_done"])),
                      "adaptive_sampling": bool(num["adaptive"]), "target_se_reached": num["targets_reached"],
                      "stopped_by_wall_clock": bool(num.get("stopped_by_wall_clock", False)),
                      "max_wall": float(num["max_wall"]),

@@ -200,6 +200,9 @@ def provisional_record(res, nav: dict | None = None) -> dict:
     the Navier-Stokes values of the same case beside them when its BVP was solved (``nav``)."""
     s = res.summary
     rec = {"provisional": True, "blocks_per_replica": int(s["numerics"]["blocks_per_replica"]),
+           "blocks_max_per_replica": int(s["numerics"].get("blocks_max_per_replica", 0)),
+           "block_time_diffusion_times": float(s["numerics"]["block_time"] / s["numerics"]["diffusion_time_estimate"]),
+           "adaptive_sampling": bool(s["numerics"]["adaptive_sampling"]),
            "replicas": int(s["numerics"]["replicas"]), "collisions_so_far": int(s["collisions"]),
            "wall_time_s": float(s["wall_time_s"])}
     for k in PROVISIONAL_KEYS:
@@ -216,6 +219,27 @@ def provisional_line(rec: dict) -> str:
     vals = ", ".join(f"{k} = {rec[k]:.4g} +- {rec[k + '_se']:.1g}" for k in PROVISIONAL_KEYS)
     return (f"provisional ({rec['blocks_per_replica']} block(s) x {rec['replicas']} replicas, "
             f"{rec['wall_time_s']:.0f} s): {vals}; the run goes on")
+
+
+def pace_line(first: dict, now: dict, max_wall: float = 0.0) -> str | None:
+    """One console line of the run's pace between two provisional records: wall seconds per block round
+    and the most the run can still take (to the sampling cap, or ``dsmc.max_wall``); None if the records
+    do not allow it (the same round, or no cap known)."""
+    rounds = now["blocks_per_replica"] - first["blocks_per_replica"]
+    if rounds <= 0 or now["blocks_max_per_replica"] <= 0:
+        return None
+    per_round = (now["wall_time_s"] - first["wall_time_s"]) / rounds
+    left = max(0, now["blocks_max_per_replica"] - now["blocks_per_replica"])
+    most = per_round * left
+    if max_wall > 0:
+        most = min(most, max(0.0, max_wall - now["wall_time_s"]))
+    cap = now["blocks_max_per_replica"] * now["block_time_diffusion_times"]
+    head = (f"pace: {per_round:.3g} s per block round ({now['block_time_diffusion_times']:.3g} diffusion times x "
+            f"{now['replicas']} replicas); ")
+    if not now.get("adaptive_sampling", True):
+        return head + f"about {most / 60:.2g} min more, to the end of the sampling ({cap:.3g} diffusion times)"
+    return (head + f"at most {most / 60:.2g} min more, to the cap of {cap:.3g} diffusion times"
+            + (" or dsmc.max_wall" if max_wall > 0 else "") + "; the run stops sooner once its SE targets are met")
 
 
 def run_column_dsmc_scene(case: dict, out=None, *, figures: bool = True, progress: bool | None = None,
@@ -254,8 +278,13 @@ def run_column_dsmc_scene(case: dict, out=None, *, figures: bool = True, progres
         if out is not None:
             runs.write_json_atomic(out / PROVISIONAL, rec)
         if report is not None and not shown:
-            shown.append(True)
+            shown.append(rec)
             report(provisional_line(rec) + (f" -> {out / PROVISIONAL}" if out is not None else ""))
+        elif report is not None and len(shown) == 1 and rec["blocks_per_replica"] >= shown[0]["blocks_per_replica"] + 2:
+            line = pace_line(shown[0], rec, float(prep["options"].get("max_wall") or 0.0))
+            if line is not None:
+                shown.append(rec)
+                report(line)
 
     try:
         res = run_column_dsmc(mix, driving=inp["driving"], particles_per_area=inp["particles_per_area"],
