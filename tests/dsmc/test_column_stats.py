@@ -145,3 +145,18 @@ def test_replica_level_catches_what_the_blocking_ladder_cannot_see():
     assert 0.85 < new < 1.25, new
     none, _ = rms_se(0.0, True)
     assert 0.95 < none < 1.3, none
+
+
+def test_energy_noise_controls_cache_gives_the_same_numbers_block_by_block():
+    """The run-to-target loop calls the controls after every block round with a growing noise list; the
+    per-replica cache (filter state + rows done) must give exactly what a fresh computation gives."""
+    rng = np.random.default_rng(4)
+    noise = []
+    cache = {}
+    for b in range(12):
+        noise.append(np.column_stack([np.full(8, 5.0), rng.normal(0.0, 1.0, 8)]))
+        got = energy_noise_controls(noise, 0.01, [0.3, 1.0], cache=cache)
+        np.testing.assert_array_equal(got, energy_noise_controls(noise, 0.01, [0.3, 1.0]))
+    # another dt or filter: the cache is not used
+    np.testing.assert_array_equal(energy_noise_controls(noise, 0.02, [0.3, 1.0], cache=cache),
+                                  energy_noise_controls(noise, 0.02, [0.3, 1.0]))

@@ -93,6 +93,8 @@ CV_SUBINTERVALS = 32  # energy-noise records per block (control variates, :func:
 # the intercept term (their block mean is slow), several filters add nothing
 CV_TAUS = (0.05,)
 CV_MIN_BLOCKS = 12  # fewer pooled blocks: no control variates
+PROVISIONAL_ROUNDS = 4  # provisional results after each of the first block rounds, then ...
+PROVISIONAL_EVERY_S = 15.0  # ... at most this often (wall s)
 
 
 class Interrupted(RuntimeError):
@@ -305,6 +307,9 @@ class _Replica:
         self.sim.init_profile(prof["z"], [prof["n1"], prof["n2"]], prof["T"])
         self.num = num
         self.blocks = []
+        self.quantities = []  # per block: _block_quantities of its sums (computed once)
+        self.cv_cache = {}  # energy_noise_controls state of this replica
+        self.mix = mix
         self.noise = []  # per block: (steps, D increment) of each sub-interval
         self.wall_time = 0.0
         self.transient_time = 0.0
@@ -346,13 +351,16 @@ class _Replica:
         sub = max(se, (n_steps // CV_SUBINTERVALS) // se * se)
         self._steps(n_steps, se, tick, stop, chunk=sub, record=rec)
         self.blocks.append((self.sim.acc.copy(), self.sim.samples))
+        m, _, _ = _species(self.mix)
+        self.quantities.append(_block_quantities(self.blocks[-1][0], self.blocks[-1][1], m, self.mix.dim,
+                                                 int(self.num["particles"])))
         self.noise.append(np.array(rec, dtype=float))
         self.sampling_time += n_steps * float(self.num["dt"])
         self.wall_time += time.perf_counter() - t0
 
     def record(self) -> dict:
         sim, ts = self.sim, max(self.sampling_time, 1e-300)
-        return {"blocks": self.blocks, "noise": self.noise, "collisions": sim.collisions, "collisions_transient": self.collisions_transient,
+        return {"blocks": self.blocks, "quantities": self.quantities, "cv_cache": self.cv_cache, "noise": self.noise, "collisions": sim.collisions, "collisions_transient": self.collisions_transient,
                 "candidates": sim.candidates, "wall_time": self.wall_time, "counts": self.counts,
                 "steps": int(sim.cnt[SK.STEPS]), "wall_flux": ((sim.wall - self.wall0) / ts).tolist(),
                 "energy_lost_rate": (sim.energy_lost - self.el0) / ts,
@@ -366,11 +374,11 @@ def _targets_met(reps, mix, npt, opts, driving) -> bool:
     keys = ("x1_bottom10", "x1_top10", "T_mid")
     vals = {k: [] for k in keys}
     for r in reps:
-        for acc, ns in r.blocks:
-            q = _block_quantities(acc, ns, m, mix.dim, npt)
+        for q in r.quantities:
             for k in vals:
                 vals[k].append(q[k])
-    ctrl = _controls([r.noise for r in reps], float(opts["dt"]), float(opts["diffusion_time"]), driving, opts)
+    ctrl = _controls([r.noise for r in reps], float(opts["dt"]), float(opts["diffusion_time"]), driving, opts,
+                     [r.cv_cache for r in reps])
     rep_index = np.concatenate([np.full(len(r.blocks), i) for i, r in enumerate(reps)])
     for k, tgt in (("x1_bottom10", opts["target_se_x1"]), ("x1_top10", opts["target_se_x1"]),
                    ("T_mid", opts["target_se_T"])):
@@ -381,7 +389,7 @@ def _targets_met(reps, mix, npt, opts, driving) -> bool:
     return True
 
 
-def energy_noise_controls(noise: list, dt: float, taus) -> np.ndarray:
+def energy_noise_controls(noise: list, dt: float, taus, cache: dict | None = None) -> np.ndarray:
     """Control variates of one replica's blocks from its thermostat energy noise (zero mean, exactly).
 
     With ``kicks = "expected"`` the energy a cell's kicks inject, a^2 A + a B (:func:`._spatial_kernel.kick_cell`),
@@ -392,11 +400,19 @@ def energy_noise_controls(noise: list, dt: float, taus) -> np.ndarray:
     F_tau(t) = int_0^t exp(-(t - s)/tau) dD(s) (one per tau of ``taus``), and time-averaged over each
     block, it gives block values c_b with E[c_b] = 0 exactly, correlated with the block's T and x1
     (the column's response to the energy it was given).  ``noise``: per block, rows (steps, dD) of
-    its sub-intervals.  Returns (blocks, len(taus)), in energy per simulated particle set."""
+    its sub-intervals.  Returns (blocks, len(taus)), in energy per simulated particle set.
+    ``cache``: a dict kept by the caller for one replica whose ``noise`` only grows (the run-to-target
+    loop): the filter state and the rows of the blocks already done are reused, the same numbers."""
     taus = np.asarray(taus, dtype=float)
     F = np.zeros(taus.size)
     out = np.zeros((len(noise), taus.size))
-    for b, rec in enumerate(noise):
+    start = 0
+    if cache is not None and cache.get("key") == (float(dt), tuple(taus)) and cache.get("n", 0) <= len(noise):
+        start = cache["n"]
+        out[:start] = cache["out"][:start]
+        F = cache["F"].copy()
+    for b in range(start, len(noise)):
+        rec = noise[b]
         acc = np.zeros(taus.size)
         total = 0.0
         for steps, dD in np.asarray(rec, dtype=float).reshape(-1, 2):
@@ -406,15 +422,19 @@ def energy_noise_controls(noise: list, dt: float, taus) -> np.ndarray:
             total += h
             F = Fn
         out[b] = acc / max(total, 1e-300)
+    if cache is not None:
+        cache.update(key=(float(dt), tuple(taus)), n=len(noise), out=out.copy(), F=F.copy())
     return out
 
 
-def _controls(noise_per_replica: list, dt: float, diffusion_time: float, driving: str, opts: dict):
-    """Pooled (blocks, p) controls in the block order of the replicas, or None when not used."""
+def _controls(noise_per_replica: list, dt: float, diffusion_time: float, driving: str, opts: dict, caches=None):
+    """Pooled (blocks, p) controls in the block order of the replicas, or None when not used (``caches``: one
+    dict per replica for :func:`energy_noise_controls`)."""
     if driving != "stochastic" or not opts.get("control_variates", True):
         return None
     taus = [t * diffusion_time for t in CV_TAUS]
-    parts = [energy_noise_controls(n, dt, taus) for n in noise_per_replica if len(n)]
+    caches = caches if caches is not None else [None] * len(noise_per_replica)
+    parts = [energy_noise_controls(n, dt, taus, cache=c) for n, c in zip(noise_per_replica, caches) if len(n)]
     if not parts:
         return None
     c = np.concatenate(parts, axis=0)
@@ -507,6 +527,7 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
     reps = [_Replica(mixture, driving, float(particles_per_area), float(gravity), top, float(temperature_ratio), num,
                      prof0, s) for s in seeds]
     reached = None
+    last_prov = [t0]
     try:
         with ThreadPoolExecutor(max_workers=nthreads) as ex:
             list(ex.map(lambda r: r.transient(n_tr, tick, stop), reps))
@@ -525,7 +546,11 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
                         with lock:
                             bar.total += R * steps_blk
                             bar.refresh()
-                if on_block is not None and nb < n_blk_max:  # the run goes on: the blocks so far, provisionally
+                # the run goes on: the blocks so far, provisionally (every round for the first PROVISIONAL_ROUNDS, then
+                # at most every PROVISIONAL_EVERY_S: a full analysis of all blocks per round grew to ~20 % of the run)
+                if on_block is not None and nb < n_blk_max and (
+                        nb <= PROVISIONAL_ROUNDS or time.perf_counter() - last_prov[0] >= PROVISIONAL_EVERY_S):
+                    last_prov[0] = time.perf_counter()
                     _provisional(on_block, mixture, driving, particles_per_area, gravity, top, temperature_ratio,
                                  {**num, "blocks_done": nb, "adaptive": adaptive, "targets_reached": None,
                                   "block_time": steps_blk * dt, "blocks_max": n_blk_max}, reps,
@@ -563,8 +588,9 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     total = None
     tot_samples = 0
     for r, o in enumerate(outs):
-        for acc, ns in o["blocks"]:
-            per_block.append(_block_quantities(acc, ns, m, d, npt))
+        qs = o.get("quantities")
+        for b, (acc, ns) in enumerate(o["blocks"]):
+            per_block.append(qs[b] if qs is not None and b < len(qs) else _block_quantities(acc, ns, m, d, npt))
             rep_index.append(r)
             total = acc.copy() if total is None else total + acc
             tot_samples += ns
@@ -574,7 +600,8 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
     rep_index = np.array(rep_index)
     C = int(num["cells"])
     z = (np.arange(C) + 0.5) / C
-    ctrl = _controls([o["noise"] for o in outs], float(num["dt"]), float(num["diffusion_time"]), driving, num)
+    ctrl = _controls([o["noise"] for o in outs], float(num["dt"]), float(num["diffusion_time"]), driving, num,
+                     [o.get("cv_cache") for o in outs])
     prof = {"z": z}
     for k in keys_prof:
         vals = np.array([b[k] for b in per_block])
