@@ -1,6 +1,6 @@
 """Are the DSMC column's standard errors honest?  Independent seeds against the SE each run reports.
 
-Runs one column case with S independent seeds (``dsmc.seed`` = 1000 + s), each the full estimator of
+Runs one column case with S independent seeds (``dsmc.seed`` = --first-seed + s, default 1000 + s), each the full estimator of
 granhydro.dsmc.column (replicas, blocking analysis, thermostat energy-noise control variates), with a
 fixed sampling length so that every seed has the same statistics, and compares, for each of the four
 numbers (x1_bottom10, x1_top10, dz_cm, T_mid):
@@ -146,6 +146,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--case", default=str(ROOT / "cases" / "column_dsmc.toml"))
     ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--first-seed", type=int, default=1000, help="dsmc.seed of the first run (then +1, +2, ...)")
     ap.add_argument("--diffusion-times", type=float, default=4.0, help="sampling per replica (diffusion times)")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--set", action="append", default=[])
@@ -161,7 +162,7 @@ def main(argv=None) -> int:
            "set": a.set, "diffusion_times": a.diffusion_times, "threads": a.threads, "rows": rows}
     done = {r["seed"] for r in rows}
     for s in range(a.seeds):
-        seed = 1000 + s
+        seed = a.first_seed + s
         if seed in done:
             continue
         row = run_seed(case, a.set, seed, a.diffusion_times, a.threads)
