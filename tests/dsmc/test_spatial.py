@@ -106,3 +106,39 @@ def test_scaled_periodic_box_keeps_zero_momentum():
     p = np.linalg.norm((sim.vel * sim.masses[sim.spec][:, None]).sum(axis=0))
     e = 0.5 * np.sum(sim.masses[sim.spec] * np.sum(sim.vel ** 2, axis=1))
     assert p < 1e-9 * np.sqrt(2.0 * 2000 * e)
+
+
+@pytest.mark.parametrize("n_heavy,n_light,equal", [(2, 10, True), (3, 30, True), (1, 2, False)])
+def test_kicks_give_every_particle_the_common_variance_in_a_sparse_cell(n_heavy, n_light, equal):
+    """Eq. (3.6): one acceleration variance for both species.  In a cell of few particles, removing the
+    mass-weighted mean kick (to keep the cell momentum) would leave the heavy species a^2 (1 - 2 m/M + ...)
+    (0.66 of the light species' share for 2 heavy m = 4 and 10 light); the per-species scales of kick_cell
+    restore the common variance exactly.  Checked over many draws at u = 0: the per-component variance of
+    the velocity change is the same for both species and the mean injected energy is E; the momentum is
+    unchanged in every draw.  A cell where one particle holds half the mass (1 heavy, 2 light) keeps the
+    plain removal (no common variance is possible), still with momentum kept and mean energy E."""
+    from granhydro.dsmc import _spatial_kernel as SK
+    n = n_heavy + n_light
+    mass = np.array([4.0, 1.0])
+    cs = np.array([0, n_heavy, n], dtype=np.int64)
+    state = np.array([0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB, 0x2545F4914F6CDD1D], dtype=np.uint64)
+    buf = np.zeros((n + 1, 3))
+    vel = np.zeros((n, 3))
+    E = 0.7
+    dv, energies = [], []
+    for _ in range(20000):
+        vel[:] = 0.0
+        energies.append(SK.kick_cell(vel, cs, 0, 2, mass, 3, E, SK.KICKS_EXPECTED, state, buf))
+        p = 4.0 * vel[:n_heavy].sum(axis=0) + vel[n_heavy:].sum(axis=0)
+        assert np.allclose(p, 0.0, atol=1e-12)
+        dv.append(vel.copy())
+    dv = np.array(dv)
+    var_h = dv[:, :n_heavy].var()
+    var_l = dv[:, n_heavy:].var()
+    assert abs(np.mean(energies) / E - 1.0) < 0.01  # the expected input is E
+    if equal:
+        assert abs(var_h / var_l - 1.0) < 0.03, var_h / var_l  # one common variance
+        M = 4.0 * n_heavy + n_light
+        assert abs(var_l / (2 * E / (3 * M)) - 1.0) < 0.03  # a^2 = 2 E/(d M)
+    else:
+        assert var_h / var_l < 0.8  # the plain removal: the heavy particle gets less

@@ -70,13 +70,21 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
     for every species (the same acceleration variance, Eq. 3.6), the cell momentum unchanged.
 
     The cell's species blocks are cs[base + k]:cs[base + k + 1] (k < n_species; the (cell, species) sort).
-    Kicks a eta_q - a sum_r m_r eta_r/M (eta standard normal per component): the mass-weighted mean
-    is removed, so the cell momentum is unchanged and every particle still gets the same kick
-    variance (up to the O(1/N_cell) projection common to all).  ``kicks`` = KICKS_EXPECTED: a^2 =
-    2 E/(d (M - sum m^2/M)), so the *expected* energy input equals E (white noise of Eq. 3.6 with
-    xi^2 dt = a^2 set by the cell's dissipation); KICKS_EXACT: a solves a^2 A + a B = E with the
-    drawn kicks (A = sum m |eta - eta_bar|^2/2, B = sum m u.(eta - eta_bar)), so the input is E
-    exactly.  Returns the energy actually injected, a^2 A + a B (u units); cells with < 2 particles get
+    Kicks a (xi_q - P), xi_q = s_k eta_q (eta standard normal per component, s_k a per-species scale),
+    P = sum_r m_r xi_r/M: the mass-weighted mean is removed, so the cell momentum is unchanged.  The
+    removal alone would leave particle q the variance a^2 (1 - 2 m_q/M + sum_r m_r^2/M^2) per component:
+    less for the heavier species, by O(m_q/M) = O(1/N_cell), which broke the *common* acceleration
+    variance of Eq. (3.6) in sparse cells (the bundled column's top cells hold ~12 particles, ~2 of them
+    heavy: 0.66 of the light species' share; x1_top10 then moved +3.5 % from 30 to 60 particles per
+    cell, 11 SE, benchmarks/dsmc_column_seeds_particles_x2.json).  So the scales are chosen to make every
+    particle's variance exactly a^2: s_k^2 = 1/((1 + G)(1 - 2 m_k/M)), G = sum_k N_k m_k^2/(M^2 (1 - 2 m_k/M))
+    (then s_k^2 (1 - 2 m_k/M) + sum_r m_r^2 s_r^2/M^2 = 1 for every k), possible when no particle holds half
+    the cell's mass; in a cell where one does (e.g. one heavy and two light particles) s_k = 1 (the plain
+    removal).  One species: s^2 = N/(N - 1), the same kicks as the plain removal.  ``kicks`` =
+    KICKS_EXPECTED: a^2 = 2 E/(d M) (plain removal: 2 E/(d (M - sum m^2/M))), so the *expected* energy
+    input equals E (white noise of Eq. 3.6 with xi^2 dt = a^2 set by the cell's dissipation);
+    KICKS_EXACT: a solves a^2 A + a B = E with the drawn kicks (A = sum m |xi - P|^2/2,
+    B = sum m u.(xi - P)), so the input is E exactly.  Returns the energy actually injected, a^2 A + a B (u units); cells with < 2 particles get
     nothing.  The kicks are Gaussian: two-point kicks (eta = +-1, one random bit per component, the simplified
     weak Euler increments of Kloeden & Platen Eq. 14.1.5) were measured at 0.89x the time per particle-step
     of a 3D column but shifted the bundled column's x1_top10 by +0.68 % (2.9 SE over 10 + 9 seeds), since
@@ -97,7 +105,21 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
         mt += nk * mass[k]
         m2 += nk * mass[k] * mass[k]
     expected = kicks != KICKS_EXACT
-    a = np.sqrt(2.0 * energy / (dim * (mt - m2 / mt))) if expected else 0.0
+    # per-species scales giving every particle the common variance after the mean removal (docstring)
+    g = 0.0
+    equal = True
+    for k in range(n_species):
+        nk = cs[base + k + 1] - cs[base + k]
+        if nk > 0:
+            den = 1.0 - 2.0 * mass[k] / mt
+            if den <= 0.0:
+                equal = False
+            else:
+                g += nk * mass[k] * mass[k] / (mt * mt * den)
+    if equal:
+        a = np.sqrt(2.0 * energy / (dim * mt)) if expected else 0.0
+    else:
+        a = np.sqrt(2.0 * energy / (dim * (mt - m2 / mt))) if expected else 0.0
     px = 0.0  # sum m eta
     py = 0.0
     pz = 0.0
@@ -116,12 +138,18 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
         bqx = 0.0
         bqy = 0.0
         bqz = 0.0
+        sk = 1.0
+        if equal and cs[base + k + 1] > cs[base + k]:
+            sk = np.sqrt(1.0 / ((1.0 + g) * (1.0 - 2.0 * mass[k] / mt)))
         for q in range(cs[base + k], cs[base + k + 1]):
             ex, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
             ey, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
             ez = 0.0
             if dim == 3:
                 ez, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
+            ex *= sk
+            ey *= sk
+            ez *= sk
             vx = vel[q, 0]
             vy = vel[q, 1]
             vz = vel[q, 2]
