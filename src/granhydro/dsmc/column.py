@@ -309,7 +309,7 @@ class _Replica:
         self.blocks = []
         self.quantities = []  # per block: _block_quantities of its sums (computed once)
         self.cv_cache = {}  # energy_noise_controls state of this replica
-        self.mix = mix
+        self.masses, self.dim = m, mix.dim
         self.noise = []  # per block: (steps, D increment) of each sub-interval
         self.wall_time = 0.0
         self.transient_time = 0.0
@@ -351,8 +351,7 @@ class _Replica:
         sub = max(se, (n_steps // CV_SUBINTERVALS) // se * se)
         self._steps(n_steps, se, tick, stop, chunk=sub, record=rec)
         self.blocks.append((self.sim.acc.copy(), self.sim.samples))
-        m, _, _ = _species(self.mix)
-        self.quantities.append(_block_quantities(self.blocks[-1][0], self.blocks[-1][1], m, self.mix.dim,
+        self.quantities.append(_block_quantities(self.blocks[-1][0], self.blocks[-1][1], self.masses, self.dim,
                                                  int(self.num["particles"])))
         self.noise.append(np.array(rec, dtype=float))
         self.sampling_time += n_steps * float(self.num["dt"])
