@@ -45,6 +45,7 @@ PLANES = {  # sweep folder name -> plane label
     "dsmc_knudsen": "Knudsen (stochastic)",
     "dsmc_knudsen_free": "Knudsen (free)",
 }
+THETA_NEAR = 0.1  # |theta_mid(NS) - 1| below which a verdict is "near theta = 1"
 SIGNIFICANT = 3.0  # |difference|/SE above which DSMC and Navier-Stokes are called measurably different
 
 
@@ -337,8 +338,19 @@ def findings(rows: list[dict]) -> dict:
                       "measurably_different": int(sum(bool(r["measurably_different"]) for r in sel)),
                       "not_steady": int(sum(not (r["dsmc_steady"] and r.get("steady_halves", True)) for r in sel)),
                       "verdicts_agree": int(sum(bool(r["verdicts_agree"]) for r in sel))})
+    # the README's table: verdicts away from and near theta = 1, and how many points differ measurably in amount
+    by_theta = {}
+    for name, sel in (("far", [r for r in ok if abs(r["theta_mid_ns"] - 1.0) >= THETA_NEAR]),
+                      ("near", [r for r in ok if abs(r["theta_mid_ns"] - 1.0) < THETA_NEAR])):
+        by_theta[name] = {"points": len(sel), **{a: int(sum(r.get("agreement") == a for r in sel))
+                                                 for a in ("agree", "unresolved", "differ")},
+                          "knudsen_range": [float(min(r["knudsen"] for r in sel)), float(max(r["knudsen"] for r in sel))]
+                          if sel else None}
+    amounts = {"points": len(ok), "measurably_different": int(sum(bool(r["measurably_different"]) for r in ok)),
+               "knudsen_range": [float(min(r["knudsen"] for r in ok)), float(max(r["knudsen"] for r in ok))] if ok else None}
     lowest = min(ok, key=lambda r: r["knudsen"]) if ok else None
-    return {"verdicts": per_plane, "by_knudsen": by_kn,
+    return {"verdicts": per_plane, "by_knudsen": by_kn, "by_theta": by_theta, "amounts": amounts,
+            "theta_near": THETA_NEAR,
             "lowest_knudsen_point": None if lowest is None else {k: lowest.get(k) for k in (
                 "name", "knudsen", "max_abs_dx1", "max_rel_dT", "d_x1_top10_in_se", "d_T_mid_in_se", "T_mid_relative")},
             "significance": f"|DSMC - NS|/SE > {SIGNIFICANT:g} on x1_bottom10, x1_top10 or T_mid"}
