@@ -70,21 +70,26 @@ from .spatial import SpatialDSMC, collision_kernel_constant, compile_spatial_ker
 __all__ = ["DEFAULTS", "ColumnDSMCResult", "auto_numerics", "run_column_dsmc", "local_mean_free_path",
            "barometric_profile", "MIN_PARTICLES_PER_CELL"]
 
+PARTICLES_PER_CELL = 240.0  # the default: T_mid and x1_top10 carry a -c/N bias, -0.22 % and -0.28 % at 240 in the
+#   bundled case against -1.7 % and -2.3 % at the former 30 (a 1/N fit over 15-240 per cell,
+#   benchmarks/dsmc_column_particles.json, scripts/dsmc_column_particles.py): below the SE targets from ~200 on
+MIN_BLOCKS = 8  # adaptive sampling: at least this many blocks per replica (0.8 t_D) before the SE targets may
+#   stop it, so that the blocking ladder has levels L = 1, 2 (with 4 replicas) and a run that meets its targets
+#   early does not stop on one lucky SE estimate; at 240 per cell the bundled case stops after 10
 # [dsmc] keys of a column case and their defaults (0 = automatic)
 DEFAULTS = {"cells": 0, "cells_per_mfp": 3.0, "dt": 0.0, "dt_per_collision": 0.15, "particles": 0,
-            "particles_per_cell": 30.0, "replicas": 4, "transient": 0.0, "sampling": 0.0, "block": 0.0,
+            "particles_per_cell": PARTICLES_PER_CELL, "replicas": 4, "transient": 0.0, "sampling": 0.0, "block": 0.0,
             "max_sampling": 0.0, "target_se_x1": 0.005, "target_se_T": 0.003, "sample_every": 4,
-            "blocks": 4, "seed": 0, "kicks": "expected", "threads": 0, "control_variates": True,
+            "blocks": MIN_BLOCKS, "seed": 0, "kicks": "expected", "threads": 0, "control_variates": True,
             "max_wall": 0.0}
 MIN_PARTICLES_PER_CELL = 5.0  # mean simulated particles per cell below which a run is refused
 MIN_CELLS = 20
 AUTO_TRANSIENT = 0.3  # transient = AUTO_TRANSIENT x the column's diffusion time (from a NS start)
 AUTO_BLOCK = 0.1      # adaptive sampling: block length = AUTO_BLOCK x the diffusion time (~ its slowest mode's e-fold)
-AUTO_MAX_SAMPLING = 20.0  # adaptive sampling stops at this many diffusion times per replica (the bundled
-#   case needed 8 in one run (benchmarks/dsmc_column_bundled/summary.json) and more than 10 in another,
-#   T_mid SE 0.33 % at 10 (benchmarks/dsmc_column_bundled_s7/): the blocking SE itself scatters, so the cap
-#   leaves room; benchmarks/dsmc_column_bundled/statistics.json); 15 -> 20 once the replica level joined the
-#   SE (_se): the bundled case then stopped at 15 with T_mid SE 0.327 % (benchmarks/dsmc_column_bundled_s8_cap15/)
+AUTO_MAX_SAMPLING = 5.0  # adaptive sampling stops at this many diffusion times per replica.  At the former 30
+#   particles per cell the bundled case needed 8-15 (benchmarks/dsmc_column_bundled*/), so the cap was 20; at
+#   240 per cell (PARTICLES_PER_CELL) the SE at fixed sampled time is 3-4x smaller and it needs 1
+#   (benchmarks/dsmc_column_bundled_s10/), so 5 leaves the same room
 TREND_SE = 4.0
 DT_CROSSING = 0.6  # dt <= DT_CROSSING dz/v_th (from the dt x 2 run of benchmarks/dsmc_column_convergence.json)
 CV_SUBINTERVALS = 32  # energy-noise records per block (control variates, :func:`energy_noise_controls`)
