@@ -22,7 +22,7 @@ then
 Writes benchmarks/dsmc_column_compare.json, .md (the tables) and .png (the mass-size and Fig. 8 planes:
 DSMC verdict markers over the Navier-Stokes verdict regions of the same thin column; max|dx1| and
 max|dT|/T against Kn with error bars).  The bundled high-precision run
-benchmarks/dsmc_column_bundled/summary.json, and any single runs in out/dsmc_thick/<name>/ (e.g. the
+benchmarks/<BUNDLED_RECORD>/summary.json (the current record of cases/column_dsmc.toml), and any single runs in out/dsmc_thick/<name>/ (e.g. the
 N = 25 column: granhydro run cases/column_dsmc.toml --out out/dsmc_thick/N25 --set
 scene.particles_per_area=25 dsmc.replicas=1 dsmc.threads=1 dsmc.particles_per_cell=20 dsmc.sampling=120
 dsmc.blocks=12 dsmc.transient=60), are added as rows of the Knudsen table.
@@ -45,6 +45,7 @@ PLANES = {  # sweep folder name -> plane label
     "dsmc_knudsen": "Knudsen (stochastic)",
     "dsmc_knudsen_free": "Knudsen (free)",
 }
+BUNDLED_RECORD = "dsmc_column_bundled_s10"  # the bundled case's current record (its own row)
 THETA_NEAR = 0.1  # |theta_mid(NS) - 1| below which a verdict is "near theta = 1"
 SIGNIFICANT = 3.0  # |difference|/SE above which DSMC and Navier-Stokes are called measurably different
 
@@ -199,12 +200,12 @@ def collect(sweeps: pathlib.Path) -> list[dict]:
         except (OSError, ValueError, KeyError):
             continue
         rows.append(_row(summary, case, "Knudsen (thick column)", f"dsmc_thick/{folder.name}", folder))
-    bundled = ROOT / "benchmarks" / "dsmc_column_bundled" / "summary.json"
+    bundled = ROOT / "benchmarks" / BUNDLED_RECORD / "summary.json"
     if bundled.exists():
         import tomllib
         case = tomllib.loads((ROOT / "cases" / "column_dsmc.toml").read_text())
         rows.append(_row(json.loads(bundled.read_text()), case, "Knudsen (bundled case)",
-                         "benchmarks/dsmc_column_bundled", bundled.parent))
+                         f"benchmarks/{BUNDLED_RECORD}", bundled.parent))
     return rows
 
 
