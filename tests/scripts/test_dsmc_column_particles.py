@@ -38,16 +38,20 @@ def test_inverse_n_fit_recovers_a_known_limit_and_slope():
 
 
 def test_default_particles_per_cell_keeps_the_measured_bias_below_the_se_targets():
-    """The column's default particles per cell is where the 1/N bias fitted in benchmarks/dsmc_column_particles.json
-    (the bundled case) is below the SE targets for x1 (target_se_x1) and T_mid (target_se_T): lowering the
-    default, or a scan that finds a larger bias, fails this."""
-    from granhydro.dsmc.column import DEFAULTS
+    """The column's automatic particles per cell (PARTICLES_PER_CELL, which the bundled case gets) is where the
+    1/N bias fitted in benchmarks/dsmc_column_particles.json (the bundled case) is below the SE targets for x1
+    (target_se_x1) and T_mid (target_se_T): lowering it, or a scan that finds a larger bias, fails this.  The
+    bias estimate every run reports (BIAS_TIMES_N) is that fit's."""
+    from granhydro.dsmc.column import BIAS_TIMES_N, DEFAULTS, PARTICLES_PER_CELL
     doc = json.loads((ROOT / "benchmarks" / "dsmc_column_particles.json").read_text())
-    n = float(DEFAULTS["particles_per_cell"])
+    n = PARTICLES_PER_CELL
+    for key, b in BIAS_TIMES_N.items():
+        assert b == pytest.approx(doc["fit"][key]["c"] / doc["fit"][key]["q_inf"], abs=2e-3)
     for key, target in (("x1_top10", DEFAULTS["target_se_x1"]), ("x1_bottom10", DEFAULTS["target_se_x1"]),
                         ("T_mid", DEFAULTS["target_se_T"])):
         f = doc["fit"][key]
         bias = abs(f["c"] / n / f["q_inf"])
         assert bias < target, (key, bias, target)
+    assert DEFAULTS["particles_per_cell"] == 0  # automatic unless asked for
     # and the scan really saw the effect it protects against: at 30 per cell T_mid was off by > 1 %
     assert abs(doc["fit"]["T_mid"]["bias_relative"]["30"]) > 0.01

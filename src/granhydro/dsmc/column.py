@@ -70,15 +70,23 @@ from .spatial import SpatialDSMC, collision_kernel_constant, compile_spatial_ker
 __all__ = ["DEFAULTS", "ColumnDSMCResult", "auto_numerics", "run_column_dsmc", "local_mean_free_path",
            "barometric_profile", "MIN_PARTICLES_PER_CELL"]
 
-PARTICLES_PER_CELL = 240.0  # the default: T_mid and x1_top10 carry a -c/N bias, -0.22 % and -0.28 % at 240 in the
-#   bundled case against -1.7 % and -2.3 % at the former 30 (a 1/N fit over 15-240 per cell,
+PARTICLES_PER_CELL = 240.0  # the automatic count: T_mid and x1_top10 carry a -c/N bias, -0.22 % and -0.28 % at 240
+#   in the bundled case against -1.7 % and -2.3 % at the former 30 (a 1/N fit over 15-240 per cell,
 #   benchmarks/dsmc_column_particles.json, scripts/dsmc_column_particles.py): below the SE targets from ~200 on
+AUTO_MAX_PARTICLES = 60000  # ... but at most this many particles per replica (thick columns: the least run, transient +
+#   MIN_BLOCKS, costs ~ particles x steps per t_D, K^3; 240 per cell would make a 2D K = 40 column 81 min and a 3D
+#   K = 31 one 4.4 h on 2 cores, benchmarks/dsmc_column_depth.json; the cap keeps the bundled case at 240 and
+#   holds thick ones to ~(60-140) per cell, a bias of ~0.4-0.9 % that the summary reports) ...
+AUTO_MIN_PARTICLES_PER_CELL = 60.0  # ... and at least this many per cell (bias ~ -0.9 %)
+# relative particle-count bias x N (particles per cell) of the bundled case's 1/N fit (c/Q_inf of
+# benchmarks/dsmc_column_particles.json): the estimate every run reports for its own particles per cell
+BIAS_TIMES_N = {"T_mid": -0.516, "x1_top10": -0.675}
 MIN_BLOCKS = 8  # adaptive sampling: at least this many blocks per replica (0.8 t_D) before the SE targets may
 #   stop it, so that the blocking ladder has levels L = 1, 2 (with 4 replicas) and a run that meets its targets
 #   early does not stop on one lucky SE estimate; at 240 per cell the bundled case stops after 10
 # [dsmc] keys of a column case and their defaults (0 = automatic)
 DEFAULTS = {"cells": 0, "cells_per_mfp": 3.0, "dt": 0.0, "dt_per_collision": 0.15, "particles": 0,
-            "particles_per_cell": PARTICLES_PER_CELL, "replicas": 4, "transient": 0.0, "sampling": 0.0, "block": 0.0,
+            "particles_per_cell": 0.0, "replicas": 4, "transient": 0.0, "sampling": 0.0, "block": 0.0,
             "max_sampling": 0.0, "target_se_x1": 0.005, "target_se_T": 0.003, "sample_every": 4,
             "blocks": MIN_BLOCKS, "seed": 0, "kicks": "expected", "threads": 0, "control_variates": True,
             "max_wall": 0.0}
@@ -173,7 +181,8 @@ def auto_numerics(mix: Mixture, particles_per_area: float, profile: dict, opts: 
     cells: the smallest multiple of 10 (>= MIN_CELLS) with dz <= min_z lambda/cells_per_mfp;
     dt: dt_per_collision / max_z nu (the mean collision time at the densest, hottest point), and
     at most dz/(3 v_th) of the lighter species' thermal speed at the hottest point;
-    particles: particles_per_cell x cells; transient, sampling: AUTO_TRANSIENT and AUTO_SAMPLING times
+    particles: particles_per_cell x cells if given, else PARTICLES_PER_CELL x cells capped at AUTO_MAX_PARTICLES
+    but at least AUTO_MIN_PARTICLES_PER_CELL x cells; transient, sampling: AUTO_TRANSIENT and AUTO_SAMPLING times
     the column's diffusion time t_D = H^2/D, D = lambda_bar vbar/d at the mean density and T."""
     z, n1, n2, T = (np.asarray(profile[k], float) for k in ("z", "n1", "n2", "T"))
     lam, nu = local_mean_free_path(mix, particles_per_area, n1, n2, T)
@@ -190,7 +199,11 @@ def auto_numerics(mix: Mixture, particles_per_area: float, profile: dict, opts: 
     if not out.get("dt"):
         out["dt"] = min(float(out["dt_per_collision"]) / float(np.max(nu)), DT_CROSSING * dz / vth)
     if not out.get("particles"):
-        out["particles"] = int(math.ceil(float(out["particles_per_cell"]) * out["cells"]))
+        if out.get("particles_per_cell"):  # asked for: exactly that many per cell
+            out["particles"] = int(math.ceil(float(out["particles_per_cell"]) * out["cells"]))
+        else:  # automatic: PARTICLES_PER_CELL, at most AUTO_MAX_PARTICLES, at least AUTO_MIN_PARTICLES_PER_CELL per cell
+            want = min(PARTICLES_PER_CELL * out["cells"], AUTO_MAX_PARTICLES)
+            out["particles"] = int(math.ceil(max(want, AUTO_MIN_PARTICLES_PER_CELL * out["cells"])))
     # diffusion time across the column at the mean state
     lam_bar, _ = local_mean_free_path(mix, particles_per_area, np.array([float(mix.x_1)]),
                                       np.array([1.0 - float(mix.x_1)]), np.array([float(np.mean(T))]))
@@ -672,6 +685,11 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
         "candidates": int(sum(o["candidates"] for o in outs)),
         "numerics": {"cells": C, "dz": dz, "dt": float(num["dt"]), "particles": npt, "particles_species": [n1, n2],
                      "x1_simulated": n1 / npt, "particles_per_cell": npt / C, "replicas": len(outs),
+                     "particle_count_bias_estimate": {**{k: b / (npt / C) for k, b in BIAS_TIMES_N.items()},
+                                                      "source": "the 1/N fit of the bundled case (benchmarks/"
+                                                                "dsmc_column_particles.json) at this run's particles "
+                                                                "per cell; scripts/dsmc_column_particles.py measures it "
+                                                                "for any case"},
                      "blocks_per_replica": int(num["blocks_done"]), "block_time": float(num["block_time"]),
                      "blocks_max_per_replica": int(num.get("blocks_max", num["blocks_done"])),
                      "adaptive_sampling": bool(num["adaptive"]), "target_se_reached": num["targets_reached"],
@@ -685,7 +703,8 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
                      "max_dt_times_collision_frequency": float(np.max(nu) * num["dt"]),
                      "collisions_per_particle": coll / (npt * len(outs)),
                      "auto_rules": "cells: dz <= min lambda/cells_per_mfp (multiple of 10); dt = dt_per_collision/max nu "
-                                   "(<= 0.6 dz/v_th); particles = particles_per_cell x cells; transient/sampling = "
+                                   f"(<= 0.6 dz/v_th); particles = {PARTICLES_PER_CELL:g} x cells, at most {AUTO_MAX_PARTICLES:g}, at least "
+                                   f"{AUTO_MIN_PARTICLES_PER_CELL:g} x cells (or particles_per_cell x cells if given); transient/sampling = "
                                    f"{AUTO_TRANSIENT:g} x the diffusion time d/(lambda vbar); sampling adaptive in blocks of "
                                    f"{AUTO_BLOCK:g} diffusion times until the target SEs (at most {AUTO_MAX_SAMPLING:g})"},
         "energy": {"collisional_loss_rate": float(np.mean([o["energy_lost_rate"] for o in outs])),
