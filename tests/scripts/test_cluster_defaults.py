@@ -1,18 +1,6 @@
 """scripts/cluster_defaults.py applies issue 14's check as the issue states it (synthetic runs)."""
 
-import importlib.util
-import pathlib
-
 import numpy as np
-
-SCRIPTS = pathlib.Path(__file__).resolve().parents[2] / "scripts"
-
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _run(t_end=53.6, width_at=None, status="ok", disc="finite_volume"):
@@ -29,8 +17,8 @@ def _err(n48=0.01, n52=0.05, smooth=0.01, cov52=51.99):
             "48-52": {"n_max": n52, "w_rms": smooth, "vorticity_rms": smooth, "T_mean": 0.0, "tau_covered": [48.06, cov52]}}
 
 
-def test_check_passes_within_the_bounds_and_fails_outside_them():
-    cd = _load("cluster_defaults")
+def test_check_passes_within_the_bounds_and_fails_outside_them(load_script):
+    cd = load_script("cluster_defaults")
     ok = cd.check(_run(), _err())
     assert ok["tau<=48"]["passes"] and ok["48-52"]["passes"] and ok["passes_all"] and ok["reaches_53"]
     assert not cd.check(_run(), _err(n48=0.021))["tau<=48"]["passes"]  # 2 % up to tau = 48
@@ -41,8 +29,8 @@ def test_check_passes_within_the_bounds_and_fails_outside_them():
     assert not cd.check(_run(status="blow_up"), _err())["reaches_53"]
 
 
-def test_default_stop_is_where_the_default_cluster_width_stop_ends_a_run_made_without_it():
-    cd = _load("cluster_defaults")
+def test_default_stop_is_where_the_default_cluster_width_stop_ends_a_run_made_without_it(load_script):
+    cd = load_script("cluster_defaults")
     r = _run(width_at=52.6)  # e.g. scene.min_cluster_cells = 0, run on past the default stop
     c = cd.check(r, _err())
     # narrow from the sample at 52.65 on; the finite-volume default waits 0.2 tau (box2d.CLUSTER_STOP_PERSIST)

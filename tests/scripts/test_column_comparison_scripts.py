@@ -1,7 +1,6 @@
 """The column comparison scripts: the Kn -> 0 fit recovers a known intercept, and the closure
 comparison rebuilds each stored point's Navier-Stokes column exactly."""
 
-import importlib.util
 import json
 import pathlib
 
@@ -11,15 +10,8 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_knudsen_fit_recovers_intercept_and_slope():
-    L = _load("column_knudsen_layers")
+def test_knudsen_fit_recovers_intercept_and_slope(load_script):
+    L = load_script("column_knudsen_layers")
     rng = np.random.default_rng(3)
     pts = []
     for kn in (0.05, 0.09, 0.2, 0.4):
@@ -41,8 +33,8 @@ def test_knudsen_fit_recovers_intercept_and_slope():
     assert abs(f["intercept_in_se"]) < 4
 
 
-def test_closure_script_rebuilds_a_stored_navier_stokes_column():
-    C = _load("compare_column_closures")
+def test_closure_script_rebuilds_a_stored_navier_stokes_column(load_script):
+    C = load_script("compare_column_closures")
     rows = json.loads((ROOT / "benchmarks" / "dsmc_column_compare.json").read_text())["rows"]
     r = next(r for r in rows if r["name"] == "benchmarks/dsmc_column_bundled")
     ns = C.columns(r, "maxwellian")

@@ -1,6 +1,5 @@
 """The particle-count scan of the DSMC column (scripts/dsmc_column_particles.py) and the default it chose."""
 
-import importlib.util
 import json
 import pathlib
 
@@ -10,17 +9,10 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-def _script():
-    spec = importlib.util.spec_from_file_location("dsmc_column_particles", ROOT / "scripts" / "dsmc_column_particles.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_inverse_n_fit_recovers_a_known_limit_and_slope():
+def test_inverse_n_fit_recovers_a_known_limit_and_slope(load_script):
     """Q(N) = Q_inf + c/N with Gaussian noise of known SE: the weighted fit returns Q_inf and c within their
     reported SEs (3 SE), its chi^2 is of the order of its dof, and the bias it predicts at N is c/(N Q_inf)."""
-    fit = _script().fit_inverse_n
+    fit = load_script("dsmc_column_particles").fit_inverse_n
     rng = np.random.default_rng(5)
     ns = np.array([15.0, 30.0, 60.0, 120.0, 240.0])
     se = 0.004 / np.sqrt(ns / 15.0)

@@ -1,18 +1,10 @@
 """The figure scripts run (quick grids) and write non-empty PNGs."""
 
-import importlib.util
 import pathlib
 
 import pytest
 
 SCRIPTS = pathlib.Path(__file__).resolve().parents[2] / "scripts"
-
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 @pytest.mark.parametrize("name,expected", [
@@ -23,23 +15,23 @@ def _load(name):
     ("fig_usf", {"fig11_usf_temperature_ratio.png", "fig12_usf_pressure.png", "fig13_usf_viscosity.png"}),
     ("fig_approximations", {"fig_approx_kc.png", "fig_approx_bne.png"}),
 ])
-def test_figure_script_quick(tmp_path, name, expected):
+def test_figure_script_quick(tmp_path, name, expected, load_script):
     import numpy as np
 
     with np.errstate(all="ignore"):
-        _load(name).main(["--quick", "--out", str(tmp_path)])
+        load_script(name).main(["--quick", "--out", str(tmp_path)])
     made = {p.name for p in tmp_path.glob("*.png")}
     assert expected <= made
     assert all((tmp_path / n).stat().st_size > 5000 for n in expected)
 
 
-def test_benchmark_figures_from_committed_results(tmp_path):
+def test_benchmark_figures_from_committed_results(tmp_path, load_script):
     """scripts/plot_benchmarks.py redraws every benchmark figure from the committed JSON."""
     import shutil
 
     for p in (SCRIPTS.parent / "benchmarks").glob("*.json"):
         shutil.copy(p, tmp_path / p.name)
-    written = _load("plot_benchmarks").plot_all(tmp_path)
+    written = load_script("plot_benchmarks").plot_all(tmp_path)
     assert {p.name for p in written} == {"growth_1d.png", "hcs_2d.png", "column.png", "baseline_pde.png", "kinetic.png",
                                        "sweep.png", "dsmc.png"}
     assert all(p.stat().st_size > 10_000 for p in written)

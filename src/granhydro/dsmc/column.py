@@ -96,7 +96,7 @@ AUTO_TRANSIENT = 0.3  # transient = AUTO_TRANSIENT x the column's diffusion time
 AUTO_BLOCK = 0.1      # adaptive sampling: block length = AUTO_BLOCK x the diffusion time (~ its slowest mode's e-fold)
 AUTO_MAX_SAMPLING = 5.0  # adaptive sampling stops at this many diffusion times per replica.  At the former 30
 #   particles per cell the bundled case needed 8-15 (benchmarks/dsmc_column_bundled*/), so the cap was 20; at
-#   240 per cell (PARTICLES_PER_CELL) the SE at fixed sampled time is 3-4x smaller and it needs 1
+#   240 per cell (PARTICLES_PER_CELL) the SE at fixed sampled time is ~3x smaller (about 1/sqrt(N)) and it needs 1
 #   (benchmarks/dsmc_column_bundled_s10/), so 5 leaves the same room
 TREND_SE = 4.0
 DT_CROSSING = 0.6  # dt <= DT_CROSSING dz/v_th (from the dt x 2 run of benchmarks/dsmc_column_convergence.json)

@@ -322,15 +322,13 @@ def run_column_dsmc_scene(case: dict, out=None, *, figures: bool = True, progres
     if num["min_mean_free_path_over_dz"] < 1.0:
         warnings.append(f"cells do not resolve the mean free path where the gas is densest (lambda/dz = "
                         f"{num['min_mean_free_path_over_dz']:.3g} < 1): raise dsmc.cells")
-    bias = num.get("particle_count_bias_estimate") or {}
-    worst = max((k for k in ("T_mid", "x1_top10") if k in bias), key=lambda k: abs(bias[k] / (
-        num["target_se"]["T_mid"] if k == "T_mid" else num["target_se"]["x1_bottom10/x1_top10"])), default=None)
-    if worst is not None:
-        tgt = num["target_se"]["T_mid"] if worst == "T_mid" else num["target_se"]["x1_bottom10/x1_top10"]
-        if abs(bias[worst]) > tgt:
-            warnings.append(f"at {num['particles_per_cell']:.3g} particles per cell the particle-count bias may reach "
-                            f"{100 * bias[worst]:+.2g} % on {worst} (the bundled case's 1/N fit), more than its "
-                            f"{100 * tgt:.2g} % SE target: raise dsmc.particles_per_cell to converge it")
+    bias = num["particle_count_bias_estimate"]
+    target = {"T_mid": num["target_se"]["T_mid"], "x1_top10": num["target_se"]["x1_bottom10/x1_top10"]}
+    worst = max(target, key=lambda k: abs(bias[k]) / target[k])
+    if abs(bias[worst]) > target[worst]:
+        warnings.append(f"at {num['particles_per_cell']:.3g} particles per cell the particle-count bias may reach "
+                        f"{100 * bias[worst]:+.2g} % on {worst} (the bundled case's 1/N fit), more than its "
+                        f"{100 * target[worst]:.2g} % SE target: raise dsmc.particles_per_cell to converge it")
     if num["adaptive_sampling"] and not num["target_se_reached"]:
         warnings.append("target standard errors not reached within dsmc.max_sampling")
     if ns.get("error"):
