@@ -42,7 +42,7 @@ if not os.environ.get("AB_KEEP_NUMBA_CACHE"):
 from granhydro.dsmc import Simulation  # noqa: E402
 from granhydro.dsmc import _kernel as NK  # noqa: E402
 from granhydro.dsmc import _spatial_kernel as NSK  # noqa: E402
-from granhydro.dsmc.spatial import DRIVINGS, KICKS  # noqa: E402
+from granhydro.dsmc.spatial import DRIVINGS, KICKS, SPLITS  # noqa: E402
 from granhydro.kinetic import Mixture  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -107,10 +107,17 @@ def homogeneous_ab(K_ref, dim: int, thermostat: str, chunks: int, per_chunk: int
 
 
 def _run_steps(SK, sim, n_steps: int, dt: float, sample_every: int) -> None:
+    import inspect
+
+    # kernels from before the kick split (dsmc.split) take neither the split nor the pending-energy buffer
+    new_sig = "split" in inspect.signature(SK.run_steps.py_func).parameters
+    mid = (DRIVINGS[sim.driving], KICKS[sim.kicks], SPLITS[sim.split]) if new_sig else (DRIVINGS[sim.driving],
+                                                                                        KICKS[sim.kicks])
+    bufs = sim._bufs if new_sig else sim._bufs[:8]
     SK.run_steps(sim.pos, sim.vel, sim.spec, sim.masses, sim.n_species, sim.pa, sim.pb, sim.pref, sim.alpha_p,
                  sim.mua, sim.mub, sim.mred, sim.dim, sim.length, sim.n_cells, sim.accel, sim.bc, sim.sdev,
-                 DRIVINGS[sim.driving], KICKS[sim.kicks], sim.scaled, float(dt), int(n_steps), int(sample_every),
-                 sim.acc, sim.rng_state, sim.sc, sim.cnt, sim.pair_cnt, sim.wall, sim.cs, sim._work, sim._bufs)
+                 *mid, sim.scaled, float(dt), int(n_steps), int(sample_every),
+                 sim.acc, sim.rng_state, sim.sc, sim.cnt, sim.pair_cnt, sim.wall, sim.cs, sim._work, bufs)
 
 
 def column_2d(seed=0, particles=6600, cells=220):

@@ -105,13 +105,31 @@ def throughput(mix: Mixture, thermostat: str, particles: int, collisions: int, r
             "acceptance": sim.collisions / sim.candidates}
 
 
+def column_dt(particles_per_area: float = 10.0) -> float:
+    """The column scene's automatic dt for :func:`column`'s starting profile: dt_per_collision/max nu
+    (granhydro.dsmc.column.auto_numerics, its defaults), so the workload steps as a default run does."""
+    from granhydro.dsmc.column import DEFAULTS, auto_numerics
+
+    z = np.linspace(0.0, 1.0, 101)
+    s1, s2 = 1.6 - 1.2 * z, 1.4 - 0.8 * z  # the linear shapes of column()
+    n1 = 0.3 * s1 / np.trapezoid(s1, z)
+    n2 = 0.7 * s2 / np.trapezoid(s2, z)
+    mix = Mixture.create(dim=3, mass_ratio=4.0, size_ratio=1.5, alpha=0.7, x_1=0.3)
+    num = auto_numerics(mix, particles_per_area, {"z": z, "n1": n1, "n2": n2, "T": 1.0 - 0.5 * z},
+                        {**DEFAULTS, "cells": 300, "particles": 20_000})
+    return float(num["dt"])
+
+
 def column(seed=0, particles=20_000, cells=300):
-    """3D column of the column_driven mixture (m1/m2 = 4, sigma1/sigma2 = 1.5, alpha = 0.7), K ~ 15, stochastic."""
+    """3D column of the column_driven mixture (m1/m2 = 4, sigma1/sigma2 = 1.5, alpha = 0.7), K ~ 15, stochastic,
+    stepped at the column scene's automatic dt and kick split (:func:`column_dt`, DEFAULTS["split"])."""
+    from granhydro.dsmc.column import DEFAULTS
+
     sim = SpatialDSMC([4.0, 1.0], [1.5, 1.0], np.full((2, 2), 0.7), 3, [int(0.3 * particles), particles - int(0.3 * particles)],
                       1.0, cells, 10.0 / particles, boundaries=("diffuse", "diffuse"), wall_temperatures=(1.0, 0.5),
-                      acceleration=-1.0, driving="stochastic", seed=seed)
+                      acceleration=-1.0, driving="stochastic", split=DEFAULTS["split"], seed=seed)
     sim.init_profile([0.0, 1.0], [[1.6, 0.4], [1.4, 0.6]], [1.0, 0.5])
-    return sim, 0.0015
+    return sim, column_dt()
 
 
 def box(seed=0, particles=20_000, cells=200):
@@ -173,7 +191,7 @@ def profile(make, steps, sample_every=4, seed=0) -> dict:
     sim.run(20, dt, sample_every)
     n = sim.n_particles
     pos, vel, spec = sim.pos, sim.vel, sim.spec
-    pos2, vel2, spec2, key, fill, usum, closs, buf = SK.step_buffers(n, sim.n_species, sim.n_cells)
+    pos2, vel2, spec2, key, fill, usum, closs, buf, pending = SK.step_buffers(n, sim.n_species, sim.n_cells)
     acc = np.zeros_like(sim.acc)
     t = dict.fromkeys(("stream", "sort", "collide", "drive", "sample"), 0.0)
     s = sim.sc[SK.SCALE]
@@ -190,12 +208,28 @@ def profile(make, steps, sample_every=4, seed=0) -> dict:
         SK.sort_cells(pos, vel, spec, key, pos2, vel2, spec2, sim.cs, fill, usum)
         pos, pos2, vel, vel2, spec, spec2 = pos2, pos, vel2, vel, spec2, spec
         t2 = clock()
+        gain0 = 0.0
+        second = step % 2 == 1  # paired: the second step of a pair kicks twice, the first not at all
+        if sim.driving == "stochastic" and (sim.split == "strang" or (sim.split == "paired" and second)):
+            # the pending (half-)kick, timed as driving
+            gain0 = SK.drive_cells(vel, spec, sim.cs, sim.n_species, sim.n_cells, sim.masses, sim.dim,
+                                   KICKS_ID[sim.kicks], sim.rng_state, pending, buf, sim.sc, sim.cnt)
+            t2b = clock()
+            t["drive"] += t2b - t2
+            t2 = t2b
         loss = SK.collide_cells(vel, sim.cs, sim.n_species, sim.n_cells, sim.pa, sim.pb, sim.pref, sim.alpha_p,
                                 sim.mua, sim.mub, sim.mred, sim.dim, dt, sim.rng_state, usum, sim.cnt,
                                 sim.pair_cnt, closs, sim._work)
         t3 = clock()
+        loss -= gain0
         if sim.driving == "stochastic":
-            loss -= SK.drive_cells(vel, spec, sim.cs, sim.n_species, sim.n_cells, sim.masses, sim.dim,
+            if sim.split == "strang":
+                closs *= 0.5
+                pending[:] = closs
+            if sim.split == "paired" and not second:
+                pending[:] = closs
+            else:
+                loss -= SK.drive_cells(vel, spec, sim.cs, sim.n_species, sim.n_cells, sim.masses, sim.dim,
                                    KICKS_ID[sim.kicks], sim.rng_state, closs, buf, sim.sc, sim.cnt)
         t4 = clock()
         if sim.scaled and e_u - loss > 0.0:

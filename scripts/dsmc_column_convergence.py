@@ -1,7 +1,7 @@
 """Convergence of the DSMC column in cells, dt, particles per cell and the kick rule (issue 16 part 2).
 
 Runs the bundled case (cases/column_dsmc.toml, or --case) with its automatic numerics ("base") and
-with one numerical parameter changed at a time: cells x2, dt / 2, dt x 2 (cheaper; the dt error is
+with one numerical parameter changed at a time: cells x2, dt / 2, dt x 2, dt x 3 (cheaper; the dt error is
 O(dt^2), so the base error is ~1/4 of the dt x 2 difference), particles per cell x2, kicks "exact" (default "expected").
 All variants share the transient and a fixed sampling length.  For x1_bottom10, x1_top10, dz_cm, T_mid
 it records variant - base and its combined SE: a numerical parameter is converged when the difference
@@ -35,6 +35,9 @@ def main() -> None:
     ap.add_argument("--replicas", type=int, default=4)
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--set", nargs="*", default=[])
+    ap.add_argument("--variant", nargs="*", default=[], metavar="NAME=CxDxP",
+                    help="extra variants: cells, dt and particles as factors of the base (e.g. dt_x4=1x4x1); "
+                         "particles scale with the cells unless P says otherwise (P multiplies the result)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "dsmc_column_convergence.json"),
                     help="JSON file (runs already in it are kept)")
     a = ap.parse_args()
@@ -42,15 +45,23 @@ def main() -> None:
     base_num = prepare(data)["numerics"]
     sampling = a.sampling or 6 * base_num["block"]
     common = {"transient": base_num["transient"], "sampling": sampling, "blocks": 6, "replicas": a.replicas}
-    cells, dt, ppc = int(base_num["cells"]), float(base_num["dt"]), float(base_num["particles_per_cell"])
+    cells, dt = int(base_num["cells"]), float(base_num["dt"])
+    ppc = float(base_num["particles"]) / cells  # the resolved count (particles_per_cell = 0 means automatic)
     variants = {
         "base": {"cells": cells, "dt": dt, "particles": int(ppc * cells)},
         "cells_x2": {"cells": 2 * cells, "dt": dt, "particles": int(ppc * 2 * cells)},
         "dt_half": {"cells": cells, "dt": dt / 2, "particles": int(ppc * cells)},
         "dt_x2": {"cells": cells, "dt": 2 * dt, "particles": int(ppc * cells)},  # cheap: errors ~ dt^2
+        "dt_x3": {"cells": cells, "dt": 3 * dt, "particles": int(ppc * cells)},  # the longest lever arm in dt
         "particles_x2": {"cells": cells, "dt": dt, "particles": int(2 * ppc * cells)},
         "kicks_exact": {"cells": cells, "dt": dt, "particles": int(ppc * cells), "kicks": "exact"},
     }
+    for spec in a.variant:
+        name, _, facs = spec.partition("=")
+        if not facs:  # a built-in variant named on the command line
+            continue
+        fc, fd, fp = (float(f) for f in facs.split("x"))
+        variants[name] = {"cells": int(round(fc * cells)), "dt": fd * dt, "particles": int(ppc * fc * cells * fp)}
     path = pathlib.Path(a.out)
     res = json.loads(path.read_text()) if path.exists() else {}
     res.update({"case": str(pathlib.Path(a.case).relative_to(ROOT)) if a.case.startswith(str(ROOT)) else a.case,
@@ -60,7 +71,7 @@ def main() -> None:
         if a.only is not None and name not in a.only:
             continue
         d = json.loads(json.dumps(data))
-        d["dsmc"] = {**d.get("dsmc", {}), **common, **v, "seed": 100 + len(name)}
+        d["dsmc"] = {**d.get("dsmc", {}), **common, **v, "seed": 100 + list(variants).index(name)}
         t0 = time.perf_counter()
         summary, _, _ = run_column_dsmc_scene(d, None, figures=False, progress=False)
         s = summary["dsmc"]

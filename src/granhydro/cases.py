@@ -53,8 +53,8 @@ DSMC_KEYS = {
     "column": {"cells": int, "cells_per_mfp": float, "dt": float, "dt_per_collision": float, "particles": int,
                "particles_per_cell": float, "replicas": int, "transient": float, "sampling": float, "block": float,
                "max_sampling": float, "target_se_x1": float, "target_se_T": float, "sample_every": int,
-               "blocks": int, "seed": int, "kicks": str, "threads": int, "control_variates": bool,
-               "max_wall": float},
+               "blocks": int, "seed": int, "kicks": str, "split": str, "threads": int,
+               "control_variates": bool, "max_wall": float},
     # the periodic box (issue 16 part 3; granhydro.analysis.dsmc_box.DEFAULTS; ranges in _validate_dsmc_box)
     "hcs_1d": {"cell_size": float, "particles_per_cell": float, "particles": int, "dt": float, "replicas": int,
                "seed": int, "amplitude": float, "warmup": float, "threads": int},
@@ -376,6 +376,8 @@ def _validate_model(data: dict) -> None:
     _require(ds.get("threads", 0) >= 0, f"dsmc.threads must be >= 0 (0 = one per core), got {ds.get('threads')}")
     _require(ds.get("kicks", "expected") in ("expected", "exact"),
              f"dsmc.kicks must be 'expected' or 'exact', got {ds.get('kicks')!r}")
+    _require(ds.get("split", "strang") in ("lie", "strang", "paired"),
+             f"dsmc.split must be 'lie', 'strang' or 'paired', got {ds.get('split')!r}")
     if "cells" in ds:
         _require(ds["cells"] % 10 == 0 and ds["cells"] >= 10, f"dsmc.cells must be a multiple of 10 (the bottom and "
                  f"top 10 % of H are whole cells), got {ds['cells']}")

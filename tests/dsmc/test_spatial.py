@@ -37,18 +37,25 @@ def test_periodic_inelastic_momentum_and_energy_bookkeeping():
     assert np.all(sim.vel[:, 2] == 0.0)
 
 
+@pytest.mark.parametrize("split", ["lie", "strang", "paired"])
 @pytest.mark.parametrize("kicks", ["exact", "expected"])
-def test_stochastic_driving_keeps_cell_momentum_and_returns_the_dissipated_energy(kicks):
-    sim = _sim(boundaries=("periodic", "periodic"), alpha=np.full((2, 2), 0.7), driving="stochastic", kicks=kicks)
+def test_stochastic_driving_keeps_cell_momentum_and_returns_the_dissipated_energy(kicks, split):
+    sim = _sim(boundaries=("periodic", "periodic"), alpha=np.full((2, 2), 0.7), driving="stochastic", kicks=kicks,
+               split=split)
     sim.remove_drift()
     e0 = sim.kinetic_energy()
-    sim.run(300, 0.003)
+    sim.run(151, 0.003)
+    sim.run(150, 0.003)  # two calls: the pending kick of "strang" and "paired" is carried from one to the next
     assert np.allclose(sim.momentum(), 0.0, atol=1e-9)  # kicks conserve each cell's momentum
     assert sim.energy_lost > 0.1 * e0
     bal = sim.kinetic_energy() - e0 - (sim.energy_injected - sim.energy_lost)
     assert abs(bal) < 1e-9 * e0  # the bookkeeping of injected energy is exact
-    if kicks == "exact":
-        assert abs(sim.energy_injected - sim.energy_lost) < 1e-9 * e0
+    if split != "lie":  # the last step's (half) loss is still to come (301 steps: paired ends on a first step)
+        assert 0.0 < sim.energy_pending < 0.05 * sim.energy_lost
+    else:
+        assert sim.energy_pending == 0.0
+    if kicks == "exact":  # every dissipated unit is returned, or pending, or lost in a lone cell
+        assert abs(sim.energy_injected + sim.energy_pending + sim.energy_unreturned - sim.energy_lost) < 1e-9 * e0
     else:  # expected value: the injected energy matches the loss within its noise
         assert abs(sim.energy_injected / sim.energy_lost - 1.0) < 0.05
 

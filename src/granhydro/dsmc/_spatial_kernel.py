@@ -51,6 +51,13 @@ BC_DIFFUSE, BC_SPECULAR, BC_PERIODIC = 0, 1, 2
 DRIVE_FREE, DRIVE_STOCHASTIC = 0, 1
 # how the dissipated energy is returned (stochastic driving)
 KICKS_EXPECTED, KICKS_EXACT = 0, 1
+# when it is returned: SPLIT_LIE all of it right after the collisions (stream, collide, kick); SPLIT_STRANG half
+# right after the collisions and half after the next flight, before the next collisions (stream, kick/2, collide,
+# kick/2: the symmetric composition, Strang splitting of collisions and heating); SPLIT_PAIRED, in pairs of steps,
+# (stream, collide) then (stream, kick, collide, kick): the first step's loss returned after the second flight,
+# the second's right after its collisions, one kick pass per step on average (the pair is time-symmetric about
+# each of its two collision stages, so second order as Strang's, at Lie's cost)
+SPLIT_LIE, SPLIT_STRANG, SPLIT_PAIRED = 0, 1, 2
 # slots of the float state sc
 T_REAL, TAU, SCALE, E_REF, E_LOST, E_INJECTED, E_UNRETURNED = range(7)
 N_SCALARS = 7
@@ -502,16 +509,19 @@ def drive_cells(vel, spec, cs, n_species, n_cells, mass, dim, kicks, rng, closs,
 
 @njit(cache=True, nogil=True)
 def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mred, dim, length, n_cells,
-              accel, bc, sdev, driving, kicks, scaled, dtau, n_steps, sample_every, acc, rng, sc, cnt, pair_cnt,
+              accel, bc, sdev, driving, kicks, split, scaled, dtau, n_steps, sample_every, acc, rng, sc, cnt, pair_cnt,
               wacc, cs, work, bufs):
     """``n_steps`` steps of length dtau; samples into ``acc`` after every ``sample_every``-th step (0: never).
 
     pos, vel, spec are cell-sorted on return (and ``cs`` holds the (cell, species) start offsets).
-    ``work`` is :func:`collision_scratch`, ``bufs`` = (pos2, vel2, spec2, key, fill, usum, closs, kick buffer)
-    (allocated once per replica).  Mutates every array argument; returns nothing.  See the module docstring.
+    ``work`` is :func:`collision_scratch`, ``bufs`` = (pos2, vel2, spec2, key, fill, usum, closs, kick buffer,
+    pending) (allocated once per replica; ``pending[c]``: with SPLIT_STRANG, the half of cell c's last dissipation
+    still to be returned, carried from one call to the next).  Mutates every array argument; returns nothing.  See the module docstring.
     """
     n = pos.size
-    pos2, vel2, spec2, key, fill, usum, closs, buf = bufs
+    pos2, vel2, spec2, key, fill, usum, closs, buf, pending = bufs
+    strang = driving == DRIVE_STOCHASTIC and split == SPLIT_STRANG
+    paired = driving == DRIVE_STOCHASTIC and split == SPLIT_PAIRED
     pa_ = pos
     va_ = vel
     sa_ = spec
@@ -545,11 +555,40 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
         va_, vb_ = vb_, va_
         sa_, sb_ = sb_, sa_
         swapped = not swapped
+        gain_first = 0.0
+        # paired: the first step of a pair (even count) only collides, the second kicks, collides and kicks
+        second = (cnt[STEPS] % 2) == 1
+        sample_now = sample_every > 0 and ((cnt[STEPS] + 1) % sample_every) == 0
+        if strang or (paired and second):  # the pending energy (half or all of the last step's dissipation), to
+            # the particles now in each cell
+            gain_first = drive_cells(va_, sa_, cs, n_species, n_cells, mass, dim, kicks, rng, pending, buf, sc, cnt)
+        # paired: the pair is symmetric about its collision stages, so its sample is the mean of the states just
+        # before and just after the second step's collisions (moments are linear in f: second order); sample_every
+        # is even (SpatialDSMC.run), so sampling steps are second steps
+        sample_pair = paired and sample_now and second
+        if sample_pair:
+            sample_cells(pa_, va_, cs, n_species, n_cells, 1.0, acc)
         loss_step = collide_cells(va_, cs, n_species, n_cells, pa, pb, pref, alpha, mua, mub, mred, dim, dtau, rng,
                                   usum, cnt, pair_cnt, closs, work)
+        if sample_pair:
+            sample_cells(pa_, va_, cs, n_species, n_cells, 1.0, acc)
+            cnt[SAMPLES] += 2
         sc[E_LOST] += loss_step * s * s
+        loss_step -= gain_first
         if driving == DRIVE_STOCHASTIC:
-            loss_step -= drive_cells(va_, sa_, cs, n_species, n_cells, mass, dim, kicks, rng, closs, buf, sc, cnt)
+            if strang:
+                for c in range(n_cells):
+                    closs[c] *= 0.5
+                    pending[c] = closs[c]
+            if paired and not second:  # returned after the next flight
+                for c in range(n_cells):
+                    pending[c] = closs[c]
+            else:
+                if paired:
+                    for c in range(n_cells):
+                        pending[c] = 0.0
+                loss_step -= drive_cells(va_, sa_, cs, n_species, n_cells, mass, dim, kicks, rng, closs, buf, sc,
+                                         cnt)
         e_after = e_u - loss_step
         if scaled:
             # scaled frame: multiply u by f at the start of the next stream so that the kinetic energy in u
@@ -563,7 +602,7 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
                 s /= rescale
                 sc[SCALE] = s
         cnt[STEPS] += 1
-        if sample_every > 0 and (cnt[STEPS] % sample_every) == 0:
+        if sample_now and not paired:
             sample_cells(pa_, va_, cs, n_species, n_cells, rescale if scaled else 1.0, acc)
             cnt[SAMPLES] += 1
     if scaled and rescale != 1.0:  # apply the pending rescale (and drift removal) so that stored u match sc[SCALE]
@@ -584,4 +623,4 @@ def step_buffers(n: int, n_species: int, n_cells: int):
     """The per-replica buffers of :func:`run_steps` (allocated once, not per call)."""
     nk = n_cells * n_species
     return (np.empty(n), np.empty((n, 3)), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
-            np.empty(nk, dtype=np.int64), np.empty((nk, 3)), np.zeros(n_cells), np.empty((n + 1, 3)))
+            np.empty(nk, dtype=np.int64), np.empty((nk, 3)), np.zeros(n_cells), np.empty((n + 1, 3)), np.zeros(n_cells))

@@ -88,7 +88,7 @@ MIN_BLOCKS = 8  # adaptive sampling: at least this many blocks per replica (0.8 
 DEFAULTS = {"cells": 0, "cells_per_mfp": 3.0, "dt": 0.0, "dt_per_collision": 0.15, "particles": 0,
             "particles_per_cell": 0.0, "replicas": 4, "transient": 0.0, "sampling": 0.0, "block": 0.0,
             "max_sampling": 0.0, "target_se_x1": 0.005, "target_se_T": 0.003, "sample_every": 4,
-            "blocks": MIN_BLOCKS, "seed": 0, "kicks": "expected", "threads": 0, "control_variates": True,
+            "blocks": MIN_BLOCKS, "seed": 0, "kicks": "expected", "split": "lie", "threads": 0, "control_variates": True,
             "max_wall": 0.0}
 MIN_PARTICLES_PER_CELL = 5.0  # mean simulated particles per cell below which a run is refused
 MIN_CELLS = 20
@@ -321,7 +321,7 @@ class _Replica:
         self.sim = SpatialDSMC(m, sig, al, mix.dim, [n1, npt - n1], 1.0, int(num["cells"]), ppa / npt,
                                boundaries=("diffuse", "diffuse" if top == "fixed" else "specular"),
                                wall_temperatures=(1.0, t_ratio if top == "fixed" else 1.0), acceleration=-gravity,
-                               driving=driving, kicks=num["kicks"], seed=seq)
+                               driving=driving, kicks=num["kicks"], split=num["split"], seed=seq)
         self.sim.init_profile(prof["z"], [prof["n1"], prof["n2"]], prof["T"])
         self.num = num
         self.blocks = []
@@ -336,7 +336,7 @@ class _Replica:
     def _energy_imbalance(self) -> float:
         """Thermostat input minus the dissipation it was asked to return so far (the martingale D)."""
         sim = self.sim
-        return sim.energy_injected - sim.energy_lost + sim.energy_unreturned
+        return sim.energy_injected + sim.energy_pending - sim.energy_lost + sim.energy_unreturned
 
     def _steps(self, n, sample_every, tick, stop, chunk=None, record=None):
         chunk = max(sample_every, int(self.num["chunk_steps"])) if chunk is None else chunk
@@ -497,6 +497,8 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
     opts = {**DEFAULTS, **(options or {})}
     if opts["kicks"] not in ("expected", "exact"):
         raise ParameterError(f"dsmc.kicks must be 'expected' or 'exact', got {opts['kicks']!r}")
+    if opts["split"] not in ("lie", "strang", "paired"):
+        raise ParameterError(f"dsmc.split must be 'lie', 'strang' or 'paired', got {opts['split']!r}")
     prof0 = initial if initial is not None else barometric_profile(mixture, gravity, top, temperature_ratio)
     num = auto_numerics(mixture, particles_per_area, prof0, opts)
     if num["cells"] % 10:
@@ -697,7 +699,7 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
                      "max_wall": float(num["max_wall"]),
                      "target_se": {"x1_bottom10/x1_top10": float(num["target_se_x1"]), "T_mid": float(num["target_se_T"])}, "transient": outs[0]["transient_time"],
                      "sampling_per_replica": outs[0]["sampling_time"], "sample_every": int(num["sample_every"]),
-                     "kicks": num["kicks"], "diffusion_time_estimate": float(num["diffusion_time"]),
+                     "kicks": num["kicks"], "split": num["split"], "diffusion_time_estimate": float(num["diffusion_time"]),
                      "steps_per_replica": outs[0]["steps"],
                      "min_mean_free_path_over_dz": float(np.min(lam_mix) / dz),
                      "max_dt_times_collision_frequency": float(np.max(nu) * num["dt"]),

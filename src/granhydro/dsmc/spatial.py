@@ -32,7 +32,18 @@ Step (:meth:`SpatialDSMC.run`): for each of ``n_steps`` steps of length dt (scal
      the step is returned to the cell's particles as white-noise kicks of one common variance for
      every species (the same acceleration variance of Eq. 3.6), the cell momentum unchanged
      (:func:`._spatial_kernel.kick_cell`; ``kicks="expected"`` or ``"exact"``), so that heating
-     balances cooling cell by cell (xi = zeta locally);
+     balances cooling cell by cell (xi = zeta locally).  ``split="lie"``: all of it here;
+     ``split="strang"``: half of it here, and the other half to the particles in the cell after the next
+     flight, just before the next collisions (step 3 is then preceded by that half-kick).  The step is
+     a splitting of the Boltzmann-Fokker-Planck operator into flight S, collisions C and heating K:
+     "lie" repeats S C K, whose K-C order is first order in dt (measured: the bundled column's dz_cm
+     moves linearly in dt, by 1.2 % at the former default dt, ``benchmarks/dsmc_column_convergence_lie.json``);
+     "strang" repeats S K/2 C K/2, a time-symmetric composition (Strang splitting), whose steady state is
+     second order; "paired" repeats the pair (S C)(S K C K), each K returning one step's dissipation (the
+     first step's after the second flight, the second's right after its collisions): symmetric about each of
+     its two C stages, so second order too, with one kick pass per step on average (strang: two).  Its
+     sample is the mean of the states just before and just after the second step's collisions (a symmetric
+     point; ``sample_every`` must be even);
   5. sample (every ``sample_every`` steps) into :attr:`acc`.
 
 Scaled frame (``scaled=True``, free cooling of the HCS box): after every step the velocities are
@@ -68,6 +79,7 @@ FIELDS = ("n", "u0", "u1", "u2", "uu0", "uu1", "uu2", "u01", "pos")
 BOUNDARIES = {"diffuse": SK.BC_DIFFUSE, "specular": SK.BC_SPECULAR, "periodic": SK.BC_PERIODIC}
 DRIVINGS = {"free": SK.DRIVE_FREE, "stochastic": SK.DRIVE_STOCHASTIC}
 KICKS = {"expected": SK.KICKS_EXPECTED, "exact": SK.KICKS_EXACT}
+SPLITS = {"lie": SK.SPLIT_LIE, "strang": SK.SPLIT_STRANG, "paired": SK.SPLIT_PAIRED}
 
 
 def collision_kernel_constant(dim: int) -> float:
@@ -89,7 +101,10 @@ class SpatialDSMC:
     boundaries: (low, high) rules, each "diffuse", "specular" or "periodic" (periodic: both).
     wall_temperatures: (T_low, T_high) of diffuse ends (ignored elsewhere).
     acceleration: along the axis, scalar or per species, <= 0 (e.g. -g for gravity).
-    driving: "free" or "stochastic" (locally balanced white noise); kicks: "expected" or "exact".
+    driving: "free" or "stochastic" (locally balanced white noise); kicks: "expected" or "exact";
+    split: when the dissipated energy is returned: "lie" (all of it right after the collisions of the step),
+    "strang" (half then, half after the next flight, before the next collisions) or "paired" (in pairs of
+    steps; module docstring).
     scaled: follow free cooling in the scaled frame (module docstring).
     seed: int or numpy SeedSequence.
     Positions and velocities start empty: call :meth:`set_state` or :meth:`init_profile`.
@@ -97,7 +112,7 @@ class SpatialDSMC:
 
     def __init__(self, masses, diameters, alpha, dim: int, counts, length: float, n_cells: int, weight: float, *,
                  boundaries=("diffuse", "diffuse"), wall_temperatures=(1.0, 1.0), acceleration=0.0,
-                 driving: str = "free", kicks: str = "expected", scaled: bool = False, seed=0):
+                 driving: str = "free", kicks: str = "expected", split: str = "lie", scaled: bool = False, seed=0):
         self.masses = np.asarray(masses, dtype=float).ravel()
         self.diameters = np.asarray(diameters, dtype=float).ravel()
         S = self.masses.size
@@ -139,7 +154,9 @@ class SpatialDSMC:
             raise ParameterError(f"driving must be one of {', '.join(DRIVINGS)}, got {driving!r}")
         if kicks not in KICKS:
             raise ParameterError(f"kicks must be one of {', '.join(KICKS)}, got {kicks!r}")
-        self.driving, self.kicks, self.scaled = driving, kicks, bool(scaled)
+        if split not in SPLITS:
+            raise ParameterError(f"split must be one of {', '.join(SPLITS)}, got {split!r}")
+        self.driving, self.kicks, self.split, self.scaled = driving, kicks, split, bool(scaled)
         self._build_pairs()
         n = int(self.counts.sum())
         self.n_particles = n
@@ -240,9 +257,13 @@ class SpatialDSMC:
             return
         if not dt > 0:
             raise ParameterError(f"dt must be > 0, got {dt!r}")
+        if self.split == "paired" and self.driving == "stochastic" and sample_every % 2:
+            raise ParameterError(f"split 'paired' samples once per pair of steps: sample_every must be even, got "
+                                 f"{sample_every}")
         SK.run_steps(self.pos, self.vel, self.spec, self.masses, self.n_species, self.pa, self.pb, self.pref,
                      self.alpha_p, self.mua, self.mub, self.mred, self.dim, self.length, self.n_cells, self.accel,
-                     self.bc, self.sdev, DRIVINGS[self.driving], KICKS[self.kicks], self.scaled, float(dt),
+                     self.bc, self.sdev, DRIVINGS[self.driving], KICKS[self.kicks], SPLITS[self.split], self.scaled,
+                     float(dt),
                      int(n_steps), int(sample_every), self.acc, self.rng_state, self.sc, self.cnt, self.pair_cnt,
                      self.wall, self.cs, self._work, self._bufs)
 
@@ -287,6 +308,13 @@ class SpatialDSMC:
     def energy_injected(self) -> float:
         """Kinetic energy injected by the stochastic driving so far (true units)."""
         return float(self.sc[SK.E_INJECTED])
+
+    @property
+    def energy_pending(self) -> float:
+        """Dissipated energy not yet returned: the half (``split="strang"``) or all (``"paired"``, after the
+        first step of a pair) of the last step's loss that the next step returns before its collisions (true
+        units; 0 with ``"lie"``)."""
+        return float(np.sum(self._bufs[8])) * self.scale ** 2
 
     @property
     def energy_unreturned(self) -> float:
