@@ -376,8 +376,11 @@ def _validate_model(data: dict) -> None:
     _require(ds.get("threads", 0) >= 0, f"dsmc.threads must be >= 0 (0 = one per core), got {ds.get('threads')}")
     _require(ds.get("kicks", "expected") in ("expected", "exact"),
              f"dsmc.kicks must be 'expected' or 'exact', got {ds.get('kicks')!r}")
-    _require(ds.get("split", "strang") in ("lie", "strang", "paired"),
+    _require(ds.get("split", "paired") in ("lie", "strang", "paired"),
              f"dsmc.split must be 'lie', 'strang' or 'paired', got {ds.get('split')!r}")
+    _require(not (ds.get("split", "paired") == "paired" and ds.get("sample_every", 4) % 2),
+             f"dsmc.sample_every must be even with dsmc.split = 'paired' (one sample per pair of steps), got "
+             f"{ds.get('sample_every')}")
     if "cells" in ds:
         _require(ds["cells"] % 10 == 0 and ds["cells"] >= 10, f"dsmc.cells must be a multiple of 10 (the bottom and "
                  f"top 10 % of H are whole cells), got {ds['cells']}")

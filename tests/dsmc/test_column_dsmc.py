@@ -105,6 +105,8 @@ CASES = __import__("pathlib").Path(__file__).resolve().parents[2] / "cases"
     (["scene.model=dsmc", "dsmc.cells=25"], "multiple of 10"),
     (["scene.model=monte_carlo"], "scene.model must be one of"),
     (["scene.model=dsmc", "dsmc.kicks=sometimes"], "dsmc.kicks"),
+    (["scene.model=dsmc", "dsmc.split=symmetric"], "dsmc.split must be"),
+    (["scene.model=dsmc", "dsmc.sample_every=3"], "dsmc.sample_every must be even"),  # paired (the default)
     (["scene.model=dsmc", "dsmc.partcles=10"], "did you mean 'particles'"),
     (["scene.model=dsmc", "dsmc.max_wall=-1"], "dsmc.max_wall must be >= 0"),
     (["scene.model=dsmc", "dsmc.control_variates=3"], "dsmc.control_variates"),

@@ -149,3 +149,33 @@ def test_kicks_give_every_particle_the_common_variance_in_a_sparse_cell(n_heavy,
         assert abs(var_l / (2 * E / (3 * M)) - 1.0) < 0.03  # a^2 = 2 E/(d M)
     else:
         assert var_h / var_l < 0.8  # the plain removal: the heavy particle gets less
+
+
+def _driven_ratio(split: str, nu_dt: float, span: float = 1500.0, seed: int = 5) -> float:
+    """T1/T2 of a homogeneous driven mixture (one periodic cell, m1/m2 = 4, sigma1/sigma2 = 1.5, alpha = 0.7,
+    d = 2; collision frequency nu = 3.12 per particle) stepped at nu dt, sampled over ``span`` collision times."""
+    n = 2000
+    sim = SpatialDSMC([4.0, 1.0], [1.5, 1.0], np.full((2, 2), 0.7), 2, [n // 2, n // 2], 1.0, 1, 1.0 / n,
+                      boundaries=("periodic", "periodic"), driving="stochastic", split=split, seed=seed)
+    sim.init_profile([0.0, 1.0], [[1.0, 1.0], [1.0, 1.0]], [1.0, 1.0])
+    sim.remove_drift()
+    dt = nu_dt / 3.12
+    sim.run(int(10.0 / nu_dt) // 2 * 2, dt, 0)
+    sim.reset_samples()
+    sim.run(int(span / nu_dt) // 2 * 2, dt, 2)
+    T = sim.cell_profiles()["T"][:, 0]
+    return float(T[0] / T[1])
+
+
+def test_symmetric_kick_splits_remove_the_first_order_dt_error():
+    """The heating K returned right after the collisions C of each step (split "lie": S C K) makes the steady
+    state first order in dt: in a homogeneous driven mixture T1/T2 moves by +1.6 % (seed 5; +2.4 % seed 9) from
+    nu dt = 0.1 to 0.45 (the column's dz_cm moved linearly, benchmarks/dsmc_column_dt.json).  The time-symmetric
+    composition "paired" leaves a second-order remainder: +0.03 % (seed 5; +0.18 % seed 9); each run's SE is
+    ~0.2 %."""
+    ref = {s: _driven_ratio(s, 0.1) for s in ("lie", "paired")}
+    lie = _driven_ratio("lie", 0.45) / ref["lie"] - 1.0
+    paired = _driven_ratio("paired", 0.45) / ref["paired"] - 1.0
+    assert lie > 0.01  # first order: the lie split's error grows ~linearly in dt
+    assert abs(paired) < 0.008 and abs(paired) < 0.4 * lie
+    assert abs(ref["paired"] / ref["lie"] - 1.0) < 0.02  # both agree at the small step (lie still 1 % high)

@@ -25,7 +25,13 @@ both descriptions solve the same problem:
   measurably changes the physics: x1_top10 0.109 +- 0.002 against 0.141 +- 0.002 in the bundled case
   (benchmarks/dsmc_column_convergence.json).  It is kept as a documented counterexample only.  The
   white-noise rule makes the column energy random-walk (damped by conduction to the walls), a
-  finite-N noise that makes T_mid the noisiest of the four numbers.
+  finite-N noise that makes T_mid the noisiest of the four numbers.  When it is returned (``split``):
+  ``"paired"`` (default) in pairs of steps, (stream, collide)(stream, kick, collide, kick), each kick one
+  step's dissipation, a time-symmetric composition of flight, collisions and heating whose steady state
+  is second order in dt; ``"strang"`` half right after the collisions and half after the next flight
+  (symmetric too, two kick passes per step); ``"lie"`` all of it right after the step's collisions, whose
+  steady state is off at first order (dz_cm of the bundled case +1.25 % at the former default dt,
+  benchmarks/dsmc_column_dt.json).
   ``"free"``: no bulk heating.
 
 Outputs are in the Navier-Stokes column's units: n_i in N/H (int (n_1 + n_2) dz = 1), T in T_bottom.
@@ -84,11 +90,22 @@ BIAS_TIMES_N = {"T_mid": -0.516, "x1_top10": -0.675}
 MIN_BLOCKS = 8  # adaptive sampling: at least this many blocks per replica (0.8 t_D) before the SE targets may
 #   stop it, so that the blocking ladder has levels L = 1, 2 (with 4 replicas) and a run that meets its targets
 #   early does not stop on one lucky SE estimate; at 240 per cell the bundled case stops after 10
+# The time step (session 10, benchmarks/dsmc_column_dt.{json,png}, scripts/fig_dsmc_column_dt.py).  The heating
+# was returned right after each step's collisions (split "lie": stream, collide, kick), a splitting whose steady
+# state is off at first order in dt: the bundled column's dz_cm, x1_bottom10 and x1_top10 moved linearly with dt
+# (chi^2 0.07-0.60 on 1 dof), by +1.25 %, -0.42 % and +0.81 % at the former dt_per_collision = 0.15.  The
+# time-symmetric compositions ("strang": stream, kick/2, collide, kick/2; "paired": (stream, collide)(stream,
+# kick, collide, kick)) agree with the lie runs' dt -> 0 limit within about 1 SE from dt x 2 to dt x 6 of the
+# former dt.  "paired" has one kick pass per step (strang two), so it is the default, with dt 3 x the former: its
+# second-order remainder in T1/T2 of a homogeneous driven mixture is +0.29 % at nu dt = 0.45 (+0.54 % at 0.6;
+# tests/dsmc/test_spatial.py::test_symmetric_kick_splits_remove_the_first_order_dt_error), below the 0.3 % SE
+# target of T where nu is largest
+DT_PER_COLLISION = 0.45  # dt = DT_PER_COLLISION / max nu: 3 x the former 0.15; the column converged up to 6 x (0.9)
 # [dsmc] keys of a column case and their defaults (0 = automatic)
-DEFAULTS = {"cells": 0, "cells_per_mfp": 3.0, "dt": 0.0, "dt_per_collision": 0.15, "particles": 0,
+DEFAULTS = {"cells": 0, "cells_per_mfp": 3.0, "dt": 0.0, "dt_per_collision": DT_PER_COLLISION, "particles": 0,
             "particles_per_cell": 0.0, "replicas": 4, "transient": 0.0, "sampling": 0.0, "block": 0.0,
             "max_sampling": 0.0, "target_se_x1": 0.005, "target_se_T": 0.003, "sample_every": 4,
-            "blocks": MIN_BLOCKS, "seed": 0, "kicks": "expected", "split": "lie", "threads": 0, "control_variates": True,
+            "blocks": MIN_BLOCKS, "seed": 0, "kicks": "expected", "split": "paired", "threads": 0, "control_variates": True,
             "max_wall": 0.0}
 MIN_PARTICLES_PER_CELL = 5.0  # mean simulated particles per cell below which a run is refused
 MIN_CELLS = 20
@@ -99,7 +116,8 @@ AUTO_MAX_SAMPLING = 5.0  # adaptive sampling stops at this many diffusion times 
 #   240 per cell (PARTICLES_PER_CELL) the SE at fixed sampled time is ~3x smaller (about 1/sqrt(N)) and it needs 1
 #   (benchmarks/dsmc_column_bundled_s10/), so 5 leaves the same room
 TREND_SE = 4.0
-DT_CROSSING = 0.6  # dt <= DT_CROSSING dz/v_th (from the dt x 2 run of benchmarks/dsmc_column_convergence.json)
+DT_CROSSING = 2.5  # dt <= DT_CROSSING dz/v_th: a guard for cells much finer than lambda (converged at 2.7 dz per
+#   step: dt x 6, and cells x 2 at dt x 3, benchmarks/dsmc_column_dt.json; the former 0.6 dated from the lie split)
 CV_SUBINTERVALS = 32  # energy-noise records per block (control variates, :func:`energy_noise_controls`)
 # filter time of the control, in diffusion times: the best single choice in a scan of 0.01-0.4 t_D on the
 # bundled case (benchmarks/dsmc_column_bundled/statistics.json); longer filters raise the SE through
@@ -499,6 +517,9 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
         raise ParameterError(f"dsmc.kicks must be 'expected' or 'exact', got {opts['kicks']!r}")
     if opts["split"] not in ("lie", "strang", "paired"):
         raise ParameterError(f"dsmc.split must be 'lie', 'strang' or 'paired', got {opts['split']!r}")
+    if opts["split"] == "paired" and driving == "stochastic" and int(opts["sample_every"]) % 2:
+        raise ParameterError(f"dsmc.sample_every must be even with dsmc.split = 'paired' (one sample per pair of "
+                             f"steps), got {opts['sample_every']}")
     prof0 = initial if initial is not None else barometric_profile(mixture, gravity, top, temperature_ratio)
     num = auto_numerics(mixture, particles_per_area, prof0, opts)
     if num["cells"] % 10:
@@ -705,7 +726,7 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
                      "max_dt_times_collision_frequency": float(np.max(nu) * num["dt"]),
                      "collisions_per_particle": coll / (npt * len(outs)),
                      "auto_rules": "cells: dz <= min lambda/cells_per_mfp (multiple of 10); dt = dt_per_collision/max nu "
-                                   f"(<= 0.6 dz/v_th); particles = {PARTICLES_PER_CELL:g} x cells, at most {AUTO_MAX_PARTICLES:g}, at least "
+                                   f"(<= {DT_CROSSING:g} dz/v_th); split {num['split']}; particles = {PARTICLES_PER_CELL:g} x cells, at most {AUTO_MAX_PARTICLES:g}, at least "
                                    f"{AUTO_MIN_PARTICLES_PER_CELL:g} x cells (or particles_per_cell x cells if given); transient/sampling = "
                                    f"{AUTO_TRANSIENT:g} x the diffusion time d/(lambda vbar); sampling adaptive in blocks of "
                                    f"{AUTO_BLOCK:g} diffusion times until the target SEs (at most {AUTO_MAX_SAMPLING:g})"},
