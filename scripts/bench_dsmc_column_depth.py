@@ -10,7 +10,7 @@ walls, sort, collisions, kicks, samples every 4 steps; one thread, so the figure
 * ``floor_wall_s``: the least a default run can take on ``--cores`` cores, the transient (AUTO_TRANSIENT t_D)
   plus the minimum sampling (MIN_BLOCKS blocks of AUTO_BLOCK t_D) for each of the replicas, at that rate
   (a run that needs more sampling to meet its SE targets takes longer; the bundled case needs 1.0 t_D,
-  benchmarks/dsmc_column_bundled_s10/);
+  benchmarks/dsmc_column_bundled_s11/);
 * at the automatic count (240 per cell up to 60000 particles per replica, at least 60 per cell), at 240 per
   cell and at 30 per cell, the former default, for comparison.
 

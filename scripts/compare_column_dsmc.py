@@ -45,7 +45,7 @@ PLANES = {  # sweep folder name -> plane label
     "dsmc_knudsen": "Knudsen (stochastic)",
     "dsmc_knudsen_free": "Knudsen (free)",
 }
-BUNDLED_RECORD = "dsmc_column_bundled_s10"  # the bundled case's current record (its own row)
+BUNDLED_RECORD = "dsmc_column_bundled_s11"  # the bundled case's current record (its own row)
 THETA_NEAR = 0.1  # |theta_mid(NS) - 1| below which a verdict is "near theta = 1"
 SIGNIFICANT = 3.0  # |difference|/SE above which DSMC and Navier-Stokes are called measurably different
 

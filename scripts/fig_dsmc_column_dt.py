@@ -76,6 +76,8 @@ def analyse(lie: dict, others: dict) -> dict:
                  and r["numerics"]["particles"] == lie["runs"]["base"]["numerics"]["particles"]]
         out[split + "_worst_in_combined_se"] = {k: max(abs(r[k + "_in_combined_se"]) for r in plain) for k in KEYS}
         out[split + "_worst_relative"] = {k: max(abs(r[k + "_relative"]) for r in plain) for k in KEYS}
+        out[split + "_worst_in_combined_se_all"] = max(out[split + "_worst_in_combined_se"].values())
+        out[split + "_worst_relative_all"] = max(out[split + "_worst_relative"].values())
     return out
 
 

@@ -98,8 +98,7 @@ MIN_BLOCKS = 8  # adaptive sampling: at least this many blocks per replica (0.8 
 # kick, collide, kick)) agree with the lie runs' dt -> 0 limit within about 1 SE from dt x 2 to dt x 6 of the
 # former dt.  "paired" has one kick pass per step (strang two), so it is the default, with dt 3 x the former: its
 # second-order remainder in T1/T2 of a homogeneous driven mixture is +0.29 % at nu dt = 0.45 (+0.54 % at 0.6;
-# tests/dsmc/test_spatial.py::test_symmetric_kick_splits_remove_the_first_order_dt_error), below the 0.3 % SE
-# target of T where nu is largest
+# benchmarks/dsmc_split_homogeneous.json), below the 0.3 % SE target of T where nu is largest
 DT_PER_COLLISION = 0.45  # dt = DT_PER_COLLISION / max nu: 3 x the former 0.15; the column converged up to 6 x (0.9)
 # [dsmc] keys of a column case and their defaults (0 = automatic)
 DEFAULTS = {"cells": 0, "cells_per_mfp": 3.0, "dt": 0.0, "dt_per_collision": DT_PER_COLLISION, "particles": 0,
@@ -663,11 +662,14 @@ def _analyse(mix, driving, ppa, gravity, top, t_ratio, num, outs, wall, compile_
             cv_info[k] = {"variance_ratio": float(fit.variance_ratio), "shift": float(fit.shift)}
         reps = np.array([resid[rep_index == r].mean() for r in range(len(outs))])
         res[k + "_replica_se"] = float(np.std(reps, ddof=1) / math.sqrt(len(reps))) if len(reps) > 1 else None
-        # trend over the blocks of each replica (pooled slope, per block), times the window
+        # trend over the blocks of each replica (pooled slope, per block), times the window; on the block values
+        # corrected by the control variates where they apply (the thermostat's energy noise makes T_mid wander
+        # on the column's diffusion time, a slow drift of either sign that is not a missing steady state: the
+        # bundled case's plain T_mid blocks rose by 0.03, 5 "SE", over its 8 blocks at session 10's defaults)
         nb = int(num["blocks_done"])
         if nb >= 3:
             x = np.arange(nb) - 0.5 * (nb - 1)
-            slopes = [np.polyfit(x, vals[rep_index == r], 1)[0] for r in range(len(outs))]
+            slopes = [np.polyfit(x, resid[rep_index == r], 1)[0] for r in range(len(outs))]
             change = float(np.mean(slopes) * nb)
             change_se = float(np.std(slopes, ddof=1) / math.sqrt(len(slopes)) * nb) if len(slopes) > 1 else None
             trend[k] = {"change_over_sampling": change, "change_se": change_se}
