@@ -338,6 +338,8 @@ def main(argv=None) -> None:
         c["collisions_per_numpy_reference"] = c["collisions_per_second_wall"] * ref
     speedup = (parallel[str(ncores)]["collisions_per_second"] / parallel["1"]["collisions_per_second"]
                if ncores > 1 else 1.0)
+    for v in spatial.values():  # load-robust: the spatial rate over the homogeneous 3D HCS rate of the same run
+        v["over_homogeneous_3d"] = v["collisions_per_second"] / cases[0]["collisions_per_second"]
     rec = {"compile_time_s": compile_s, "compile_time_spatial_s": compile_spatial_s,
            "compile_time_note": "compile_time_s / compile_time_spatial_s: this run, from the disk cache if warm; "
                                 "compile_empty_cache: a child process with NUMBA_CACHE_DIR a fresh folder",
@@ -352,9 +354,8 @@ def main(argv=None) -> None:
            "machine": platform.platform(), "python": platform.python_version(),
            "load_average_start": load0,
            "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
-    for key in ("previous_record", "session_runs"):  # hand-kept records of earlier runs (the docs cite them)
-        if key in prev:
-            rec[key] = prev[key]
+    for key in [k for k in prev if k in ("previous_record", "session_runs") or k.endswith("_record")]:
+        rec[key] = prev[key]  # hand-kept records of earlier runs (the docs cite them)
     (out / "dsmc.json").write_text(json.dumps(rec, indent=2))
     plot(rec, out / "dsmc.png")
     for c in cases:
