@@ -1,8 +1,10 @@
 """Convergence of the DSMC column in cells, dt, particles per cell and the kick rule (issue 16 part 2).
 
 Runs the bundled case (cases/column_dsmc.toml, or --case) with its automatic numerics ("base") and
-with one numerical parameter changed at a time: cells x2, dt / 2, dt x 2, dt x 3 (cheaper; the dt error is
-O(dt^2), so the base error is ~1/4 of the dt x 2 difference), particles per cell x2, kicks "exact" (default "expected").
+with one numerical parameter changed at a time: cells x2, dt / 2, dt x 2, dt x 3, particles per cell x2, kicks
+"exact" (default "expected"), and any ``--variant NAME=CxDxP`` (cells, dt and particles as factors of the base).
+The dt error depends on the kick split: first order for ``dsmc.split = "lie"``, second order for the time-symmetric
+"strang" and "paired" (the default; benchmarks/dsmc_column_dt.json, scripts/fig_dsmc_column_dt.py).
 All variants share the transient and a fixed sampling length.  For x1_bottom10, x1_top10, dz_cm, T_mid
 it records variant - base and its combined SE: a numerical parameter is converged when the difference
 is within the statistical error.
@@ -51,7 +53,7 @@ def main() -> None:
         "base": {"cells": cells, "dt": dt, "particles": int(ppc * cells)},
         "cells_x2": {"cells": 2 * cells, "dt": dt, "particles": int(ppc * 2 * cells)},
         "dt_half": {"cells": cells, "dt": dt / 2, "particles": int(ppc * cells)},
-        "dt_x2": {"cells": cells, "dt": 2 * dt, "particles": int(ppc * cells)},  # cheap: errors ~ dt^2
+        "dt_x2": {"cells": cells, "dt": 2 * dt, "particles": int(ppc * cells)},  # cheap
         "dt_x3": {"cells": cells, "dt": 3 * dt, "particles": int(ppc * cells)},  # the longest lever arm in dt
         "particles_x2": {"cells": cells, "dt": dt, "particles": int(2 * ppc * cells)},
         "kicks_exact": {"cells": cells, "dt": dt, "particles": int(ppc * cells), "kicks": "exact"},
