@@ -109,7 +109,13 @@ def main(argv=None) -> int:
                   f"{r['ns_per_particle_step']:.1f} ns/particle-step, {r['cpu_s_per_replica_tD']:.0f} CPU s per replica-tD, "
                   f"floor {r['floor_wall_s'] / 60:.1f} min on {a.cores} cores", flush=True)
     out = pathlib.Path(a.out)
+    import sys
+
+    sys.path.insert(0, str(ROOT / "scripts"))
+    from bench_dsmc import numpy_reference  # the host's speed at the time (29 ms on the idle host of session 9)
+
     doc = {"what": __doc__.split("\n")[0], "cores": a.cores, "load_average_start": load0,
+           "numpy_reference_s": numpy_reference(),
            "load_average_end": list(os.getloadavg()), "rows": rows,
            "by_case": {f"d{r['dim']}_N{r['particles_per_area']:g}_" + (f"ppc{r['asked_per_cell']:g}" if r["asked_per_cell"] != "auto"
                        else "auto"): r for r in rows}}
