@@ -452,8 +452,8 @@ def main() -> None:
     res = {"rows": rows, "findings": findings(rows), "ns_regions": regions,
            "note": "scripts/compare_column_dsmc.py from the sweeps in cases/sweeps/column_dsmc_*.toml; rows: one per "
                    "point; d_* = DSMC - NS; *_in_se in units of the DSMC SE"}
-    if path.exists():  # hand-kept records of the sweeps (their wall times) survive a re-run of the tables
-        res.setdefault("sweep_wall_s", json.loads(path.read_text()).get("sweep_wall_s"))
+    if "sweep_wall_s" in old:  # the hand-kept record of the sweeps' wall times survives a re-run of the tables
+        res["sweep_wall_s"] = old["sweep_wall_s"]
     path.write_text(json.dumps(res, indent=1, default=lambda x: x.item() if hasattr(x, "item") else str(x)))
     path.with_suffix(".md").write_text("# Column segregation: DSMC against Navier-Stokes (scripts/compare_column_dsmc.py)\n\n"
                                        "## All points\n\n" + markdown(rows) + "\n## Knudsen scans, by Kn\n\n"

@@ -18,6 +18,17 @@ def _entries() -> dict:
     return tomllib.loads((ROOT / "docs" / "reference" / "case_keys.toml").read_text())["dsmc"]["column"]
 
 
+def _assert_states(key: str, stated: str, code) -> None:
+    """``stated`` (the text after "Default" or the table cell) names the code default ``code`` of ``key``."""
+    token = stated.split()[0].strip('"`.,;')
+    if isinstance(code, bool):
+        assert token == str(code).lower(), (key, token, code)
+    elif isinstance(code, (int, float)):
+        assert float(token) == float(code), (key, token, code)
+    else:
+        assert token == code, (key, token, code)
+
+
 def test_every_column_dsmc_key_states_the_code_default():
     entries = _entries()
     assert set(entries) == set(C.DEFAULTS)
@@ -29,13 +40,7 @@ def test_every_column_dsmc_key_states_the_code_default():
         if stated.startswith(("automatic", "``particles_per_cell``")):
             assert not code, f"{key}: the reference says automatic, the code default is {code!r}"
             continue
-        token = stated.split()[0].strip("`.,;")
-        if isinstance(code, bool):
-            assert token == str(code).lower(), (key, token, code)
-        elif isinstance(code, (int, float)):
-            assert float(token) == float(code), (key, token, code)
-        else:
-            assert token == code, (key, token, code)
+        _assert_states(key, stated, code)
 
 
 def test_automatic_rules_in_the_reference_match_the_code():
@@ -62,10 +67,4 @@ def test_the_column_guide_table_states_the_code_defaults():
         if stated.startswith(("auto", "0 = ")) or "t_D" in stated:  # automatic (0 in the code), or its value
             assert not code, (key, stated, code)
             continue
-        token = stated.split()[0].strip('"`')
-        if isinstance(code, bool):
-            assert token == str(code).lower(), (key, token, code)
-        elif isinstance(code, (int, float)):
-            assert float(token) == float(code), (key, token, code)
-        else:
-            assert token == code, (key, token, code)
+        _assert_states(key, stated, code)

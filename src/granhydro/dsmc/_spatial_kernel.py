@@ -576,17 +576,16 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
         sc[E_LOST] += loss_step * s * s
         loss_step -= gain_first
         if driving == DRIVE_STOCHASTIC:
+            # what waits for the next flight: half of this step's loss (strang), all of it after the first step of a
+            # pair and nothing after the second (paired); the rest is returned now
             if strang:
                 for c in range(n_cells):
                     closs[c] *= 0.5
                     pending[c] = closs[c]
-            if paired and not second:  # returned after the next flight
+            elif paired:
                 for c in range(n_cells):
-                    pending[c] = closs[c]
-            else:
-                if paired:
-                    for c in range(n_cells):
-                        pending[c] = 0.0
+                    pending[c] = 0.0 if second else closs[c]
+            if not (paired and not second):
                 loss_step -= drive_cells(va_, sa_, cs, n_species, n_cells, mass, dim, kicks, rng, closs, buf, sc,
                                          cnt)
         e_after = e_u - loss_step
