@@ -134,6 +134,9 @@ def column_2d(seed=0, particles=6600, cells=220):
 
 def spatial_ab(SK_ref, name: str, make, chunks: int, steps: int = 50) -> dict:
     sims = [make(0) for _ in range(2)]
+    ref_sim = sims[0][0]
+    if hasattr(SK_ref, "step_buffers"):  # the reference kernel's own buffer layout (the kick buffer's shape changed)
+        ref_sim._bufs = SK_ref.step_buffers(ref_sim.n_particles, ref_sim.n_species, ref_sim.n_cells)
     for SK, (s, dt) in zip((SK_ref, NSK), sims):
         _run_steps(SK, s, 20, dt, 4)
     t = [0.0, 0.0]

@@ -35,7 +35,7 @@ from ._kernel import BOUND as K_BOUND
 from ._kernel import DE_ACC as K_DE_ACC
 from ._kernel import SCALE as K_SCALE
 from ._kernel import T_NOW as K_T_NOW
-from ._rng import normal, normal_registers, uniform
+from ._rng import fill_normals, normal, uniform
 
 # The one collision loop, collide_cell, compiled into the cell loop of collide_cells (the same Python function,
 # inlined): no call per cell (~100 arguments once the arrays are unpacked) and literal flags (no Gaussian
@@ -127,6 +127,11 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
         a = np.sqrt(2.0 * energy / (dim * mt)) if expected else 0.0
     else:
         a = np.sqrt(2.0 * energy / (dim * (mt - m2 / mt))) if expected else 0.0
+    # the cell's normals first, in one loop (fill_normals: the same draws in the same order as one
+    # normal_registers call per component, so the same numbers bit for bit), eta of particle lo + r in
+    # buf[dim r : dim r + dim]
+    nd = dim * (hi - lo)
+    fill_normals(buf, nd, rng)
     px = 0.0  # sum m eta
     py = 0.0
     pz = 0.0
@@ -135,7 +140,6 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
     qx = 0.0  # sum m u
     qy = 0.0
     qz = 0.0
-    s0, s1, s2, s3 = rng[0], rng[1], rng[2], rng[3]
     for k in range(n_species):
         bx = 0.0
         by = 0.0
@@ -149,14 +153,10 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
         if equal and cs[base + k + 1] > cs[base + k]:
             sk = np.sqrt(1.0 / ((1.0 + g) * (1.0 - 2.0 * mass[k] / mt)))
         for q in range(cs[base + k], cs[base + k + 1]):
-            ex, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
-            ey, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
-            ez = 0.0
-            if dim == 3:
-                ez, s0, s1, s2, s3 = normal_registers(s0, s1, s2, s3, rng)
-            ex *= sk
-            ey *= sk
-            ez *= sk
+            j = dim * (q - lo)
+            ex = buf[j] * sk
+            ey = buf[j + 1] * sk
+            ez = buf[j + 2] * sk if dim == 3 else 0.0
             vx = vel[q, 0]
             vy = vel[q, 1]
             vz = vel[q, 2]
@@ -165,9 +165,10 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
                 vel[q, 1] = vy + a * ey
                 vel[q, 2] = vz + a * ez
             else:
-                buf[q - lo, 0] = ex
-                buf[q - lo, 1] = ey
-                buf[q - lo, 2] = ez
+                buf[j] = ex
+                buf[j + 1] = ey
+                if dim == 3:
+                    buf[j + 2] = ez
             bx += ex
             by += ey
             bz += ez
@@ -185,7 +186,6 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
         qx += m * bqx
         qy += m * bqy
         qz += m * bqz
-    rng[0], rng[1], rng[2], rng[3] = s0, s1, s2, s3
     px /= mt
     py /= mt
     pz /= mt
@@ -204,9 +204,11 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
             return 0.0
         a = 2.0 * energy / (B + np.sqrt(B * B + 4.0 * A * energy))  # positive root of A a^2 + B a - E = 0
         for q in range(lo, hi):
-            vel[q, 0] += a * (buf[q - lo, 0] - px)
-            vel[q, 1] += a * (buf[q - lo, 1] - py)
-            vel[q, 2] += a * (buf[q - lo, 2] - pz)
+            j = dim * (q - lo)
+            vel[q, 0] += a * (buf[j] - px)
+            vel[q, 1] += a * (buf[j + 1] - py)
+            if dim == 3:
+                vel[q, 2] += a * (buf[j + 2] - pz)
     return a * a * A + a * B
 
 
@@ -233,12 +235,14 @@ def _wall_hit(vel, q, k, end, vhit, mass, bc, sdev, rng, dim, scale, cnt, wacc):
 
 @njit(cache=True, nogil=True, _nrt=False)
 def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, rescale, drift, rng, cnt, wacc,
-           n_species, n_cells, key, cs, mom):
+           n_species, n_cells, key, cs, mom, books=True):
     """Move every particle over dtau (u units): exact parabolic flights under accel[k] (along axis 0,
     already divided by s^2), exact wall-hit times, wall rules at each end; velocities are first
     replaced by (u - drift) * ``rescale`` (the scaled frame).  In the same pass: key[q] = cell * S +
     species, cs[key + 1] += 1 (cs must be zero on entry) and mom = sum m u after the step.  Returns the
-    kinetic energy after the step (u units)."""
+    kinetic energy after the step (u units).  ``books`` = False (a literal from :func:`run_steps` outside the
+    scaled frame, where neither is used, rescale = 1 and drift = 0): no energy, no momentum, no rescale
+    (returns 0; the same positions and velocities bit for bit, fewer operations per particle)."""
     n = pos.size
     e_tot = 0.0
     inv = n_cells / length
@@ -249,11 +253,16 @@ def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, resc
     pz = 0.0
     for q in range(n):
         k = spec[q]
-        vz = (vel[q, 0] - d0) * rescale
-        vy = (vel[q, 1] - d1) * rescale
-        vw = (vel[q, 2] - d2) * rescale
-        vel[q, 1] = vy
-        vel[q, 2] = vw
+        if books:
+            vz = (vel[q, 0] - d0) * rescale
+            vy = (vel[q, 1] - d1) * rescale
+            vw = (vel[q, 2] - d2) * rescale
+            vel[q, 1] = vy
+            vel[q, 2] = vw
+        else:
+            vz = vel[q, 0]
+            vy = 0.0
+            vw = 0.0
         z = pos[q]
         g = -accel[k]  # g >= 0: acceleration towards the low end
         znew = z + vz * dtau - g * h2
@@ -266,15 +275,17 @@ def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, resc
             vel[q, 0] = vz
             z, vz = _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dtau, scale, rng,
                                        cnt, wacc)
-            vy = vel[q, 1]
-            vw = vel[q, 2]
+            if books:
+                vy = vel[q, 1]
+                vw = vel[q, 2]
         pos[q] = z
         vel[q, 0] = vz
-        m = mass[k]
-        e_tot += 0.5 * m * (vz * vz + vy * vy + vw * vw)
-        px += m * vz
-        py += m * vy
-        pz += m * vw
+        if books:
+            m = mass[k]
+            e_tot += 0.5 * m * (vz * vz + vy * vy + vw * vw)
+            px += m * vz
+            py += m * vy
+            pz += m * vw
         c = int(z * inv)
         if c >= n_cells:
             c = n_cells - 1
@@ -356,29 +367,40 @@ def _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dt
 @njit(cache=True, nogil=True, _nrt=False)
 def sort_cells(pos, vel, spec, key, pos2, vel2, spec2, cs, fill, usum):
     """Counting sort by key (from :func:`stream`, with the key counts in cs[key + 1]) into (pos2, vel2,
-    spec2); on return cs[key] holds the start offsets and usum[key] the sum of u over each key."""
+    spec2); on return cs[key] holds the start offsets and usum[key] the sum of u over each key.
+
+    Three passes: the destinations (the one chain through fill, kept in ``key``, which is not needed after),
+    the scatter (independent stores), then usum over each sorted block, which adds in the source order of
+    the former one-pass form, so the same sums bit for bit (measured: 6.3 against 8.2 ns a particle on a
+    3D column's post-flight keys, session 11)."""
     nk = fill.size
     for i in range(nk):
         cs[i + 1] += cs[i]
         fill[i] = cs[i]
-        usum[i, 0] = 0.0
-        usum[i, 1] = 0.0
-        usum[i, 2] = 0.0
-    for q in range(pos.size):
+    n = pos.size
+    for q in range(n):
         kk = key[q]
         r = fill[kk]
         fill[kk] = r + 1
+        key[q] = r
+    for q in range(n):
+        r = key[q]
         pos2[r] = pos[q]
-        vx = vel[q, 0]
-        vy = vel[q, 1]
-        vz = vel[q, 2]
-        vel2[r, 0] = vx
-        vel2[r, 1] = vy
-        vel2[r, 2] = vz
+        vel2[r, 0] = vel[q, 0]
+        vel2[r, 1] = vel[q, 1]
+        vel2[r, 2] = vel[q, 2]
         spec2[r] = spec[q]
-        usum[kk, 0] += vx
-        usum[kk, 1] += vy
-        usum[kk, 2] += vz
+    for i in range(nk):
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        for r in range(cs[i], cs[i + 1]):
+            sx += vel2[r, 0]
+            sy += vel2[r, 1]
+            sz += vel2[r, 2]
+        usum[i, 0] = sx
+        usum[i, 1] = sy
+        usum[i, 2] = sz
 
 
 @njit(cache=True, nogil=True, _nrt=False)
@@ -546,8 +568,12 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
         for k in range(n_species):
             acc_eff[k] = accel[k] / (s * s)  # dv = a dt, dt = dtau/s, v = s u  ->  du = (a/s^2) dtau
         cs[:] = 0
-        e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, drift, rng, cnt, wacc,
-                     n_species, n_cells, key, cs, mom)
+        if scaled:
+            e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, drift, rng, cnt, wacc,
+                         n_species, n_cells, key, cs, mom, True)
+        else:  # e_u and mom serve the scaled frame only
+            e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, drift, rng, cnt, wacc,
+                         n_species, n_cells, key, cs, mom, False)
         sc[T_REAL] += dtau / s
         sc[TAU] += dtau
         sort_cells(pa_, va_, sa_, key, pb_, vb_, sb_, cs, fill, usum)
@@ -622,4 +648,4 @@ def step_buffers(n: int, n_species: int, n_cells: int):
     """The per-replica buffers of :func:`run_steps` (allocated once, not per call)."""
     nk = n_cells * n_species
     return (np.empty(n), np.empty((n, 3)), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
-            np.empty(nk, dtype=np.int64), np.empty((nk, 3)), np.zeros(n_cells), np.empty((n + 1, 3)), np.zeros(n_cells))
+            np.empty(nk, dtype=np.int64), np.empty((nk, 3)), np.zeros(n_cells), np.empty(3 * (n + 1)), np.zeros(n_cells))
