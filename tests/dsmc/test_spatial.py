@@ -129,7 +129,7 @@ def test_kicks_give_every_particle_the_common_variance_in_a_sparse_cell(n_heavy,
     mass = np.array([4.0, 1.0])
     cs = np.array([0, n_heavy, n], dtype=np.int64)
     state = np.array([0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB, 0x2545F4914F6CDD1D], dtype=np.uint64)
-    buf = np.zeros((n + 1, 3))
+    buf = np.zeros(3 * (n + 1))  # the kick buffer of SK.step_buffers (flat: d normals a particle)
     vel = np.zeros((n, 3))
     E = 0.7
     dv, energies = [], []
