@@ -17,6 +17,7 @@ re-run with the same --out continues where it stopped.
 
     PYTHONPATH=src python scripts/dsmc_column_seeds.py [--case cases/column_dsmc.toml] [--seeds 8]
         [--diffusion-times 4] [--set dsmc.replicas=4 ...] [--out benchmarks/dsmc_column_seeds.json]
+        [--dt-limit benchmarks/dsmc_column_dt.json]
 
 Writes the JSON and a figure beside it (``.png``): each seed's value with its error bar, per number.
 """
@@ -117,6 +118,22 @@ def analyse(rows: list[dict]) -> dict:
     return out
 
 
+def against_dt_limit(res: dict, path: pathlib.Path) -> dict:
+    """The seeds' mean against the dt -> 0 limit of the time-step study (``lie_fit`` of
+    benchmarks/dsmc_column_dt.json: straight-line fits of the lie split at 1-3 times the former dt), in
+    combined SE (the limit's SE and the seeds' scatter/sqrt(S)): are the defaults' results converged in dt?"""
+    fit = json.loads(path.read_text())["lie_fit"]
+    out = {"what": "seeds mean minus the dt -> 0 limit (lie_fit.q0) of " + path.name, "by_number": {}}
+    for k in KEYS:
+        if k not in res or k not in fit:
+            continue
+        m, sm = res[k]["mean"], res[k]["se_of_mean_from_scatter"]
+        q0, s0 = fit[k]["q0"], fit[k]["q0_se"]
+        out["by_number"][k] = {"seeds_mean": m, "seeds_mean_se": sm, "dt_limit": q0, "dt_limit_se": s0,
+                               "relative": m / q0 - 1.0, "in_combined_se": (m - q0) / math.hypot(sm, s0)}
+    return out
+
+
 def figure(rows: list[dict], res: dict, path: pathlib.Path, title: str) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -151,6 +168,8 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "dsmc_column_seeds.json"))
+    ap.add_argument("--dt-limit", default=None,
+                    help="a time-step study (benchmarks/dsmc_column_dt.json) whose dt -> 0 limit the mean is set against")
     a = ap.parse_args(argv)
     out = pathlib.Path(a.out)
     case = pathlib.Path(a.case)
@@ -173,8 +192,13 @@ def main(argv=None) -> int:
         print(f"seed {seed}: " + ", ".join(f"{k} {row[k]:.5g} ± {row[k + '_se']:.2g}" for k in KEYS)
               + f"  ({row['wall_s']:.0f} s)", flush=True)
     doc["analysis"] = analyse(rows)
+    if a.dt_limit:
+        doc["against_dt_limit"] = against_dt_limit(doc["analysis"], pathlib.Path(a.dt_limit))
     out.write_text(json.dumps(doc, indent=1))
     res = doc["analysis"]
+    for k, r in doc.get("against_dt_limit", {}).get("by_number", {}).items():
+        print(f"{k}: seeds mean {r['seeds_mean']:.5g} against the dt -> 0 limit {r['dt_limit']:.5g}: "
+              f"{100 * r['relative']:+.2f} % ({r['in_combined_se']:+.2f} combined SE)")
     for k in KEYS:
         if k in res:
             r = res[k]
