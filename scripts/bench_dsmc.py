@@ -191,7 +191,7 @@ def profile(make, steps, sample_every=4, seed=0) -> dict:
     sim.run(20, dt, sample_every)
     n = sim.n_particles
     pos, vel, spec = sim.pos, sim.vel, sim.spec
-    pos2, vel2, spec2, key, fill, usum, closs, buf, pending, cs2 = SK.step_buffers(n, sim.n_species, sim.n_cells)
+    pos2, vel2, spec2, key, fill, usum, closs, buf, pending = SK.step_buffers(n, sim.n_species, sim.n_cells)
     acc = np.zeros_like(sim.acc)
     t = dict.fromkeys(("stream", "sort", "collide", "drive", "sample"), 0.0)
     s = sim.sc[SK.SCALE]
@@ -201,14 +201,12 @@ def profile(make, steps, sample_every=4, seed=0) -> dict:
     for step in range(steps):
         acc_eff = sim.accel / (s * s)
         t0 = clock()
-        cs2[:] = 0  # as run_steps: the species from the current blocks (sim.cs), the new counts in cs2
+        sim.cs[:] = 0
         e_u = SK.stream(pos, vel, spec, sim.masses, acc_eff, sim.length, sim.bc, sim.sdev, sim.dim, dt, s, rescale,
-                        drift, sim.rng_state, sim.cnt, sim.wall, sim.n_species, sim.n_cells, key, cs2, mom,
-                        bool(sim.scaled), sim.cs)
+                        drift, sim.rng_state, sim.cnt, sim.wall, sim.n_species, sim.n_cells, key, sim.cs, mom)
         t1 = clock()
-        SK.sort_cells(pos, vel, key, pos2, vel2, cs2, fill, usum)
-        pos, pos2, vel, vel2 = pos2, pos, vel2, vel
-        sim.cs, cs2 = cs2, sim.cs
+        SK.sort_cells(pos, vel, spec, key, pos2, vel2, spec2, sim.cs, fill, usum)
+        pos, pos2, vel, vel2, spec, spec2 = pos2, pos, vel2, vel, spec2, spec
         t2 = clock()
         gain0 = 0.0
         second = step % 2 == 1  # paired: the second step of a pair kicks twice, the first not at all

@@ -235,19 +235,14 @@ def _wall_hit(vel, q, k, end, vhit, mass, bc, sdev, rng, dim, scale, cnt, wacc):
 
 @njit(cache=True, nogil=True, _nrt=False)
 def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, rescale, drift, rng, cnt, wacc,
-           n_species, n_cells, key, cs, mom, books=True, blocks=None):
+           n_species, n_cells, key, cs, mom, books=True):
     """Move every particle over dtau (u units): exact parabolic flights under accel[k] (along axis 0,
     already divided by s^2), exact wall-hit times, wall rules at each end; velocities are first
     replaced by (u - drift) * ``rescale`` (the scaled frame).  In the same pass: key[q] = cell * S +
     species, cs[key + 1] += 1 (cs must be zero on entry) and mom = sum m u after the step.  Returns the
     kinetic energy after the step (u units).  ``books`` = False (a literal from :func:`run_steps` outside the
     scaled frame, where neither is used, rescale = 1 and drift = 0): no energy, no momentum, no rescale
-    (returns 0; the same positions and velocities bit for bit, fewer operations per particle).
-
-    Species: ``spec[q]``, or, when ``blocks`` (the (cell, species) start offsets of the current, sorted
-    arrangement) is given, the block each particle sits in, so that ``spec`` is neither read here nor moved
-    by the sort (:func:`run_steps` rewrites it once at the end); the particles are visited in the same order
-    either way."""
+    (returns 0; the same positions and velocities bit for bit, fewer operations per particle)."""
     n = pos.size
     e_tot = 0.0
     inv = n_cells / length
@@ -256,57 +251,47 @@ def stream(pos, vel, spec, mass, accel, length, bc, sdev, dim, dtau, scale, resc
     px = 0.0
     py = 0.0
     pz = 0.0
-    by_block = blocks is not None
-    nb = n_species * n_cells if by_block else 1
-    for b in range(nb):
-        kb = 0
-        q0 = 0
-        q1 = n
-        if by_block:
-            kb = b % n_species
-            q0 = blocks[b]
-            q1 = blocks[b + 1]
-        for q in range(q0, q1):
-            k = kb if by_block else spec[q]
-            if books:
-                vz = (vel[q, 0] - d0) * rescale
-                vy = (vel[q, 1] - d1) * rescale
-                vw = (vel[q, 2] - d2) * rescale
-                vel[q, 1] = vy
-                vel[q, 2] = vw
-            else:
-                vz = vel[q, 0]
-                vy = 0.0
-                vw = 0.0
-            z = pos[q]
-            g = -accel[k]  # g >= 0: acceleration towards the low end
-            znew = z + vz * dtau - g * h2
-            if znew >= 0.0 and z + vz * dtau < length:
-                # no wall within the step: z(t) <= z + vz t (g >= 0) stays below L, and the concave z(t) is
-                # >= 0 at both ends of the step, so inside it (the common case, one branch)
-                z = znew
-                vz = vz - g * dtau
-            else:
-                vel[q, 0] = vz
-                z, vz = _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dtau, scale, rng,
-                                           cnt, wacc)
-                if books:
-                    vy = vel[q, 1]
-                    vw = vel[q, 2]
-            pos[q] = z
+    for q in range(n):
+        k = spec[q]
+        if books:
+            vz = (vel[q, 0] - d0) * rescale
+            vy = (vel[q, 1] - d1) * rescale
+            vw = (vel[q, 2] - d2) * rescale
+            vel[q, 1] = vy
+            vel[q, 2] = vw
+        else:
+            vz = vel[q, 0]
+            vy = 0.0
+            vw = 0.0
+        z = pos[q]
+        g = -accel[k]  # g >= 0: acceleration towards the low end
+        znew = z + vz * dtau - g * h2
+        if znew >= 0.0 and z + vz * dtau < length:
+            # no wall within the step: z(t) <= z + vz t (g >= 0) stays below L, and the concave z(t) is
+            # >= 0 at both ends of the step, so inside it (the common case, one branch)
+            z = znew
+            vz = vz - g * dtau
+        else:
             vel[q, 0] = vz
+            z, vz = _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dtau, scale, rng,
+                                       cnt, wacc)
             if books:
-                m = mass[k]
-                e_tot += 0.5 * m * (vz * vz + vy * vy + vw * vw)
-                px += m * vz
-                py += m * vy
-                pz += m * vw
-            c = int(z * inv)
-            if c >= n_cells:
-                c = n_cells - 1
-            kk = c * n_species + k
-            key[q] = kk
-            cs[kk + 1] += 1
+                vy = vel[q, 1]
+                vw = vel[q, 2]
+        pos[q] = z
+        vel[q, 0] = vz
+        if books:
+            m = mass[k]
+            e_tot += 0.5 * m * (vz * vz + vy * vy + vw * vw)
+            px += m * vz
+            py += m * vy
+            pz += m * vw
+        c = int(z * inv)
+        if c >= n_cells:
+            c = n_cells - 1
+        kk = c * n_species + k
+        key[q] = kk
+        cs[kk + 1] += 1
     mom[0] = px
     mom[1] = py
     mom[2] = pz
@@ -380,9 +365,9 @@ def _flight_with_walls(pos, vel, q, k, z, vz, g, mass, length, bc, sdev, dim, dt
 
 
 @njit(cache=True, nogil=True, _nrt=False)
-def sort_cells(pos, vel, key, pos2, vel2, cs, fill, usum):
-    """Counting sort by key (from :func:`stream`, with the key counts in cs[key + 1]) into (pos2, vel2)
-    (the species is the block's: key = cell * S + species); on return cs[key] holds the start offsets and usum[key] the sum of u over each key.
+def sort_cells(pos, vel, spec, key, pos2, vel2, spec2, cs, fill, usum):
+    """Counting sort by key (from :func:`stream`, with the key counts in cs[key + 1]) into (pos2, vel2,
+    spec2); on return cs[key] holds the start offsets and usum[key] the sum of u over each key.
 
     Three passes: the destinations (the one chain through fill, kept in ``key``, which is not needed after),
     the scatter (independent stores), then usum over each sorted block, which adds in the source order of
@@ -404,6 +389,7 @@ def sort_cells(pos, vel, key, pos2, vel2, cs, fill, usum):
         vel2[r, 0] = vel[q, 0]
         vel2[r, 1] = vel[q, 1]
         vel2[r, 2] = vel[q, 2]
+        spec2[r] = spec[q]
     for i in range(nk):
         sx = 0.0
         sy = 0.0
@@ -551,13 +537,11 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
 
     pos, vel, spec are cell-sorted on return (and ``cs`` holds the (cell, species) start offsets).
     ``work`` is :func:`collision_scratch`, ``bufs`` = (pos2, vel2, spec2, key, fill, usum, closs, kick buffer,
-    pending, cs2) (allocated once per replica; spec2 is unused: ``spec`` is read once, by the first flight of the
-    call, then the species is each particle's sort block, and ``spec`` is rewritten from the blocks at the end;
-    cs2 holds the key counts of the next sort while ``cs`` still holds the current offsets; ``pending[c]``: with SPLIT_STRANG, the half of cell c's last dissipation
+    pending) (allocated once per replica; ``pending[c]``: with SPLIT_STRANG, the half of cell c's last dissipation
     still to be returned, carried from one call to the next).  Mutates every array argument; returns nothing.  See the module docstring.
     """
     n = pos.size
-    pos2, vel2, spec2, key, fill, usum, closs, buf, pending, cs2 = bufs
+    pos2, vel2, spec2, key, fill, usum, closs, buf, pending = bufs
     strang = driving == DRIVE_STOCHASTIC and split == SPLIT_STRANG
     paired = driving == DRIVE_STOCHASTIC and split == SPLIT_PAIRED
     pa_ = pos
@@ -565,11 +549,8 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
     sa_ = spec
     pb_ = pos2
     vb_ = vel2
+    sb_ = spec2
     swapped = False
-    cs_a = cs  # the (cell, species) offsets of the current arrangement (once sorted)
-    cs_b = cs2  # the key counts, then offsets, of the next
-    cs_swapped = False
-    is_sorted = False
     acc_eff = np.empty(n_species)
     s = sc[SCALE]
     rescale = 1.0
@@ -586,30 +567,20 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
     for step in range(n_steps):
         for k in range(n_species):
             acc_eff[k] = accel[k] / (s * s)  # dv = a dt, dt = dtau/s, v = s u  ->  du = (a/s^2) dtau
-        cs_b[:] = 0
-        # e_u and mom serve the scaled frame only (books flag); the species from spec until the first sort
-        if scaled and is_sorted:
+        cs[:] = 0
+        if scaled:
             e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, drift, rng, cnt, wacc,
-                         n_species, n_cells, key, cs_b, mom, True, cs_a)
-        elif scaled:
+                         n_species, n_cells, key, cs, mom, True)
+        else:  # e_u and mom serve the scaled frame only
             e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, drift, rng, cnt, wacc,
-                         n_species, n_cells, key, cs_b, mom, True)
-        elif is_sorted:
-            e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, drift, rng, cnt, wacc,
-                         n_species, n_cells, key, cs_b, mom, False, cs_a)
-        else:
-            e_u = stream(pa_, va_, sa_, mass, acc_eff, length, bc, sdev, dim, dtau, s, rescale, drift, rng, cnt, wacc,
-                         n_species, n_cells, key, cs_b, mom, False)
+                         n_species, n_cells, key, cs, mom, False)
         sc[T_REAL] += dtau / s
         sc[TAU] += dtau
-        sort_cells(pa_, va_, key, pb_, vb_, cs_b, fill, usum)
+        sort_cells(pa_, va_, sa_, key, pb_, vb_, sb_, cs, fill, usum)
         pa_, pb_ = pb_, pa_
         va_, vb_ = vb_, va_
+        sa_, sb_ = sb_, sa_
         swapped = not swapped
-        cs_a, cs_b = cs_b, cs_a
-        cs_swapped = not cs_swapped
-        is_sorted = True
-        cs = cs_a
         gain_first = 0.0
         # paired: the first step of a pair (even count) only collides, the second kicks, collides and kicks
         second = (cnt[STEPS] % 2) == 1
@@ -670,18 +641,11 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
             vel[q, 0] = va_[q, 0]
             vel[q, 1] = va_[q, 1]
             vel[q, 2] = va_[q, 2]
-    if cs_swapped:  # the caller's cs holds the offsets
-        for i in range(cs_a.size):
-            cs_b[i] = cs_a[i]
-    if is_sorted:  # the species of each particle, from its block
-        for b in range(n_species * n_cells):
-            for q in range(cs_a[b], cs_a[b + 1]):
-                spec[q] = b % n_species
+            spec[q] = sa_[q]
 
 
 def step_buffers(n: int, n_species: int, n_cells: int):
     """The per-replica buffers of :func:`run_steps` (allocated once, not per call)."""
     nk = n_cells * n_species
     return (np.empty(n), np.empty((n, 3)), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
-            np.empty(nk, dtype=np.int64), np.empty((nk, 3)), np.zeros(n_cells), np.empty(3 * (n + 1)), np.zeros(n_cells),
-            np.zeros(nk + 1, dtype=np.int64))
+            np.empty(nk, dtype=np.int64), np.empty((nk, 3)), np.zeros(n_cells), np.empty(3 * (n + 1)), np.zeros(n_cells))
