@@ -105,9 +105,10 @@ def throughput(mix: Mixture, thermostat: str, particles: int, collisions: int, r
             "acceptance": sim.collisions / sim.candidates}
 
 
-def column_dt(particles_per_area: float = 10.0) -> float:
-    """The column scene's automatic dt for :func:`column`'s starting profile: dt_per_collision/max nu
-    (granhydro.dsmc.column.auto_numerics, its defaults), so the workload steps as a default run does."""
+def column_numerics(particles_per_area: float = 10.0, **fixed) -> dict:
+    """The column scene's automatic numerics (granhydro.dsmc.column.auto_numerics, its defaults) for
+    :func:`column`'s starting profile: cells (dz <= lambda_min/3), particles (240 a cell, at most 60000) and
+    dt = dt_per_collision/max nu, so the workload steps as a default run does; ``fixed`` overrides keys."""
     from granhydro.dsmc.column import DEFAULTS, auto_numerics
 
     z = np.linspace(0.0, 1.0, 101)
@@ -115,21 +116,36 @@ def column_dt(particles_per_area: float = 10.0) -> float:
     n1 = 0.3 * s1 / np.trapezoid(s1, z)
     n2 = 0.7 * s2 / np.trapezoid(s2, z)
     mix = Mixture.create(dim=3, mass_ratio=4.0, size_ratio=1.5, alpha=0.7, x_1=0.3)
-    num = auto_numerics(mix, particles_per_area, {"z": z, "n1": n1, "n2": n2, "T": 1.0 - 0.5 * z},
-                        {**DEFAULTS, "cells": 300, "particles": 20_000})
-    return float(num["dt"])
+    return auto_numerics(mix, particles_per_area, {"z": z, "n1": n1, "n2": n2, "T": 1.0 - 0.5 * z},
+                         {**DEFAULTS, **fixed})
 
 
-def column(seed=0, particles=20_000, cells=300):
+def column_dt(particles_per_area: float = 10.0) -> float:
+    """The automatic dt of :func:`column_numerics` (it does not depend on the cells and particles here)."""
+    return float(column_numerics(particles_per_area, cells=300, particles=20_000)["dt"])
+
+
+def column(seed=0, particles=None, cells=None):
     """3D column of the column_driven mixture (m1/m2 = 4, sigma1/sigma2 = 1.5, alpha = 0.7), K ~ 15, stochastic,
-    stepped at the column scene's automatic dt and kick split (:func:`column_dt`, DEFAULTS["split"])."""
+    stepped at the column scene's automatic dt and kick split (:func:`column_dt`, DEFAULTS["split"]); particles
+    and cells: the scene's automatic ones unless given (:func:`column_numerics`: 270 cells, 60000 particles;
+    until session 10 the workload was 20000 particles in 300 cells, 67 a cell, now :func:`column_67`)."""
     from granhydro.dsmc.column import DEFAULTS
 
+    if particles is None or cells is None:
+        num = column_numerics()
+        particles = int(num["particles"]) if particles is None else particles
+        cells = int(num["cells"]) if cells is None else cells
     sim = SpatialDSMC([4.0, 1.0], [1.5, 1.0], np.full((2, 2), 0.7), 3, [int(0.3 * particles), particles - int(0.3 * particles)],
                       1.0, cells, 10.0 / particles, boundaries=("diffuse", "diffuse"), wall_temperatures=(1.0, 0.5),
                       acceleration=-1.0, driving="stochastic", split=DEFAULTS["split"], seed=seed)
     sim.init_profile([0.0, 1.0], [[1.6, 0.4], [1.4, 0.6]], [1.0, 0.5])
     return sim, column_dt()
+
+
+def column_67(seed=0):
+    """The column workload of sessions 8-10: 20000 particles in 300 cells (67 a cell), kept for continuity."""
+    return column(seed, 20_000, 300)
 
 
 def box(seed=0, particles=20_000, cells=200):
@@ -298,7 +314,8 @@ def main(argv=None) -> None:
                         "d=3 tracers + positions (Gaussian)", tracer_particles=5_000, track_positions=True)]
     steps = 200 if a.quick else 1000
     spatial = {}
-    for name, make in (("column_3d_stochastic", column), ("box_3d_hcs_scaled", box)):
+    for name, make in (("column_3d_stochastic", column), ("box_3d_hcs_scaled", box),
+                       ("column_3d_stochastic_67_per_cell", column_67)):
         rec_s = spatial_throughput(make, steps, a.repeats)
         rec_s["profile"] = profile(make, steps // 2)
         spatial[name] = rec_s
@@ -371,8 +388,9 @@ def main(argv=None) -> None:
         prof = ", ".join(f"{k} {v:.1f}" for k, v in r["profile"]["ns_per_particle_step"].items())
         print(f"{name:<40} N={r['particles']}: {r['collisions_per_second']:.3g} collisions/s per core CPU, "
               f"{r['collisions_per_second_wall']:.3g} wall; {r['collisions_per_particle_per_step']:.3f} collisions "
-              f"per particle-step, {r['ns_per_particle_step']:.1f} ns per particle-step ({prof}); "
-              f"{ncores} replicas in {ncores} threads: efficiency {r['parallel_efficiency']:.2f}")
+              f"per particle-step, {r['ns_per_particle_step']:.1f} ns per particle-step ({prof})"
+              + (f"; {ncores} replicas in {ncores} threads: efficiency {r['parallel_efficiency']:.2f}"
+                 if "parallel_efficiency" in r else ""))
     print(f"compile on an empty cache: {cold['empty_cache']}; from that cache: {cold['from_cache']}")
     for r in err_rows:
         print(f"  {r['collisions']:.3g} collisions, {r['wall_time_s']:.2f} s: SE(T1/T2)/(T1/T2) = {r['relative_error']:.2e}")
