@@ -309,6 +309,10 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
     and the sequential pass visits only the accepted ones, in order, at their exact event times.  When the
     majorant changes, the rest of the batch is dropped: a drop decided by the past leaves the
     undrawn-in-effect candidates independent of it, so the chain is that of the one-at-a-time loop.
+    With a finite t_end (a cell's step) a batch holds no more candidates than fall before t_end (a bound
+    set by the past, like a drop): a cell of the column meets ~30 candidates a step, so a full batch drew
+    up to a batch of candidates past t_end for nothing (measured, scripts/ab_dsmc_speed.py in session 11:
+    the 3D column 0.96-0.99 and the box 0.97 of the time; same law, other draws).
     """
     npt = pa.size
     n = stamp.size - 1
@@ -364,7 +368,15 @@ def collide_cell(vel, pos, jlast, pa, pb, ptab, itab, passive, vmax, cref, cbi, 
             gz = vel[a, 2] - vel[b, 2]
             nacc += cthr[0] < gx * gx + gy * gy + gz * gz  # its test at its own turn (after the last batch)
             carry = False
-        while nb < BATCH:
+        # no more candidates than the step still holds: candidate k of the batch comes at tn + k dt, so
+        # k <= (t_end - tn)/dt (a bound fixed by the past, so ending the batch there leaves the chain's law
+        # unchanged, as a drop does; the draws past t_end were discarded unused)
+        nbmax = BATCH
+        if t_end < np.inf:
+            room = (t_end - tn) / dt
+            if room < BATCH - 1:
+                nbmax = max(int(room) + 1, 1)
+        while nb < nbmax:
             p, a, b, thr2, s0, s1, s2, s3 = _candidate(s0, s1, s2, s3, rate, ptab, itab, npt)
             if stamp[a] == bid or stamp[b] == bid:  # shares a particle: it opens the next batch
                 carry_p, carry_a, carry_b, carry_thr = p, a, b, thr2
