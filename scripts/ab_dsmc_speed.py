@@ -7,7 +7,7 @@ temporary package, so both run in one process on twin stores with the same seed,
 * homogeneous: the 3D and 2D HCS (Gaussian factor, N = 10^4) and the 3D stochastic thermostat;
 * spatial: the 3D column (stochastic driving, two diffuse walls) and the 3D periodic HCS box (scaled frame),
   N = 2 x 10^4, stepped by the reference ``run_steps`` and by this tree's ``run_steps``; and a 2D column
-  shaped like the bundled cases/column_dsmc.toml (6600 particles, 220 cells, 30 a cell, dt = 0.00204).
+  shaped like the bundled cases/column_dsmc.toml (52800 particles, 220 cells, 240 a cell, dt = 0.00612).
 
 For each it prints and stores the time ratio new/reference (< 1: faster) and whether both produced the same
 chain (``same_chain``: identical collision and candidate counts and velocities, i.e. bit-identical;
@@ -120,16 +120,17 @@ def _run_steps(SK, sim, n_steps: int, dt: float, sample_every: int) -> None:
                  sim.acc, sim.rng_state, sim.sc, sim.cnt, sim.pair_cnt, sim.wall, sim.cs, sim._work, bufs)
 
 
-def column_2d(seed=0, particles=6600, cells=220):
-    """A 2D column shaped like the bundled cases/column_dsmc.toml (its automatic numerics: 6600 particles,
-    220 cells, dt = 0.00204; m1/m2 = 4, sigma1/sigma2 = 1.5, alpha = 0.7, x1 = 0.3, T_top/T_bottom = 0.5)."""
+def column_2d(seed=0, particles=52800, cells=220):
+    """A 2D column shaped like the bundled cases/column_dsmc.toml (its automatic numerics since session 10:
+    52800 particles, 220 cells, 240 a cell, dt = 0.00612, the paired kick split; until session 9 6600 particles
+    and dt = 0.00204; m1/m2 = 4, sigma1/sigma2 = 1.5, alpha = 0.7, x1 = 0.3, T_top/T_bottom = 0.5)."""
     from granhydro.dsmc.spatial import SpatialDSMC
     n1 = int(0.3 * particles)
     sim = SpatialDSMC([4.0, 1.0], [1.5, 1.0], np.full((2, 2), 0.7), 2, [n1, particles - n1], 1.0, cells,
                       10.0 / particles, boundaries=("diffuse", "diffuse"), wall_temperatures=(1.0, 0.5),
-                      acceleration=-1.0, driving="stochastic", seed=seed)
+                      acceleration=-1.0, driving="stochastic", split="paired", seed=seed)
     sim.init_profile([0.0, 1.0], [[1.6, 0.4], [1.4, 0.6]], [1.0, 0.5])
-    return sim, 0.00204
+    return sim, 0.006117574840213192
 
 
 def spatial_ab(SK_ref, name: str, make, chunks: int, steps: int = 50) -> dict:
