@@ -5,8 +5,8 @@ temporary package, so both run in one process on twin stores with the same seed,
 (the same machine load for both; thread CPU time).  Workloads are those of scripts/bench_dsmc.py:
 
 * homogeneous: the 3D and 2D HCS (Gaussian factor, N = 10^4) and the 3D stochastic thermostat;
-* spatial: the 3D column (stochastic driving, two diffuse walls) and the 3D periodic HCS box (scaled frame),
-  N = 2 x 10^4, stepped by the reference ``run_steps`` and by this tree's ``run_steps``; and a 2D column
+* spatial: the 3D column (stochastic driving, two diffuse walls; the scene's automatic numerics, 60000 particles
+  in 270 cells, bench_dsmc.column) and the 3D periodic HCS box (scaled frame, N = 2 x 10^4), stepped by the reference ``run_steps`` and by this tree's ``run_steps``; and a 2D column
   shaped like the bundled cases/column_dsmc.toml (52800 particles, 220 cells, 240 a cell, dt = 0.00612).
 
 For each it prints and stores the time ratio new/reference (< 1: faster) and whether both produced the same
