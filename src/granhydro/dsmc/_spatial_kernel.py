@@ -96,10 +96,12 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
     weak Euler increments of Kloeden & Platen Eq. 14.1.5) were measured at 0.89x the time per particle-step
     of a 3D column but shifted the bundled column's x1_top10 by +0.68 % (2.9 SE over 10 + 9 seeds), since
     few particles share a dilute cell's dissipated energy and the kicks are not small there; the option was
-    removed (benchmarks/dsmc_column_seeds_two_point.json, merge ffb54fc).  Two passes: the normals (state in registers) with the sums A, B from the raw moments, taken
-    per species block (one mass: no per-particle mass load, the masses applied once per block); then the
-    mean removal.  KICKS_EXPECTED knows a before the draws, so the first pass adds a eta to u at once and
-    the second subtracts the common a eta_bar (no buffer); KICKS_EXACT keeps eta in ``buf`` until a is known.
+    removed (benchmarks/dsmc_column_seeds_two_point.json, merge ffb54fc).  The cell's d (hi - lo) normals are
+    drawn first into ``buf`` (``fill_normals``, flat: particle lo + r at buf[d r : d r + d]; the same draws, in the
+    same order, as one normal per component); then two passes: the kicks with the sums A, B from the raw
+    moments, taken per species block (one mass: no per-particle mass load, the masses applied once per block);
+    then the mean removal.  KICKS_EXPECTED knows a before the kicks, so the first pass adds a eta to u at once
+    and the second subtracts the common a eta_bar; KICKS_EXACT keeps the scaled eta in ``buf`` until a is known.
     """
     lo = cs[base]
     hi = cs[base + n_species]
