@@ -22,7 +22,9 @@ Writes the record under key ``--key`` (default ``ab``) of benchmarks/dsmc_speed.
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
+import inspect
 import json
 import os
 import pathlib
@@ -106,11 +108,14 @@ def homogeneous_ab(K_ref, dim: int, thermostat: str, chunks: int, per_chunk: int
             "acceptance_new": sims[1].collisions / sims[1].candidates, "collisions_each": coll}
 
 
-def _run_steps(SK, sim, n_steps: int, dt: float, sample_every: int) -> None:
-    import inspect
+@functools.cache
+def _takes_split(SK) -> bool:
+    """Kernels from before the kick split (dsmc.split) take neither the split nor the pending-energy buffer."""
+    return "split" in inspect.signature(SK.run_steps.py_func).parameters
 
-    # kernels from before the kick split (dsmc.split) take neither the split nor the pending-energy buffer
-    new_sig = "split" in inspect.signature(SK.run_steps.py_func).parameters
+
+def _run_steps(SK, sim, n_steps: int, dt: float, sample_every: int) -> None:
+    new_sig = _takes_split(SK)
     mid = (DRIVINGS[sim.driving], KICKS[sim.kicks], SPLITS[sim.split]) if new_sig else (DRIVINGS[sim.driving],
                                                                                         KICKS[sim.kicks])
     bufs = sim._bufs if new_sig else sim._bufs[:8]

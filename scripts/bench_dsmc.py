@@ -121,8 +121,9 @@ def column_numerics(particles_per_area: float = 10.0, **fixed) -> dict:
 
 
 def column_dt(particles_per_area: float = 10.0) -> float:
-    """The automatic dt of :func:`column_numerics` (it does not depend on the cells and particles here)."""
-    return float(column_numerics(particles_per_area, cells=300, particles=20_000)["dt"])
+    """The automatic dt of :func:`column_numerics` (dt_per_collision/max nu: the crossing guard on dz does not bind
+    at these cell counts, so it is the same for the 270- and 300-cell workloads)."""
+    return float(column_numerics(particles_per_area)["dt"])
 
 
 def column(seed=0, particles=None, cells=None):
@@ -132,15 +133,14 @@ def column(seed=0, particles=None, cells=None):
     until session 10 the workload was 20000 particles in 300 cells, 67 a cell, now :func:`column_67`)."""
     from granhydro.dsmc.column import DEFAULTS
 
-    if particles is None or cells is None:
-        num = column_numerics()
-        particles = int(num["particles"]) if particles is None else particles
-        cells = int(num["cells"]) if cells is None else cells
+    num = column_numerics()
+    particles = int(num["particles"]) if particles is None else particles
+    cells = int(num["cells"]) if cells is None else cells
     sim = SpatialDSMC([4.0, 1.0], [1.5, 1.0], np.full((2, 2), 0.7), 3, [int(0.3 * particles), particles - int(0.3 * particles)],
                       1.0, cells, 10.0 / particles, boundaries=("diffuse", "diffuse"), wall_temperatures=(1.0, 0.5),
                       acceleration=-1.0, driving="stochastic", split=DEFAULTS["split"], seed=seed)
     sim.init_profile([0.0, 1.0], [[1.6, 0.4], [1.4, 0.6]], [1.0, 0.5])
-    return sim, column_dt()
+    return sim, float(num["dt"])
 
 
 def column_67(seed=0):

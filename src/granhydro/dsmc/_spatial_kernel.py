@@ -129,11 +129,7 @@ def kick_cell(vel, cs, base, n_species, mass, dim, energy, kicks, rng, buf):
         a = np.sqrt(2.0 * energy / (dim * mt)) if expected else 0.0
     else:
         a = np.sqrt(2.0 * energy / (dim * (mt - m2 / mt))) if expected else 0.0
-    # the cell's normals first, in one loop (fill_normals: the same draws in the same order as one
-    # normal_registers call per component, so the same numbers bit for bit), eta of particle lo + r in
-    # buf[dim r : dim r + dim]
-    nd = dim * (hi - lo)
-    fill_normals(buf, nd, rng)
+    fill_normals(buf, dim * (hi - lo), rng)  # eta of particle lo + r in buf[dim r : dim r + dim] (docstring)
     px = 0.0  # sum m eta
     py = 0.0
     pz = 0.0
@@ -538,9 +534,11 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
     """``n_steps`` steps of length dtau; samples into ``acc`` after every ``sample_every``-th step (0: never).
 
     pos, vel, spec are cell-sorted on return (and ``cs`` holds the (cell, species) start offsets).
-    ``work`` is :func:`collision_scratch`, ``bufs`` = (pos2, vel2, spec2, key, fill, usum, closs, kick buffer,
-    pending) (allocated once per replica; ``pending[c]``: with SPLIT_STRANG, the half of cell c's last dissipation
-    still to be returned, carried from one call to the next).  Mutates every array argument; returns nothing.  See the module docstring.
+    ``work`` is :func:`collision_scratch`, ``bufs`` = :func:`step_buffers` (pos2, vel2, spec2, key, fill, usum,
+    closs, the flat kick buffer, pending; allocated once per replica).  ``pending[c]`` (``bufs[BUF_PENDING]``) is
+    the part of cell c's last dissipation still to be returned before the next collisions, carried from one call
+    to the next: half of it with SPLIT_STRANG, all of it after the first step of a pair with SPLIT_PAIRED.
+    Mutates every array argument; returns nothing.  See the module docstring.
     """
     n = pos.size
     pos2, vel2, spec2, key, fill, usum, closs, buf, pending = bufs
@@ -646,8 +644,12 @@ def run_steps(pos, vel, spec, mass, n_species, pa, pb, pref, alpha, mua, mub, mr
             spec[q] = sa_[q]
 
 
+BUF_PENDING = 8  # index of ``pending`` in the tuple of step_buffers
+
+
 def step_buffers(n: int, n_species: int, n_cells: int):
-    """The per-replica buffers of :func:`run_steps` (allocated once, not per call)."""
+    """The per-replica buffers of :func:`run_steps` (allocated once, not per call); ``bufs[BUF_PENDING]`` is
+    the dissipated energy per cell still to be returned (u units)."""
     nk = n_cells * n_species
     return (np.empty(n), np.empty((n, 3)), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
             np.empty(nk, dtype=np.int64), np.empty((nk, 3)), np.zeros(n_cells), np.empty(3 * (n + 1)), np.zeros(n_cells))

@@ -71,7 +71,7 @@ import numpy as np
 from ..kinetic.mixture import Mixture, ParameterError
 from . import _spatial_kernel as SK
 from .stats import control_variate_fit
-from .spatial import SpatialDSMC, collision_kernel_constant, compile_spatial_kernels
+from .spatial import SPLITS, SpatialDSMC, collision_kernel_constant, compile_spatial_kernels
 
 __all__ = ["DEFAULTS", "ColumnDSMCResult", "auto_numerics", "run_column_dsmc", "local_mean_free_path",
            "barometric_profile", "MIN_PARTICLES_PER_CELL"]
@@ -514,8 +514,8 @@ def run_column_dsmc(mixture: Mixture, *, driving: str = "stochastic", particles_
     opts = {**DEFAULTS, **(options or {})}
     if opts["kicks"] not in ("expected", "exact"):
         raise ParameterError(f"dsmc.kicks must be 'expected' or 'exact', got {opts['kicks']!r}")
-    if opts["split"] not in ("lie", "strang", "paired"):
-        raise ParameterError(f"dsmc.split must be 'lie', 'strang' or 'paired', got {opts['split']!r}")
+    if opts["split"] not in SPLITS:
+        raise ParameterError(f"dsmc.split must be {' or '.join(repr(k) for k in SPLITS)}, got {opts['split']!r}")
     if opts["split"] == "paired" and driving == "stochastic" and int(opts["sample_every"]) % 2:
         raise ParameterError(f"dsmc.sample_every must be even with dsmc.split = 'paired' (one sample per pair of "
                              f"steps), got {opts['sample_every']}")

@@ -314,7 +314,7 @@ class SpatialDSMC:
         """Dissipated energy not yet returned: the half (``split="strang"``) or all (``"paired"``, after the
         first step of a pair) of the last step's loss that the next step returns before its collisions (true
         units; 0 with ``"lie"``)."""
-        return float(np.sum(self._bufs[8])) * self.scale ** 2
+        return float(np.sum(self._bufs[SK.BUF_PENDING])) * self.scale ** 2
 
     @property
     def energy_unreturned(self) -> float:
